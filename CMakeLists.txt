@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(d2tsc VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12's -Wrestrict misfires on std::string concatenation (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
+
+option(D2TSC_BUILD_TESTS "Build the unit and end-to-end tests" ON)
+option(D2TSC_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+# The GP likelihood is 3-4x faster with the machine's vector units (AVX2 or
+# AVX-512). Results are reproducible for a given build on a given CPU; a build
+# for another CPU may differ in the last bits.
+option(D2TSC_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+if(D2TSC_NATIVE)
+  # GCC 12 reports false -Wmaybe-uninitialized inside its own AVX-512
+  # intrinsics when inlining Eigen's packet code.
+  add_compile_options(-march=native -Wno-maybe-uninitialized)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_definitions(D2TSC_VERSION="${PROJECT_VERSION}")
+
+if(D2TSC_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  include(GoogleTest)
+endif()
+if(D2TSC_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Adds a GoogleTest executable and registers its tests with CTest.
+function(d2tsc_add_test name)
+  if(D2TSC_BUILD_TESTS)
+    add_executable(${name} ${ARGN})
+    target_link_libraries(${name} PRIVATE ${D2TSC_TEST_LIBS} GTest::gtest_main)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES ENVIRONMENT "D2TSC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endif()
+endfunction()
+
+add_subdirectory(estimation)
+add_subdirectory(apps)
+add_subdirectory(tests)

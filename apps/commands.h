@@ -1,0 +1,21 @@
+// The d2tsc subcommands. Each takes the arguments after its name and returns
+// the process exit code (0 success, 1 bad input, 2 bad usage).
+#ifndef D2TSC_APPS_COMMANDS_H_
+#define D2TSC_APPS_COMMANDS_H_
+
+#include <string>
+#include <vector>
+
+namespace d2tsc {
+
+int InferCommand(const std::vector<std::string>& args);
+int SynthCommand(const std::vector<std::string>& args);
+
+// "# d2tsc <version> <command>\n# <arg> ...\n": the first lines of every
+// output file, recording what produced it.
+std::string ProvenanceHeader(const std::string& command,
+                             const std::vector<std::string>& args);
+
+}  // namespace d2tsc
+
+#endif  // D2TSC_APPS_COMMANDS_H_

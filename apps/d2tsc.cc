@@ -1,0 +1,45 @@
+// d2tsc: the toolkit's command line, with git-style subcommands.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "apps/commands.h"
+
+namespace {
+
+const char kUsage[] =
+    "usage: d2tsc <command> [options]\n"
+    "\n"
+    "Queue, delay and reward inference at signalized intersections from coarse\n"
+    "detector data (D2TSC, AAAI 2024).\n"
+    "\n"
+    "commands:\n"
+    "  infer   fit the shockwave queuing model to every lane-cycle (parallel MH\n"
+    "          chains under a GP likelihood); write per lane-cycle max queue and\n"
+    "          delay with credible intervals, and the reward per 5-min interval\n"
+    "  synth   write a model-generated intersection day (data and model truth)\n"
+    "\n"
+    "Run 'd2tsc <command> --help' for the options of a command.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  const std::string cmd = argv[1];
+  const std::vector<std::string> args(argv + 2, argv + argc);
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if (cmd == "--version") {
+    std::printf("d2tsc %s\n", D2TSC_VERSION);
+    return 0;
+  }
+  if (cmd == "infer") return d2tsc::InferCommand(args);
+  if (cmd == "synth") return d2tsc::SynthCommand(args);
+  std::fprintf(stderr, "d2tsc: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
+  return 2;
+}

@@ -1,0 +1,36 @@
+#include "apps/program_options_util.h"
+
+#include <cstdint>
+#include <sstream>
+
+#include "apps/commands.h"
+
+namespace d2tsc {
+
+std::vector<std::string> EffectiveOptions(
+    const boost::program_options::variables_map& vm,
+    const std::set<std::string>& skip) {
+  std::vector<std::string> out;
+  for (const auto& [name, value] : vm) {
+    if (skip.count(name)) continue;
+    const boost::any& a = value.value();
+    std::ostringstream s;
+    s << "--" << name;
+    if (const auto* v = boost::any_cast<int>(&a)) s << ' ' << *v;
+    else if (const auto* v = boost::any_cast<double>(&a)) s << ' ' << *v;
+    else if (const auto* v = boost::any_cast<std::uint64_t>(&a)) s << ' ' << *v;
+    else if (const auto* v = boost::any_cast<std::string>(&a)) s << ' ' << *v;
+    else if (const auto* v = boost::any_cast<bool>(&a)) s << ' ' << (*v ? "true" : "false");
+    out.push_back(s.str());
+  }
+  return out;
+}
+
+std::string ProvenanceHeader(const std::string& command,
+                             const std::vector<std::string>& args) {
+  std::string h = "# d2tsc " + std::string(D2TSC_VERSION) + " " + command + "\n# options:";
+  for (const std::string& a : args) h += " " + a;
+  return h + "\n";
+}
+
+}  // namespace d2tsc

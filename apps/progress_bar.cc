@@ -1,0 +1,35 @@
+#include "apps/progress_bar.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace d2tsc {
+
+ProgressBar::ProgressBar(std::string label, std::string unit)
+    : label_(std::move(label)),
+      unit_(std::move(unit)),
+      enabled_(isatty(STDERR_FILENO) != 0),
+      start_(std::chrono::steady_clock::now()) {}
+
+void ProgressBar::Update(int done, int total) {
+  if (!enabled_ || total <= 0) return;
+  const double s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double rate = s > 0 ? done / s : 0.0;
+  const double eta = rate > 0 ? (total - done) / rate : 0.0;
+  const int width = 30;
+  const int filled = static_cast<int>(width * static_cast<double>(done) / total);
+  std::string bar(filled, '#');
+  bar.resize(width, '.');
+  std::fprintf(stderr, "\r%s [%s] %d/%d %s  %.0f %s/s  ETA %.0f s   ", label_.c_str(),
+               bar.c_str(), done, total, unit_.c_str(), rate, unit_.c_str(), eta);
+  drawn_ = true;
+}
+
+void ProgressBar::Finish() {
+  if (drawn_) std::fprintf(stderr, "\n");
+  drawn_ = false;
+}
+
+}  // namespace d2tsc

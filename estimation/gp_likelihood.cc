@@ -1,0 +1,71 @@
+#include "estimation/gp_likelihood.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <numbers>
+
+#include "estimation/input_error.h"
+
+namespace d2tsc {
+
+void GpKernelOptions::Validate() const {
+  if (!(h0 >= 0.0) || !std::isfinite(h0))
+    throw OptionError("h0", "must be a finite non-negative variance");
+  if (!(eta > 0.0) || !std::isfinite(eta))
+    throw OptionError("eta", "must be positive (it keeps K positive definite)");
+  if (!(length_scale_s > 0.0) || !std::isfinite(length_scale_s))
+    throw OptionError("length_scale_s", "must be positive");
+}
+
+GpFactor::GpFactor(const std::vector<double>& t, const GpKernelOptions& o) {
+  const int n = static_cast<int>(t.size());
+  Eigen::MatrixXd K(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double z = (t[i] - t[j]) / o.length_scale_s;
+      K(i, j) = o.h0 * std::exp(-z * z) + (i == j ? o.eta * o.eta : 0.0);
+    }
+  Eigen::LLT<Eigen::MatrixXd> llt(K);
+  chol_ = llt.matrixL();
+  whiten_ = Eigen::MatrixXd::Identity(n, n);
+  llt.matrixL().solveInPlace(whiten_);
+  whiten_.triangularView<Eigen::StrictlyUpper>().setZero();
+  double log_det_half = 0.0;
+  for (int i = 0; i < n; ++i) log_det_half += std::log(chol_(i, i));
+  log_normaliser_ = -log_det_half - 0.5 * n * std::log(2.0 * std::numbers::pi);
+  const Eigen::MatrixXd p = whiten_.transpose() * whiten_;
+  const int padded = (n + 7) / 8 * 8;
+  precision_ = Eigen::MatrixXd::Zero(padded, padded);
+  // Exactly symmetric, so r'K^{-1}r does not depend on summation order.
+  precision_.topLeftCorner(n, n) = 0.5 * (p + p.transpose());
+}
+
+void GpFactor::Whiten(const double* residual, double* out) const {
+  const int n = size();
+  Eigen::Map<const Eigen::VectorXd> r(residual, n);
+  Eigen::Map<Eigen::VectorXd> w(out, n);
+  w.noalias() = whiten_.triangularView<Eigen::Lower>() * r;
+}
+
+double GpFactor::LogDensity(const double* residual, double* scratch) const {
+  const int n = padded_size();
+  Eigen::Map<const Eigen::VectorXd> r(residual, n);
+  Eigen::Map<Eigen::VectorXd> u(scratch, n);
+  u.noalias() = precision_ * r;
+  return log_normaliser_ - 0.5 * u.dot(r);
+}
+
+const GpFactor& GpFactorCache::Get(const std::vector<double>& t) {
+  std::vector<long long> key(t.size());
+  for (size_t i = 0; i < t.size(); ++i)
+    key[i] = std::llround((t[i] - t[0]) * 1000.0);  // ms resolution
+  auto it = factors_.find(key);
+  if (it == factors_.end()) {
+    std::vector<double> rel(t.size());
+    for (size_t i = 0; i < t.size(); ++i) rel[i] = key[i] / 1000.0;
+    it = factors_.emplace(key, std::make_unique<GpFactor>(rel, options_)).first;
+  }
+  return *it->second;
+}
+
+}  // namespace d2tsc

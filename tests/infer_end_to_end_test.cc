@@ -1,0 +1,146 @@
+// End-to-end runs of the d2tsc binary on a model-generated day.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <map>
+#include <vector>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int RunD2tsc(const std::string& args, const std::string& log) {
+  const std::string cmd = std::string(D2TSC_BINARY) + " " + args + " > " + log + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class InferEndToEnd : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = (std::filesystem::temp_directory_path() / "d2tsc_e2e").string();
+    std::filesystem::remove_all(dir_);
+    ASSERT_EQ(RunD2tsc("synth --out " + dir_ + "/day --hours 1.5 --start 25200 --seed 3",
+                  dir_ + ".synth.log"),
+              0);
+  }
+  static std::string Inputs(const std::string& day) {
+    return "--intersection " + day + "/intersection.json --counts " + day +
+           "/counts.csv --flows " + day + "/flows.csv --timing " + day + "/timing.csv";
+  }
+  static std::string dir_;
+};
+std::string InferEndToEnd::dir_;
+
+TEST_F(InferEndToEnd, OutputIsByteIdenticalWithOneAndTwoThreads) {
+  const std::string day = dir_ + "/day";
+  ASSERT_EQ(RunD2tsc("infer " + Inputs(day) + " --out " + dir_ + "/t1 --threads 1 --seed 9",
+                dir_ + "/t1.log"), 0) << Slurp(dir_ + "/t1.log");
+  ASSERT_EQ(RunD2tsc("infer " + Inputs(day) + " --out " + dir_ + "/t2 --threads 2 --seed 9",
+                dir_ + "/t2.log"), 0);
+  for (const char* f : {"lane_cycles.csv", "rewards.csv", "rejects.csv"}) {
+    const std::string a = Slurp(dir_ + "/t1/" + f), b = Slurp(dir_ + "/t2/" + f);
+    ASSERT_FALSE(a.empty()) << f;
+    // The headers record the thread count; everything after them must match.
+    auto body = [](const std::string& s) { return s.substr(s.find("\n# ", s.find("# options"))); };
+    EXPECT_EQ(body(a), body(b)) << f;
+  }
+  const std::string lc = Slurp(dir_ + "/t1/lane_cycles.csv");
+  EXPECT_NE(lc.find("# d2tsc "), std::string::npos);
+  EXPECT_NE(lc.find("--seed 9"), std::string::npos);
+  EXPECT_NE(lc.find("\nN_T1,"), std::string::npos);
+  // A model-generated day has nothing to reject.
+  const std::string log = Slurp(dir_ + "/t1.log");
+  EXPECT_NE(log.find("+ rejected 0 "), std::string::npos) << log;
+}
+
+TEST_F(InferEndToEnd, RewardsFollowTheModelTruth) {
+  // On data generated from the model the flow-weighted reward tracks the
+  // truth's: compare interval totals of the estimate and of the truth.
+  const std::string day = dir_ + "/day";
+  ASSERT_EQ(RunD2tsc("infer " + Inputs(day) + " --out " + dir_ + "/acc --seed 2",
+                dir_ + "/acc.log"), 0);
+  std::ifstream truth(day + "/truth_lane_cycles.csv"), est(dir_ + "/acc/lane_cycles.csv");
+  std::string line;
+  double truth_total = 0, est_total = 0;
+  std::map<std::string, double> truth_delay;
+  while (std::getline(truth, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("lane,", 0) == 0) continue;
+    std::stringstream s(line);
+    std::string f[11];
+    for (auto& x : f) std::getline(s, x, ',');
+    truth_delay[f[0] + "@" + f[1]] = std::stod(f[9]);
+  }
+  int matched = 0;
+  while (std::getline(est, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("lane,", 0) == 0) continue;
+    std::stringstream s(line);
+    std::vector<std::string> f;
+    for (std::string x; std::getline(s, x, ',');) f.push_back(x);
+    if (f[8] != "ok") continue;
+    auto it = truth_delay.find(f[0] + "@" + f[1]);
+    ASSERT_NE(it, truth_delay.end()) << line;
+    truth_total += it->second;
+    est_total += std::stod(f[34]);  // delay_veh_s_mean
+    ++matched;
+  }
+  EXPECT_GT(matched, 400);
+  EXPECT_NEAR(est_total / truth_total, 1.0, 0.1) << est_total << " vs " << truth_total;
+}
+
+TEST_F(InferEndToEnd, BadRowsAreRejectedAndStructuralErrorsStop) {
+  const std::string day = dir_ + "/day";
+  const std::string bad = dir_ + "/bad";
+  std::filesystem::create_directories(bad);
+  for (const char* f : {"intersection.json", "flows.csv", "timing.csv"})
+    std::filesystem::copy_file(day + "/" + f, bad + "/" + f,
+                               std::filesystem::copy_options::overwrite_existing);
+  {
+    std::ofstream out(bad + "/counts.csv");
+    std::ifstream in(day + "/counts.csv");
+    std::string line;
+    int n = 0;
+    while (std::getline(in, line)) {
+      if (++n == 50) line = line.substr(0, line.rfind(',')) + ",-3";
+      out << line << "\n";
+    }
+  }
+  ASSERT_EQ(RunD2tsc("infer " + Inputs(bad) + " --out " + bad + "/out --iterations 200",
+                bad + "/run.log"), 0);
+  const std::string rejects = Slurp(bad + "/out/rejects.csv");
+  EXPECT_NE(rejects.find("counts.csv,50,negative_value,"), std::string::npos) << rejects;
+  EXPECT_NE(Slurp(bad + "/run.log").find("+ rejected 1 "), std::string::npos);
+
+  std::ofstream(bad + "/counts.csv", std::ios::app) << "oops,N_L,1\n";
+  EXPECT_EQ(RunD2tsc("infer " + Inputs(bad) + " --out " + bad + "/out2", bad + "/run2.log"), 1);
+  const std::string err = Slurp(bad + "/run2.log");
+  EXPECT_NE(err.find("counts.csv:"), std::string::npos) << err;
+  EXPECT_NE(err.find("column time_s"), std::string::npos) << err;
+  EXPECT_NE(err.find("'oops'"), std::string::npos) << err;
+}
+
+TEST_F(InferEndToEnd, HelpExplainsOptionsWithUnitsAndDefaults) {
+  ASSERT_EQ(RunD2tsc("infer --help", dir_ + "/help.log"), 0);
+  const std::string help = Slurp(dir_ + "/help.log");
+  for (const char* opt : {"--chains", "--iterations", "--threads", "--seed", "--paper",
+                          "--gp-length-scale", "veh/s", "(=1000)"})
+    EXPECT_NE(help.find(opt), std::string::npos) << opt;
+  EXPECT_EQ(RunD2tsc("--help", dir_ + "/help2.log"), 0);
+  EXPECT_NE(Slurp(dir_ + "/help2.log").find("infer"), std::string::npos);
+  EXPECT_EQ(RunD2tsc("infer --chains 0 --intersection a --counts b --flows c --timing d --out e",
+                dir_ + "/bad_opt.log"), 2);
+  EXPECT_NE(Slurp(dir_ + "/bad_opt.log").find("chains"), std::string::npos);
+}
+
+}  // namespace
