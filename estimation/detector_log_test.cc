@@ -46,7 +46,7 @@ TEST_F(DetectorLogTest, RowProblemsGoToRejectsWithReasons) {
       "7,B,4\n"      // unsorted
       "15,Q,1\n"     // unknown lane
       "15,A,22\n"    // kept: exactly at the limit
-      "30,A,0\n");   // kept, after a gap (15 -> 30)
+      "30,A,0\n");   // kept, after a gap
   const DetectorLog log = Read(counts, flows_, timing_);
   EXPECT_EQ(summary_.counts.read, 11);
   EXPECT_EQ(summary_.counts.kept, 5);
@@ -59,8 +59,9 @@ TEST_F(DetectorLogTest, RowProblemsGoToRejectsWithReasons) {
   EXPECT_EQ(by.at("duplicate_time"), 1);
   EXPECT_EQ(by.at("unsorted_time"), 1);
   EXPECT_EQ(by.at("unknown_lane"), 1);
-  EXPECT_EQ(by.at("gap"), 1);
-  EXPECT_EQ(summary_.gaps, 1);
+  // A: 0 -> 15 and 15 -> 30; B: 0 -> 10 (steps above 1.5 x 5 s).
+  EXPECT_EQ(by.at("gap"), 3);
+  EXPECT_EQ(summary_.gaps, 3);
   EXPECT_EQ(log.counts[0].time_s, (std::vector<double>{0, 15, 30}));
   // Each reject names its line.
   for (const Reject& r : rejects_.entries()) {

@@ -112,10 +112,10 @@ TEST(LaneCycleTest, CycleFlowsAddBackToIntervalFlowsExactly) {
 }
 
 double TwoLevels(double t) {
-  // Max count 4 in lane-cycle 40-140 and 8 in 140-240, equal at every cycle
+  // Max count 4 in lane-cycle 40-140 and 8 in 140-240, zero at every cycle
   // boundary, so x^n(s_c) - x^n(e_c) = 0 and parts follow zeta * max * T.
-  if (t < 140) return std::fmod(t, 100) < 40 ? 0 : 4 * (t >= 40 && t < 120);
-  if (t < 240) return t < 220 ? 8 : 0;
+  if (t >= 60 && t < 120) return 4;
+  if (t >= 160 && t < 220) return 8;
   return 0;
 }
 

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <boost/random/chi_squared_distribution.hpp>
 #include <boost/random/normal_distribution.hpp>
 #include <boost/random/uniform_01.hpp>
 #include <random>
@@ -44,6 +45,12 @@ void SamplerOptions::Validate() const {
     throw OptionError("target_acceptance", "must be in (0, 1)");
   if (!(global_proposal_probability >= 0.0 && global_proposal_probability < 1.0))
     throw OptionError("global_proposal_probability", "must be in [0, 1)");
+  if (!(independence_probability >= 0.0 &&
+        independence_probability + global_proposal_probability < 1.0))
+    throw OptionError("independence_probability",
+                      "must be >= 0 and leave room for random-walk steps");
+  if (!(independence_inflation > 0.0))
+    throw OptionError("independence_inflation", "must be positive");
   if (!(initial_step_fraction > 0.0))
     throw OptionError("initial_step_fraction", "must be positive");
 }
@@ -113,25 +120,71 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
     return -1;
   };
   int reshape_at = next_reshape(0);
+  // After warm-up, an independence proposal: a multivariate t fitted to the
+  // last warm-up window, inflated so its tails cover the posterior's. When
+  // the posterior is close to that shape, accepted independence moves give
+  // nearly independent draws, far more ESS per iteration than a random walk.
+  const double nu = 5.0;
+  boost::random::chi_squared_distribution<double> chi2(nu);
+  Point3 ind_mean = Point3::Zero();
+  Eigen::Matrix3d ind_chol = Eigen::Matrix3d::Identity();
+  bool have_ind = false;
+  auto ind_log_q = [&](const Point3& p) {
+    const Point3 d = ind_chol.triangularView<Eigen::Lower>().solve(p - ind_mean);
+    return -0.5 * (nu + 3.0) * std::log1p(d.squaredNorm() / nu);
+  };
+  double lq_x = 0.0;
   for (int i = 0; i < o.iterations; ++i) {
-    // A mixture of two symmetric kernels, each a valid MH step: mostly a
+    if (i == warmup && o.independence_probability > 0.0 && warmup >= 40) {
+      const int from = std::max(0, warmup - warmup / 4);
+      const int count = warmup - from;
+      for (int k = from; k < warmup; ++k) ind_mean += warm[k];
+      ind_mean /= count;
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (int k = from; k < warmup; ++k) {
+        const Point3 d = warm[k] - ind_mean;
+        cov += d * d.transpose();
+      }
+      cov /= count - 1;
+      for (int d = 0; d < 3; ++d) cov(d, d) += 1e-4 * width[d] * width[d];
+      Eigen::LLT<Eigen::Matrix3d> llt(o.independence_inflation * o.independence_inflation * cov);
+      if (llt.info() == Eigen::Success) {
+        ind_chol = llt.matrixL();
+        have_ind = true;
+        lq_x = ind_log_q(x);
+      }
+    }
+    // A mixture of symmetric kernels, each a valid MH step: mostly a
     // reflected Gaussian random walk, sometimes a uniform draw over the box,
-    // which lets the chain cross flat or multi-modal posteriors.
-    const bool global = unit(rng) < o.global_proposal_probability;
+    // which lets the chain cross flat or multi-modal posteriors; after
+    // warm-up also the independence proposal, with its Hastings correction.
+    const double pick = unit(rng);
+    const bool independent = have_ind && pick < o.independence_probability;
+    const bool global = !independent &&
+                        pick < (have_ind ? o.independence_probability : 0.0) +
+                                   o.global_proposal_probability;
     Point3 y;
-    if (global) {
+    double lq_y = 0.0;
+    if (independent) {
+      const Point3 z(normal(rng), normal(rng), normal(rng));
+      y = ind_mean + ind_chol * z * std::sqrt(nu / chi2(rng));
+      lq_y = ind_log_q(y);
+    } else if (global) {
       y = uniform_point();
     } else {
       const Point3 z(normal(rng), normal(rng), normal(rng));
       y = x + step * (shape * z);
       for (int d = 0; d < 3; ++d) y[d] = Reflect(y[d], box.lower[d], box.upper[d]);
     }
-    const double ly = Evaluate(target, y, &out.nonfinite);
-    const double log_alpha = ly - lp;
+    const bool inside = (y.array() >= box.lower.array()).all() &&
+                        (y.array() <= box.upper.array()).all();
+    const double ly = inside ? Evaluate(target, y, &out.nonfinite) : -INFINITY;
+    const double log_alpha = ly - lp + (independent ? lq_x - lq_y : 0.0);
     const bool accept = log_alpha >= 0 || std::log(unit(rng)) < log_alpha;
     if (accept) {
       x = y;
       lp = ly;
+      if (have_ind) lq_x = independent ? lq_y : ind_log_q(x);
     }
     if (i < warmup) {
       if (o.adapt && !global) {

@@ -5,7 +5,9 @@
 //    warm-up the step scale is tuned towards a target acceptance rate and the
 //    proposal shape is set from the covariance of three successive warm-up
 //    windows (2.38^2/d scaling). After warm-up the kernel is fixed, so the
-//    kept draws come from a valid Markov chain.
+//    kept draws come from a valid Markov chain; it then also proposes, half
+//    of the time, from a multivariate t fitted to the end of warm-up
+//    (independence MH with its Hastings correction).
 //  - the paper's sampler: independent uniform proposals over the box, no
 //    warm-up; the estimate is the mean of the accepted samples after the first
 //    75% of them are discarded.
@@ -54,6 +56,11 @@ struct SamplerOptions {
   // Share of random-walk iterations replaced by a uniform proposal over the
   // whole box (0 = pure random walk).
   double global_proposal_probability = 0.1;
+  // After warm-up, share of iterations that propose from a multivariate t
+  // fitted to the last warm-up window (0 = none).
+  double independence_probability = 0.5;
+  // Scale of that t proposal relative to the warm-up covariance.
+  double independence_inflation = 1.5;
   // Keep the step fixed (no adaptation): for tests of the diagnostics.
   bool adapt = true;
 
