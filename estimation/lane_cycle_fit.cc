@@ -50,10 +50,17 @@ std::string FlagNames(unsigned flags) {
 
 CycleLikelihood::CycleLikelihood(const LaneCycle& cycle, const Lane& lane,
                                  const GpFactor& factor)
-    : cycle_(cycle),
-      factor_(factor),
+    : factor_(factor),
+      t_(factor.padded_size(), 0.0),
+      y_(factor.padded_size(), 0.0),
+      mask_(factor.padded_size(), 0.0),
       residual_(factor.padded_size(), 0.0),
       scratch_(factor.padded_size(), 0.0) {
+  for (size_t i = 0; i < cycle.t_s.size(); ++i) {
+    t_[i] = cycle.t_s[i];
+    y_[i] = cycle.count_veh[i];
+    mask_[i] = 1.0;
+  }
   geometry_.red_s = cycle.red_s;
   geometry_.green_s = cycle.green_s;
   geometry_.flow_veh = std::max(0.0, cycle.cycle_flow_veh);
@@ -64,11 +71,12 @@ CycleLikelihood::CycleLikelihood(const LaneCycle& cycle, const Lane& lane,
 double CycleLikelihood::operator()(const Point3& x) const {
   if (!(x[0] < x[1])) return -INFINITY;  // v_n < v_s
   const QueueModel model(geometry_, Theta{x[0], x[1], x[2]});
-  const int n = static_cast<int>(cycle_.t_s.size());
-  double* r = residual_.data();  // padding stays zero
-  model.Evaluate(cycle_.t_s.data(), n, r);
-  const double* y = cycle_.count_veh.data();
-  for (int i = 0; i < n; ++i) r[i] = y[i] - r[i];
+  const int n = static_cast<int>(t_.size());
+  double* r = residual_.data();
+  model.Evaluate(t_.data(), n, r);
+  const double* y = y_.data();
+  const double* mask = mask_.data();
+  for (int i = 0; i < n; ++i) r[i] = mask[i] * (y[i] - r[i]);  // padding 0
   return factor_.LogDensity(r, scratch_.data());
 }
 

@@ -87,9 +87,11 @@ class CycleLikelihood : public LogDensity {
   const CycleGeometry& geometry() const { return geometry_; }
 
  private:
-  const LaneCycle& cycle_;
   const GpFactor& factor_;
   CycleGeometry geometry_;
+  // Times, counts and a 0/1 mask padded to the factor's padded size, so the
+  // model and residual loops run on whole vector registers.
+  std::vector<double> t_, y_, mask_;
   mutable std::vector<double> residual_, scratch_;
 };
 

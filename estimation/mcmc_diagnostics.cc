@@ -188,10 +188,34 @@ QuantitySummary SummarizeDraws(const ChainDraws& d) {
   QuantitySummary out;
   const int n = d.per_chain, m = d.chains;
   const size_t all = static_cast<size_t>(n) * m;
-  // Sort (value, flat index) once.
-  std::vector<std::pair<double, int>> sorted(all);
-  for (size_t k = 0; k < all; ++k) sorted[k] = {d.data[k], static_cast<int>(k)};
-  std::sort(sorted.begin(), sorted.end());
+  // Sort (value, flat index) once. MH chains repeat a value on every
+  // rejection, so sort runs of repeats and expand them: a third of the
+  // elements at typical acceptance rates. Runs end at the split-chain
+  // boundaries so each lies within one split chain.
+  const int half_n = n / 2;
+  std::vector<std::pair<double, int>> runs;  // (value, first flat index)
+  std::vector<int> run_length;
+  runs.reserve(all);
+  run_length.reserve(all);
+  for (int c = 0; c < m; ++c)
+    for (int i = 0; i < n; ++i) {
+      const int k = c * n + i;
+      const bool boundary = i == 0 || i == half_n || i == n - half_n;
+      if (!boundary && d.data[k] == d.data[k - 1]) {
+        ++run_length[runs.size() - 1];
+      } else {
+        runs.push_back({d.data[k], static_cast<int>(runs.size())});
+        run_length.push_back(1);
+      }
+    }
+  std::vector<int> run_start(runs.size());
+  for (size_t r = 0, k = 0; r < runs.size(); k += run_length[r], ++r)
+    run_start[r] = static_cast<int>(k);
+  std::sort(runs.begin(), runs.end());
+  std::vector<std::pair<double, int>> sorted;
+  sorted.reserve(all);
+  for (const auto& [value, r] : runs)
+    for (int j = 0; j < run_length[r]; ++j) sorted.push_back({value, run_start[r] + j});
   std::vector<double> values(all);
   double sum = 0.0;
   for (size_t k = 0; k < all; ++k) {

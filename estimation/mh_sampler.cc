@@ -2,7 +2,6 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
-#include <boost/random/chi_squared_distribution.hpp>
 #include <boost/random/normal_distribution.hpp>
 #include <boost/random/uniform_01.hpp>
 #include <random>
@@ -125,7 +124,16 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
   // the posterior is close to that shape, accepted independence moves give
   // nearly independent draws, far more ESS per iteration than a random walk.
   const double nu = 5.0;
-  boost::random::chi_squared_distribution<double> chi2(nu);
+  // chi^2 with 5 degrees of freedom as a sum of squared normals: cheaper than
+  // a gamma draw with the ziggurat normal.
+  auto chi2 = [&](std::mt19937_64& g) {
+    double s = 0.0;
+    for (int k = 0; k < 5; ++k) {
+      const double z = normal(g);
+      s += z * z;
+    }
+    return s;
+  };
   Point3 ind_mean = Point3::Zero();
   Eigen::Matrix3d ind_chol = Eigen::Matrix3d::Identity();
   bool have_ind = false;
