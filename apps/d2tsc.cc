@@ -10,14 +10,19 @@ namespace {
 const char kUsage[] =
     "usage: d2tsc <command> [options]\n"
     "\n"
-    "Queue, delay and reward inference at signalized intersections from coarse\n"
+    "Queue, delay and reward inference at signalized intersections from "
+    "coarse\n"
     "detector data (D2TSC, AAAI 2024).\n"
     "\n"
     "commands:\n"
-    "  infer   fit the shockwave queuing model to every lane-cycle (parallel MH\n"
-    "          chains under a GP likelihood); write per lane-cycle max queue and\n"
-    "          delay with credible intervals, and the reward per 5-min interval\n"
-    "  synth   write a model-generated intersection day (data and model truth)\n"
+    "  infer   fit the shockwave queuing model to every lane-cycle (parallel "
+    "MH\n"
+    "          chains under a GP likelihood); write per lane-cycle max queue "
+    "and\n"
+    "          delay with credible intervals, and the reward per 5-min "
+    "interval\n"
+    "  synth   write a model-generated intersection day (data and model "
+    "truth)\n"
     "\n"
     "Run 'd2tsc <command> --help' for the options of a command.\n";
 
@@ -40,6 +45,7 @@ int main(int argc, char** argv) {
   }
   if (cmd == "infer") return d2tsc::InferCommand(args);
   if (cmd == "synth") return d2tsc::SynthCommand(args);
-  std::fprintf(stderr, "d2tsc: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
+  std::fprintf(stderr, "d2tsc: unknown command '%s'\n\n%s", cmd.c_str(),
+               kUsage);
   return 2;
 }

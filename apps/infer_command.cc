@@ -6,8 +6,8 @@
 #include <sstream>
 
 #include "apps/commands.h"
-#include "apps/progress_bar.h"
 #include "apps/program_options_util.h"
+#include "apps/progress_bar.h"
 #include "estimation/detector_log.h"
 #include "estimation/estimate_writer.h"
 #include "estimation/input_error.h"
@@ -24,67 +24,69 @@ int InferCommand(const std::vector<std::string>& args) {
   DetectorLogOptions d;
   std::string intersection_path, counts, flows, timing, out_dir;
   po::options_description io("Input and output");
-  io.add_options()
-      ("intersection", po::value(&intersection_path)->required(),
-       "intersection.json: lanes, phases, phase orders, FD defaults")
-      ("counts", po::value(&counts)->required(),
-       "CSV time_s,lane,count_veh: vehicles in the detection range every 5 s")
-      ("flows", po::value(&flows)->required(),
-       "CSV interval_start_s,lane,flow_veh: stop-line flow per interval")
-      ("timing", po::value(&timing)->required(),
-       "CSV cycle_start_s,cycle_s,phase_order,green_1_s..green_P_s,yellow_s,"
-       "all_red_s: one row per signal cycle as run")
-      ("out", po::value(&out_dir)->required(),
-       "output directory (created): lane_cycles.csv, rewards.csv, rejects.csv");
+  io.add_options()(
+      "intersection", po::value(&intersection_path)->required(),
+      "intersection.json: lanes, phases, phase orders, FD defaults")(
+      "counts", po::value(&counts)->required(),
+      "CSV time_s,lane,count_veh: vehicles in the detection range every 5 s")(
+      "flows", po::value(&flows)->required(),
+      "CSV interval_start_s,lane,flow_veh: stop-line flow per interval")(
+      "timing", po::value(&timing)->required(),
+      "CSV cycle_start_s,cycle_s,phase_order,green_1_s..green_P_s,yellow_s,"
+      "all_red_s: one row per signal cycle as run")(
+      "out", po::value(&out_dir)->required(),
+      "output directory (created): lane_cycles.csv, rewards.csv, rejects.csv");
   po::options_description sampler("Sampler");
-  sampler.add_options()
-      ("chains", po::value(&o.fit.sampler.chains)->default_value(4),
-       "MH chains per lane-cycle (paper mode: 1)")
-      ("iterations", po::value(&o.fit.sampler.iterations)->default_value(1000),
-       "iterations per chain, warm-up included (paper: 1000)")
-      ("warmup-fraction", po::value(&o.fit.sampler.warmup_fraction)->default_value(0.5),
-       "share of iterations spent adapting the random walk, discarded")
-      ("paper", po::bool_switch(&o.fit.sampler.paper),
-       "reproduce the paper's sampler: uniform independent proposals, one "
-       "chain, 1000 iterations, first 75% of accepted samples discarded, mean")
-      ("seed", po::value(&o.seed)->default_value(1),
-       "run seed; every chain's stream derives from (seed, lane, cycle, chain)")
-      ("threads", po::value(&o.threads)->default_value(0),
-       "worker threads (0 = all cores); results do not depend on it");
+  sampler.add_options()("chains",
+                        po::value(&o.fit.sampler.chains)->default_value(4),
+                        "MH chains per lane-cycle (paper mode: 1)")(
+      "iterations", po::value(&o.fit.sampler.iterations)->default_value(1000),
+      "iterations per chain, warm-up included (paper: 1000)")(
+      "warmup-fraction",
+      po::value(&o.fit.sampler.warmup_fraction)->default_value(0.5),
+      "share of iterations spent adapting the random walk, discarded")(
+      "paper", po::bool_switch(&o.fit.sampler.paper),
+      "reproduce the paper's sampler: uniform independent proposals, one "
+      "chain, 1000 iterations, first 75% of accepted samples discarded, mean")(
+      "seed", po::value(&o.seed)->default_value(1),
+      "run seed; every chain's stream derives from (seed, lane, cycle, chain)")(
+      "threads", po::value(&o.threads)->default_value(0),
+      "worker threads (0 = all cores); results do not depend on it");
   po::options_description model("Model");
-  model.add_options()
-      ("gp-h0", po::value(&o.gp.h0)->default_value(0.5),
-       "GP kernel variance h_0, veh^2")
-      ("gp-eta", po::value(&o.gp.eta)->default_value(1.0),
-       "GP white-noise sd eta, veh")
-      ("gp-length-scale", po::value(&o.gp.length_scale_s)->default_value(10.0),
-       "GP length scale lambda, s (paper's 2 sampling intervals = 10 s)")
-      ("v-n-max", po::value(&o.fit.bounds.v_n_max_veh_s)->default_value(0.6),
-       "upper bound of the arrival rate v_n, veh/s")
-      ("v-s-min", po::value(&o.fit.bounds.v_s_min_veh_s)->default_value(0.1),
-       "lower bound of the saturation flow v_s, veh/s")
-      ("v-s-max", po::value(&o.fit.bounds.v_s_max_veh_s)->default_value(1.0),
-       "upper bound of the saturation flow v_s, veh/s")
-      ("min-samples", po::value(&o.fit.min_samples)->default_value(6),
-       "lane-cycles with fewer 5-s samples are not fitted");
+  model.add_options()("gp-h0", po::value(&o.gp.h0)->default_value(0.5),
+                      "GP kernel variance h_0, veh^2")(
+      "gp-eta", po::value(&o.gp.eta)->default_value(1.0),
+      "GP white-noise sd eta, veh")(
+      "gp-length-scale", po::value(&o.gp.length_scale_s)->default_value(10.0),
+      "GP length scale lambda, s (paper's 2 sampling intervals = 10 s)")(
+      "v-n-max", po::value(&o.fit.bounds.v_n_max_veh_s)->default_value(0.6),
+      "upper bound of the arrival rate v_n, veh/s")(
+      "v-s-min", po::value(&o.fit.bounds.v_s_min_veh_s)->default_value(0.1),
+      "lower bound of the saturation flow v_s, veh/s")(
+      "v-s-max", po::value(&o.fit.bounds.v_s_max_veh_s)->default_value(1.0),
+      "upper bound of the saturation flow v_s, veh/s")(
+      "min-samples", po::value(&o.fit.min_samples)->default_value(6),
+      "lane-cycles with fewer 5-s samples are not fitted");
   po::options_description checks("Flags and validation");
-  checks.add_options()
-      ("rhat-threshold", po::value(&o.fit.rhat_threshold)->default_value(1.01),
-       "flag lane-cycles whose largest R-hat exceeds this")
-      ("min-ess", po::value(&o.fit.min_ess)->default_value(400.0),
-       "flag lane-cycles whose smallest bulk/tail ESS is below this, draws")
-      ("reward-draws", po::value(&o.fit.reward_draws)->default_value(200),
-       "thinned delay draws per lane-cycle behind the reward intervals")
-      ("count-capacity-factor", po::value(&d.count_capacity_factor)->default_value(1.1),
-       "reject counts above this times N_cap = L_dr k_j")
-      ("max-flow", po::value(&d.max_flow_veh_per_s)->default_value(1.0),
-       "reject flows above this rate, veh/s per lane")
-      ("timing-tolerance", po::value(&d.timing_tolerance_s)->default_value(0.5),
-       "tolerance for greens adding up to the cycle and cycle continuity, s");
-  po::options_description all("d2tsc infer: fit every lane-cycle and label "
-                              "rewards\n\nusage: d2tsc infer --intersection F "
-                              "--counts F --flows F --timing F --out DIR "
-                              "[options]");
+  checks.add_options()("rhat-threshold",
+                       po::value(&o.fit.rhat_threshold)->default_value(1.01),
+                       "flag lane-cycles whose largest R-hat exceeds this")(
+      "min-ess", po::value(&o.fit.min_ess)->default_value(400.0),
+      "flag lane-cycles whose smallest bulk/tail ESS is below this, draws")(
+      "reward-draws", po::value(&o.fit.reward_draws)->default_value(200),
+      "thinned delay draws per lane-cycle behind the reward intervals")(
+      "count-capacity-factor",
+      po::value(&d.count_capacity_factor)->default_value(1.1),
+      "reject counts above this times N_cap = L_dr k_j")(
+      "max-flow", po::value(&d.max_flow_veh_per_s)->default_value(1.0),
+      "reject flows above this rate, veh/s per lane")(
+      "timing-tolerance", po::value(&d.timing_tolerance_s)->default_value(0.5),
+      "tolerance for greens adding up to the cycle and cycle continuity, s");
+  po::options_description all(
+      "d2tsc infer: fit every lane-cycle and label "
+      "rewards\n\nusage: d2tsc infer --intersection F "
+      "--counts F --flows F --timing F --out DIR "
+      "[options]");
   all.add_options()("help,h", "show this help");
   all.add(io).add(sampler).add(model).add(checks);
 
@@ -108,7 +110,8 @@ int InferCommand(const std::vector<std::string>& args) {
   }
 
   try {
-    const std::string header = ProvenanceHeader("infer", EffectiveOptions(vm, {"help"}));
+    const std::string header =
+        ProvenanceHeader("infer", EffectiveOptions(vm, {"help"}));
     const Intersection x = ReadIntersection(intersection_path);
     RejectLog rejects;
     DetectorLogSummary read;
@@ -122,15 +125,19 @@ int InferCommand(const std::vector<std::string>& args) {
         x, cycles, o, [&](int done, int total) { bar.Update(done, total); });
     bar.Finish();
     std::filesystem::create_directories(out_dir);
-    WriteLaneCyclesCsv(out_dir + "/lane_cycles.csv", header, x, cycles, r.estimates);
+    WriteLaneCyclesCsv(out_dir + "/lane_cycles.csv", header, x, cycles,
+                       r.estimates);
     WriteRewardsCsv(out_dir + "/rewards.csv", header, r.rewards);
     rejects.WriteCsv(out_dir + "/rejects.csv", header);
     std::cerr << read.ToString();
-    std::cout << "d2tsc infer: rows read " << read.counts.read + read.flows.read + read.timing.read
-              << " = kept " << read.counts.kept + read.flows.kept + read.timing.kept
-              << " + rejected " << rejects.rejected_rows() << " (gaps " << read.gaps
-              << "); " << r.summary.ToString() << "; flow splits by time share "
-              << lcs.fallback_intervals << "; out " << out_dir << "\n";
+    std::cout << "d2tsc infer: rows read "
+              << read.counts.read + read.flows.read + read.timing.read
+              << " = kept "
+              << read.counts.kept + read.flows.kept + read.timing.kept
+              << " + rejected " << rejects.rejected_rows() << " (gaps "
+              << read.gaps << "); " << r.summary.ToString()
+              << "; flow splits by time share " << lcs.fallback_intervals
+              << "; out " << out_dir << "\n";
   } catch (const InputError& e) {
     std::cerr << "d2tsc infer: " << e.what() << "\n";
     return 1;

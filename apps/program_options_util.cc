@@ -16,11 +16,16 @@ std::vector<std::string> EffectiveOptions(
     const boost::any& a = value.value();
     std::ostringstream s;
     s << "--" << name;
-    if (const auto* v = boost::any_cast<int>(&a)) s << ' ' << *v;
-    else if (const auto* v = boost::any_cast<double>(&a)) s << ' ' << *v;
-    else if (const auto* v = boost::any_cast<std::uint64_t>(&a)) s << ' ' << *v;
-    else if (const auto* v = boost::any_cast<std::string>(&a)) s << ' ' << *v;
-    else if (const auto* v = boost::any_cast<bool>(&a)) s << ' ' << (*v ? "true" : "false");
+    if (const auto* v = boost::any_cast<int>(&a))
+      s << ' ' << *v;
+    else if (const auto* v = boost::any_cast<double>(&a))
+      s << ' ' << *v;
+    else if (const auto* v = boost::any_cast<std::uint64_t>(&a))
+      s << ' ' << *v;
+    else if (const auto* v = boost::any_cast<std::string>(&a))
+      s << ' ' << *v;
+    else if (const auto* v = boost::any_cast<bool>(&a))
+      s << ' ' << (*v ? "true" : "false");
     out.push_back(s.str());
   }
   return out;
@@ -28,7 +33,8 @@ std::vector<std::string> EffectiveOptions(
 
 std::string ProvenanceHeader(const std::string& command,
                              const std::vector<std::string>& args) {
-  std::string h = "# d2tsc " + std::string(D2TSC_VERSION) + " " + command + "\n# options:";
+  std::string h =
+      "# d2tsc " + std::string(D2TSC_VERSION) + " " + command + "\n# options:";
   for (const std::string& a : args) h += " " + a;
   return h + "\n";
 }

@@ -15,15 +15,18 @@ ProgressBar::ProgressBar(std::string label, std::string unit)
 void ProgressBar::Update(int done, int total) {
   if (!enabled_ || total <= 0) return;
   const double s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_)
+          .count();
   const double rate = s > 0 ? done / s : 0.0;
   const double eta = rate > 0 ? (total - done) / rate : 0.0;
   const int width = 30;
-  const int filled = static_cast<int>(width * static_cast<double>(done) / total);
+  const int filled =
+      static_cast<int>(width * static_cast<double>(done) / total);
   std::string bar(filled, '#');
   bar.resize(width, '.');
-  std::fprintf(stderr, "\r%s [%s] %d/%d %s  %.0f %s/s  ETA %.0f s   ", label_.c_str(),
-               bar.c_str(), done, total, unit_.c_str(), rate, unit_.c_str(), eta);
+  std::fprintf(stderr, "\r%s [%s] %d/%d %s  %.0f %s/s  ETA %.0f s   ",
+               label_.c_str(), bar.c_str(), done, total, unit_.c_str(), rate,
+               unit_.c_str(), eta);
   drawn_ = true;
 }
 

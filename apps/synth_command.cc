@@ -15,16 +15,18 @@ int SynthCommand(const std::vector<std::string>& args) {
   std::string out_dir;
   po::options_description all(
       "d2tsc synth: write a model-generated 4-arm, 17-lane intersection day:\n"
-      "intersection.json, counts.csv, flows.csv, timing.csv and the model truth\n"
+      "intersection.json, counts.csv, flows.csv, timing.csv and the model "
+      "truth\n"
       "truth_lane_cycles.csv\n\nusage: d2tsc synth --out DIR [options]");
-  all.add_options()
-      ("help,h", "show this help")
-      ("out", po::value(&out_dir)->required(), "output directory (created)")
-      ("hours", po::value(&o.hours)->default_value(24.0), "length of the day, h")
-      ("start", po::value(&o.start_s)->default_value(0.0), "first second of the data, s")
-      ("seed", po::value(&o.seed)->default_value(1), "seed of all randomness")
-      ("demand-scale", po::value(&o.demand_scale)->default_value(1.0),
-       "multiplies every lane's arrival rate");
+  all.add_options()("help,h", "show this help")(
+      "out", po::value(&out_dir)->required(), "output directory (created)")(
+      "hours", po::value(&o.hours)->default_value(24.0),
+      "length of the day, h")("start",
+                              po::value(&o.start_s)->default_value(0.0),
+                              "first second of the data, s")(
+      "seed", po::value(&o.seed)->default_value(1), "seed of all randomness")(
+      "demand-scale", po::value(&o.demand_scale)->default_value(1.0),
+      "multiplies every lane's arrival rate");
   po::variables_map vm;
   try {
     po::store(po::command_line_parser(args).options(all).run(), vm);
@@ -38,10 +40,11 @@ int SynthCommand(const std::vector<std::string>& args) {
     std::cerr << "d2tsc synth: " << e.what() << "\n\n" << all << "\n";
     return 2;
   }
-  const SyntheticDaySummary s = WriteSyntheticDay(FourArmIntersection(), o, out_dir);
+  const SyntheticDaySummary s =
+      WriteSyntheticDay(FourArmIntersection(), o, out_dir);
   std::cout << "d2tsc synth: " << s.cycles << " cycles, " << s.lane_cycles
-            << " lane-cycles, " << s.count_rows << " count rows, " << s.flow_rows
-            << " flow rows -> " << out_dir << "\n";
+            << " lane-cycles, " << s.count_rows << " count rows, "
+            << s.flow_rows << " flow rows -> " << out_dir << "\n";
   return 0;
 }
 

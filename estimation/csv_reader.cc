@@ -14,8 +14,10 @@ std::vector<std::string_view> Split(std::string_view line) {
   while (true) {
     size_t comma = line.find(',', start);
     std::string_view f = line.substr(start, comma - start);
-    while (!f.empty() && (f.front() == ' ' || f.front() == '\t')) f.remove_prefix(1);
-    while (!f.empty() && (f.back() == ' ' || f.back() == '\t')) f.remove_suffix(1);
+    while (!f.empty() && (f.front() == ' ' || f.front() == '\t'))
+      f.remove_prefix(1);
+    while (!f.empty() && (f.back() == ' ' || f.back() == '\t'))
+      f.remove_suffix(1);
     out.push_back(f);
     if (comma == std::string_view::npos) break;
     start = comma + 1;
@@ -50,14 +52,17 @@ void CsvReader::RequireHeader(const std::vector<std::string>& expected) const {
     const std::string got = i < header_.size() ? header_[i] : "";
     const std::string want = i < expected.size() ? expected[i] : "";
     if (got != want)
-      throw InputError(path_, line_, std::to_string(i + 1), got,
-                       "header must be '" + [&] {
-                         std::string s;
-                         for (size_t j = 0; j < expected.size(); ++j)
-                           s += (j ? "," : "") + expected[j];
-                         return s;
-                       }() + "'; column " + std::to_string(i + 1) +
-                           " should be '" + want + "'");
+      throw InputError(
+          path_, line_, std::to_string(i + 1), got,
+          "header must be '" +
+              [&] {
+                std::string s;
+                for (size_t j = 0; j < expected.size(); ++j)
+                  s += (j ? "," : "") + expected[j];
+                return s;
+              }() +
+              "'; column " + std::to_string(i + 1) + " should be '" + want +
+              "'");
   }
 }
 

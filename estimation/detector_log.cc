@@ -46,7 +46,8 @@ std::string DetectorLogSummary::ToString() const {
 
 std::vector<std::string> TimingHeader(int phases) {
   std::vector<std::string> h = {"cycle_start_s", "cycle_s", "phase_order"};
-  for (int p = 1; p <= phases; ++p) h.push_back("green_" + std::to_string(p) + "_s");
+  for (int p = 1; p <= phases; ++p)
+    h.push_back("green_" + std::to_string(p) + "_s");
   h.push_back("yellow_s");
   h.push_back("all_red_s");
   return h;
@@ -82,9 +83,9 @@ bool CheckSeriesRow(const CsvReader& csv, const Intersection& x,
     return false;
   }
   if (row->time < prev) {
-    rejects->Add(f, csv.line(), RejectReason::kUnsortedTime,
-                 "lane=" + lane_id + " time=" + Num(row->time) +
-                     " after " + Num(prev));
+    rejects->Add(
+        f, csv.line(), RejectReason::kUnsortedTime,
+        "lane=" + lane_id + " time=" + Num(row->time) + " after " + Num(prev));
     return false;
   }
   if (row->value < 0) {
@@ -113,8 +114,8 @@ void ReadCounts(const Intersection& x, const std::string& path,
     ++s->read;
     SeriesRow row;
     if (!CheckSeriesRow(csv, x, last, rejects, &row)) continue;
-    const double cap =
-        std::floor(o.count_capacity_factor * x.lanes[row.lane].capacity_veh() + 1e-9);
+    const double cap = std::floor(
+        o.count_capacity_factor * x.lanes[row.lane].capacity_veh() + 1e-9);
     if (row.value > cap) {
       rejects->Add(path, csv.line(), RejectReason::kAboveCapacity,
                    "lane=" + x.lanes[row.lane].id + " count=" + Num(row.value) +
@@ -149,9 +150,9 @@ void ReadFlows(const Intersection& x, const std::string& path,
     if (!CheckSeriesRow(csv, x, last, rejects, &row)) continue;
     const std::string& id = x.lanes[row.lane].id;
     if (row.value > max_flow) {
-      rejects->Add(path, csv.line(), RejectReason::kAboveCapacity,
-                   "lane=" + id + " flow=" + Num(row.value) + " above " +
-                       Num(max_flow));
+      rejects->Add(
+          path, csv.line(), RejectReason::kAboveCapacity,
+          "lane=" + id + " flow=" + Num(row.value) + " above " + Num(max_flow));
       continue;
     }
     if (std::isfinite(last[row.lane]) &&
@@ -208,9 +209,9 @@ void ReadTiming(const Intersection& x, const std::string& path,
     }
     if (!(c.cycle_s > 0) || !(min_green > 0) || c.yellow_s < 0 ||
         c.all_red_s < 0) {
-      rejects->Add(path, c.line, RejectReason::kNonPositiveDuration,
-                   at + "cycle=" + Num(c.cycle_s) + " min green=" +
-                       Num(min_green));
+      rejects->Add(
+          path, c.line, RejectReason::kNonPositiveDuration,
+          at + "cycle=" + Num(c.cycle_s) + " min green=" + Num(min_green));
       continue;
     }
     if (std::abs(total - c.cycle_s) > o.timing_tolerance_s) {
@@ -220,16 +221,17 @@ void ReadTiming(const Intersection& x, const std::string& path,
       continue;
     }
     if (c.start_s == (log->cycles.empty() ? NAN : log->cycles.back().start_s)) {
-      rejects->Add(path, c.line, RejectReason::kDuplicateTime, at + "duplicate");
+      rejects->Add(path, c.line, RejectReason::kDuplicateTime,
+                   at + "duplicate");
       continue;
     }
     if (c.start_s < prev_end - o.timing_tolerance_s) {
-      rejects->Add(path, c.line,
-                   log->cycles.empty() || c.start_s > log->cycles.back().start_s
-                       ? RejectReason::kOverlap
-                       : RejectReason::kUnsortedTime,
-                   at + "starts before the previous cycle ends at " +
-                       Num(prev_end));
+      rejects->Add(
+          path, c.line,
+          log->cycles.empty() || c.start_s > log->cycles.back().start_s
+              ? RejectReason::kOverlap
+              : RejectReason::kUnsortedTime,
+          at + "starts before the previous cycle ends at " + Num(prev_end));
       continue;
     }
     if (c.start_s > prev_end + o.timing_tolerance_s && std::isfinite(prev_end))
@@ -256,9 +258,11 @@ DetectorLog ReadDetectorLog(const Intersection& intersection,
   log.counts.resize(intersection.lanes.size());
   log.flows.resize(intersection.lanes.size());
   const int gaps_before = rejects->gaps();
-  ReadCounts(intersection, counts_path, options, &log, rejects, &summary->counts);
+  ReadCounts(intersection, counts_path, options, &log, rejects,
+             &summary->counts);
   ReadFlows(intersection, flows_path, options, &log, rejects, &summary->flows);
-  ReadTiming(intersection, timing_path, options, &log, rejects, &summary->timing);
+  ReadTiming(intersection, timing_path, options, &log, rejects,
+             &summary->timing);
   summary->gaps = rejects->gaps() - gaps_before;
   return log;
 }

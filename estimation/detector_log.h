@@ -20,11 +20,11 @@ namespace d2tsc {
 struct CycleTiming {
   double start_s = 0.0;
   double cycle_s = 0.0;
-  int phase_order = 0;           // index into Intersection::phase_orders
-  std::vector<double> green_s;   // by position in the order
+  int phase_order = 0;          // index into Intersection::phase_orders
+  std::vector<double> green_s;  // by position in the order
   double yellow_s = 0.0;
   double all_red_s = 0.0;
-  int line = 0;                  // line in timing.csv
+  int line = 0;  // line in timing.csv
 
   double end_s() const { return start_s + cycle_s; }
   // Start of the green of the phase at `position`, absolute time in s.

@@ -13,12 +13,12 @@ class DetectorLogTest : public ::testing::Test {
   void SetUp() override {
     dir_ = testing::ScratchDir();
     x_ = ParseIntersection(testing::kTwoLaneJson, "x.json");
-    flows_ = testing::WriteFile(dir_, "flows.csv",
-                                "interval_start_s,lane,flow_veh\n0,A,10\n0,B,5\n");
-    timing_ = testing::WriteFile(
-        dir_, "timing.csv",
-        "cycle_start_s,cycle_s,phase_order,green_1_s,green_2_s,yellow_s,all_red_s\n"
-        "0,100,o,40,50,3,2\n100,100,o,40,50,3,2\n");
+    flows_ = testing::WriteFile(
+        dir_, "flows.csv", "interval_start_s,lane,flow_veh\n0,A,10\n0,B,5\n");
+    timing_ = testing::WriteFile(dir_, "timing.csv",
+                                 "cycle_start_s,cycle_s,phase_order,green_1_s,"
+                                 "green_2_s,yellow_s,all_red_s\n"
+                                 "0,100,o,40,50,3,2\n100,100,o,40,50,3,2\n");
   }
   DetectorLog Read(const std::string& counts, const std::string& flows,
                    const std::string& timing) {
@@ -36,22 +36,23 @@ TEST_F(DetectorLogTest, RowProblemsGoToRejectsWithReasons) {
   const std::string counts = testing::WriteFile(
       dir_, "counts.csv",
       "time_s,lane,count_veh\n"
-      "0,A,1\n"      // kept
-      "0,B,2\n"      // kept
-      "5,A,-1\n"     // negative
-      "5,B,2.5\n"    // non-integer
-      "10,A,99\n"    // above capacity (N_cap 20, factor 1.1 -> 22)
-      "10,B,3\n"     // kept
-      "10,B,4\n"     // duplicate
-      "7,B,4\n"      // unsorted
-      "15,Q,1\n"     // unknown lane
-      "15,A,22\n"    // kept: exactly at the limit
-      "30,A,0\n");   // kept, after a gap
+      "0,A,1\n"     // kept
+      "0,B,2\n"     // kept
+      "5,A,-1\n"    // negative
+      "5,B,2.5\n"   // non-integer
+      "10,A,99\n"   // above capacity (N_cap 20, factor 1.1 -> 22)
+      "10,B,3\n"    // kept
+      "10,B,4\n"    // duplicate
+      "7,B,4\n"     // unsorted
+      "15,Q,1\n"    // unknown lane
+      "15,A,22\n"   // kept: exactly at the limit
+      "30,A,0\n");  // kept, after a gap
   const DetectorLog log = Read(counts, flows_, timing_);
   EXPECT_EQ(summary_.counts.read, 11);
   EXPECT_EQ(summary_.counts.kept, 5);
   EXPECT_EQ(summary_.counts.rejected, 6);
-  EXPECT_EQ(summary_.counts.read, summary_.counts.kept + summary_.counts.rejected);
+  EXPECT_EQ(summary_.counts.read,
+            summary_.counts.kept + summary_.counts.rejected);
   const auto by = rejects_.CountByReason();
   EXPECT_EQ(by.at("negative_value"), 1);
   EXPECT_EQ(by.at("non_integer_value"), 1);
@@ -72,16 +73,17 @@ TEST_F(DetectorLogTest, RowProblemsGoToRejectsWithReasons) {
 TEST_F(DetectorLogTest, TimingRowsThatDoNotAddUpAreRejected) {
   const std::string counts =
       testing::WriteFile(dir_, "counts.csv", "time_s,lane,count_veh\n0,A,1\n");
-  const std::string timing = testing::WriteFile(
-      dir_, "timing2.csv",
-      "cycle_start_s,cycle_s,phase_order,green_1_s,green_2_s,yellow_s,all_red_s\n"
-      "0,100,o,40,50,3,2\n"
-      "100,100,o,40,40,3,2\n"   // 90 != 100
-      "100,100,zz,40,50,3,2\n"  // unknown order
-      "100,100,o,0,90,3,2\n"    // zero green
-      "100,100,o,40,50,3,2\n"   // kept
-      "150,100,o,40,50,3,2\n"   // overlaps
-      "400,100,o,40,50,3,2\n"); // kept after a gap
+  const std::string timing =
+      testing::WriteFile(dir_, "timing2.csv",
+                         "cycle_start_s,cycle_s,phase_order,green_1_s,green_2_"
+                         "s,yellow_s,all_red_s\n"
+                         "0,100,o,40,50,3,2\n"
+                         "100,100,o,40,40,3,2\n"    // 90 != 100
+                         "100,100,zz,40,50,3,2\n"   // unknown order
+                         "100,100,o,0,90,3,2\n"     // zero green
+                         "100,100,o,40,50,3,2\n"    // kept
+                         "150,100,o,40,50,3,2\n"    // overlaps
+                         "400,100,o,40,50,3,2\n");  // kept after a gap
   const DetectorLog log = Read(counts, flows_, timing);
   EXPECT_EQ(summary_.timing.read, 7);
   EXPECT_EQ(summary_.timing.kept, 3);

@@ -26,7 +26,8 @@ std::ofstream Open(const std::string& path, const std::string& header,
   std::ofstream out(path);
   if (!out) throw InputError(path, 0, "", "", "cannot write file");
   out << header;
-  for (const auto& [name, doc] : columns) out << "# " << name << ": " << doc << "\n";
+  for (const auto& [name, doc] : columns)
+    out << "# " << name << ": " << doc << "\n";
   for (size_t i = 0; i < columns.size(); ++i)
     out << (i ? "," : "") << columns[i].first;
   out << "\n";
@@ -62,26 +63,38 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
       {"phase_order", "phase order of the cycle holding the green"},
       {"interval_start_s", "reward interval holding the cycle's midpoint, s"},
       {"samples", "5-s count samples in the cycle"},
-      {"cycle_flow_veh", "cycle flow x^{f,c} split from the interval flows, veh"},
+      {"cycle_flow_veh",
+       "cycle flow x^{f,c} split from the interval flows, veh"},
       {"status", "ok, or why the lane-cycle was not fitted"},
   };
   AddSummaryColumns(&cols, "v_n_veh_s", "the arrival rate v_n, veh/s");
   AddSummaryColumns(&cols, "v_s_veh_s", "the saturation flow v_s, veh/s");
   AddSummaryColumns(&cols, "xi0_veh", "the initial count xi_0, veh");
-  AddSummaryColumns(&cols, "max_queue_m", "the max queue length (shockwave), m");
-  AddSummaryColumns(&cols, "delay_veh_s", "the lane's total delay in the cycle, veh s");
+  AddSummaryColumns(&cols, "max_queue_m",
+                    "the max queue length (shockwave), m");
+  AddSummaryColumns(&cols, "delay_veh_s",
+                    "the lane's total delay in the cycle, veh s");
   const char* names[] = {"v_n", "v_s", "xi0", "delay"};
   for (const char* n : names) {
-    cols.push_back({std::string("rhat_") + n, std::string("rank-normalised split R-hat of ") + n});
-    cols.push_back({std::string("ess_bulk_") + n, std::string("bulk ESS of ") + n});
-    cols.push_back({std::string("ess_tail_") + n, std::string("tail ESS of ") + n});
+    cols.push_back({std::string("rhat_") + n,
+                    std::string("rank-normalised split R-hat of ") + n});
+    cols.push_back(
+        {std::string("ess_bulk_") + n, std::string("bulk ESS of ") + n});
+    cols.push_back(
+        {std::string("ess_tail_") + n, std::string("tail ESS of ") + n});
   }
   cols.push_back({"acceptance", "MH acceptance rate after warm-up"});
   cols.push_back({"draws", "posterior draws summarised"});
-  cols.push_back({"nonfinite", "likelihood evaluations that were NaN (rejected)"});
-  cols.push_back({"oversaturated_share", "share of draws whose queue outlasts the cycle"});
-  cols.push_back({"beyond_range_share", "share of draws with max queue beyond the detection range"});
-  cols.push_back({"flags", "semicolon-separated flags: oversaturated, beyond_range, rhat, low_ess, count_gap, flow_fallback, nonfinite, few_accepted"});
+  cols.push_back(
+      {"nonfinite", "likelihood evaluations that were NaN (rejected)"});
+  cols.push_back(
+      {"oversaturated_share", "share of draws whose queue outlasts the cycle"});
+  cols.push_back({"beyond_range_share",
+                  "share of draws with max queue beyond the detection range"});
+  cols.push_back(
+      {"flags",
+       "semicolon-separated flags: oversaturated, beyond_range, rhat, low_ess, "
+       "count_gap, flow_fallback, nonfinite, few_accepted"});
   std::ofstream out = Open(path, header, cols);
   for (size_t i = 0; i < cycles.size(); ++i) {
     const LaneCycle& c = cycles[i];
@@ -111,12 +124,14 @@ void WriteRewardsCsv(const std::string& path, const std::string& header,
                      const std::vector<IntervalReward>& rewards) {
   Columns cols = {
       {"interval_start_s", "start of the flow interval, s"},
-      {"lane_cycles", "signalized lane-cycles whose midpoint is in the interval"},
+      {"lane_cycles",
+       "signalized lane-cycles whose midpoint is in the interval"},
       {"fitted", "of which fitted and used"},
       {"flagged", "of the fitted, with any flag"},
       {"flow_veh", "sum of the fitted lane-cycles' cycle flows, veh"},
   };
-  AddSummaryColumns(&cols, "total_delay_veh_s", "the sum of lane-cycle delays, veh s");
+  AddSummaryColumns(&cols, "total_delay_veh_s",
+                    "the sum of lane-cycle delays, veh s");
   AddSummaryColumns(&cols, "reward_flow_weighted",
                     "the paper's reward sum(d x^f)/sum(x^f), veh s");
   AddSummaryColumns(&cols, "delay_per_vehicle_s", "sum(d)/sum(x^f), s/veh");

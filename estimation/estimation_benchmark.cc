@@ -20,7 +20,8 @@ LaneCycle MakeCycle(int n, const Lane& lane, const GpKernelOptions& gp) {
   c.red_s = n * 5.0 - c.green_s;
   c.flow_complete = true;
   const Theta truth{0.12, 0.5, 3.0};
-  const double clear = (truth.xi0 + truth.v_n * c.red_s) / (truth.v_s - truth.v_n);
+  const double clear =
+      (truth.xi0 + truth.v_n * c.red_s) / (truth.v_s - truth.v_n);
   c.cycle_flow_veh = clear <= c.green_s
                          ? truth.v_s * clear + truth.v_n * (c.green_s - clear)
                          : truth.v_s * c.green_s;
@@ -89,9 +90,14 @@ void BM_LaneCycleFit(benchmark::State& state) {
   const GpFactor f(c.t_s, gp);
   LaneCycleFitOptions o;  // 4 chains x 1000 iterations
   std::uint64_t seed = 1;
-  for (auto _ : state) benchmark::DoNotOptimize(FitLaneCycle(c, lane, f, o, seed++));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(FitLaneCycle(c, lane, f, o, seed++));
 }
-BENCHMARK(BM_LaneCycleFit)->Arg(24)->Arg(30)->Arg(36)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LaneCycleFit)
+    ->Arg(24)
+    ->Arg(30)
+    ->Arg(36)
+    ->Unit(benchmark::kMillisecond);
 
 // The chains alone, without summaries and diagnostics.
 void BM_LaneCycleChains(benchmark::State& state) {
@@ -105,7 +111,11 @@ void BM_LaneCycleChains(benchmark::State& state) {
     for (int k = 0; k < o.sampler.chains; ++k)
       benchmark::DoNotOptimize(RunLaneCycleChain(c, lane, f, o, seed++, k));
 }
-BENCHMARK(BM_LaneCycleChains)->Arg(24)->Arg(30)->Arg(36)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LaneCycleChains)
+    ->Arg(24)
+    ->Arg(30)
+    ->Arg(36)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace d2tsc

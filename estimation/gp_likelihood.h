@@ -51,7 +51,7 @@ class GpFactor {
 
  private:
   Eigen::MatrixXd chol_;
-  Eigen::MatrixXd whiten_;  // L^{-1}, lower triangular
+  Eigen::MatrixXd whiten_;     // L^{-1}, lower triangular
   Eigen::MatrixXd precision_;  // K^{-1}, symmetric, zero-padded
   double log_normaliser_ = 0.0;
 };

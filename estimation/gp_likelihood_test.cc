@@ -20,8 +20,9 @@ double DenseLogDensity(const std::vector<double>& t, const Eigen::VectorXd& r,
   Eigen::MatrixXd K(n, n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
-      K(i, j) = o.h0 * std::exp(-std::pow((t[i] - t[j]) / o.length_scale_s, 2)) +
-                (i == j ? o.eta * o.eta : 0.0);
+      K(i, j) =
+          o.h0 * std::exp(-std::pow((t[i] - t[j]) / o.length_scale_s, 2)) +
+          (i == j ? o.eta * o.eta : 0.0);
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(K);
   return -0.5 * r.dot(lu.inverse() * r) - 0.5 * std::log(lu.determinant()) -
          0.5 * n * std::log(2 * std::numbers::pi);
@@ -46,7 +47,8 @@ TEST_P(GpLikelihoodTest, MatchesDenseEvaluation) {
     Eigen::VectorXd rv(n);
     for (int i = 0; i < n; ++i) rv[i] = r[i] = normal(rng);
     const double want = DenseLogDensity(t, rv, o);
-    EXPECT_NEAR(f.LogDensity(r.data(), scratch.data()), want, 1e-9 * std::abs(want));
+    EXPECT_NEAR(f.LogDensity(r.data(), scratch.data()), want,
+                1e-9 * std::abs(want));
     // Whitening gives the same quadratic form.
     std::vector<double> w(n);
     f.Whiten(r.data(), w.data());
@@ -56,7 +58,8 @@ TEST_P(GpLikelihoodTest, MatchesDenseEvaluation) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Sizes, GpLikelihoodTest, ::testing::Values(1, 7, 24, 30, 36));
+INSTANTIATE_TEST_SUITE_P(Sizes, GpLikelihoodTest,
+                         ::testing::Values(1, 7, 24, 30, 36));
 
 TEST(GpFactorCacheTest, SharesFactorsByPatternNotOrigin) {
   GpFactorCache cache{GpKernelOptions{}};

@@ -132,7 +132,8 @@ Intersection ParseIntersection(const std::string& json_text,
     if (!lane_ids.insert(lane.id).second)
       r.Fail(p + "/id", jl["id"], "duplicate lane id");
     if (lane.id.find_first_of(", \t\"") != std::string::npos)
-      r.Fail(p + "/id", jl["id"], "lane id must not contain commas, blanks or quotes");
+      r.Fail(p + "/id", jl["id"],
+             "lane id must not contain commas, blanks or quotes");
     lane.approach = jl.value("approach", std::string());
     lane.movement = jl.value("movement", std::string());
     if (jl.contains("signalized")) {
@@ -251,15 +252,16 @@ std::string IntersectionToJson(const Intersection& x) {
   doc["flow_interval_s"] = x.flow_interval_s;
   doc["lanes"] = json::array();
   for (const Lane& l : x.lanes) {
-    doc["lanes"].push_back({{"id", l.id},
-                            {"approach", l.approach},
-                            {"movement", l.movement},
-                            {"signalized", l.signalized},
-                            {"detection_range_m", l.detection_range_m},
-                            {"fd",
-                             {{"jam_spacing_m", l.fd.jam_spacing_m},
-                              {"starting_wave_time_s", l.fd.starting_wave_time_s},
-                              {"free_speed_m_s", l.fd.free_speed_m_s}}}});
+    doc["lanes"].push_back(
+        {{"id", l.id},
+         {"approach", l.approach},
+         {"movement", l.movement},
+         {"signalized", l.signalized},
+         {"detection_range_m", l.detection_range_m},
+         {"fd",
+          {{"jam_spacing_m", l.fd.jam_spacing_m},
+           {"starting_wave_time_s", l.fd.starting_wave_time_s},
+           {"free_speed_m_s", l.fd.free_speed_m_s}}}});
   }
   doc["phases"] = json::array();
   for (const Phase& p : x.phases) {

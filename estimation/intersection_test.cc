@@ -58,10 +58,12 @@ TEST(IntersectionTest, UnknownLaneInPhaseIsAnError) {
 TEST(IntersectionTest, LaneWithoutGreenIsAnError) {
   std::string j = testing::kTwoLaneJson;
   j.replace(j.find("[\"P1\", \"P2\"]"), 12, "[\"P1\", \"P1\"]");
-  EXPECT_NE(ErrorOf(j).find("'A' is green in 2 phases"), std::string::npos) << ErrorOf(j);
+  EXPECT_NE(ErrorOf(j).find("'A' is green in 2 phases"), std::string::npos)
+      << ErrorOf(j);
   j = testing::kTwoLaneJson;
   j.replace(j.find("[\"P1\", \"P2\"]"), 12, "[\"P1\"]");
-  EXPECT_NE(ErrorOf(j).find("'B' is green in 0 phases"), std::string::npos) << ErrorOf(j);
+  EXPECT_NE(ErrorOf(j).find("'B' is green in 0 phases"), std::string::npos)
+      << ErrorOf(j);
 }
 
 TEST(IntersectionTest, MalformedJsonGivesLineAndColumn) {

@@ -95,7 +95,8 @@ void SplitLaneFlows(int lane, const Intersection& x, const DetectorLog& log,
     // Put the rounding residue on the largest part so that the parts add up
     // to the interval flow to the last bit it can.
     if (!parts.empty()) {
-      size_t big = std::max_element(amount.begin(), amount.end()) - amount.begin();
+      size_t big =
+          std::max_element(amount.begin(), amount.end()) - amount.begin();
       amount[big] += fi.flow_veh - assigned;
     }
     for (size_t j = 0; j < parts.size(); ++j) {
@@ -165,7 +166,8 @@ std::vector<LaneCycle> BuildLaneCycles(const Intersection& x,
       }
       if (c.end_s() - prev > gap_limit) c.count_gap = true;
       const double mid = c.start_s + 0.5 * c.cycle_s();
-      c.interval_start_s = std::floor(mid / x.flow_interval_s) * x.flow_interval_s;
+      c.interval_start_s =
+          std::floor(mid / x.flow_interval_s) * x.flow_interval_s;
       for (const FlowInterval& fi : log.flows[l])
         if (fi.start_s <= mid && mid < fi.start_s + x.flow_interval_s)
           c.interval_start_s = fi.start_s;

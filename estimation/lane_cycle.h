@@ -21,7 +21,7 @@ struct LaneCycle {
   double red_s = 0.0;       // T_r
   double green_s = 0.0;     // T_g
   int phase_order = 0;      // order of the controller cycle holding the green
-  std::vector<double> t_s;        // sample times relative to start_s
+  std::vector<double> t_s;  // sample times relative to start_s
   std::vector<double> count_veh;  // x^n at those times
   double cycle_flow_veh = 0.0;    // x^{f,c}: vehicles leaving in the cycle
   // Start of the flow interval holding the cycle's midpoint: the reward
@@ -47,10 +47,10 @@ struct IntervalSplit {
 };
 
 struct LaneCycleSummary {
-  int lane_cycles = 0;           // lane-cycles built (signalized lanes)
-  int timing_breaks = 0;         // lane-cycles not built: timing discontinuous
-  int incomplete_flow = 0;       // lane-cycles missing part of their flow
-  int fallback_intervals = 0;    // interval splits that fell back to time
+  int lane_cycles = 0;         // lane-cycles built (signalized lanes)
+  int timing_breaks = 0;       // lane-cycles not built: timing discontinuous
+  int incomplete_flow = 0;     // lane-cycles missing part of their flow
+  int fallback_intervals = 0;  // interval splits that fell back to time
   std::vector<IntervalSplit> splits;
 };
 

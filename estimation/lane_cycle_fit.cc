@@ -30,21 +30,26 @@ void LaneCycleFitOptions::Validate() const {
 
 const char* FitStatusName(FitStatus status) {
   switch (status) {
-    case FitStatus::kOk: return "ok";
-    case FitStatus::kTooFewSamples: return "too_few_samples";
-    case FitStatus::kIncompleteFlow: return "incomplete_flow";
-    case FitStatus::kInitFailed: return "init_failed";
+    case FitStatus::kOk:
+      return "ok";
+    case FitStatus::kTooFewSamples:
+      return "too_few_samples";
+    case FitStatus::kIncompleteFlow:
+      return "incomplete_flow";
+    case FitStatus::kInitFailed:
+      return "init_failed";
   }
   return "unknown";
 }
 
 std::string FlagNames(unsigned flags) {
-  static const char* kNames[] = {"oversaturated", "beyond_range", "rhat",
-                                 "low_ess",       "count_gap",    "flow_fallback",
-                                 "nonfinite",     "few_accepted"};
+  static const char* kNames[] = {
+      "oversaturated", "beyond_range",  "rhat",      "low_ess",
+      "count_gap",     "flow_fallback", "nonfinite", "few_accepted"};
   std::string out;
   for (int b = 0; b < 8; ++b)
-    if (flags & (1u << b)) out += (out.empty() ? "" : ";") + std::string(kNames[b]);
+    if (flags & (1u << b))
+      out += (out.empty() ? "" : ";") + std::string(kNames[b]);
   return out;
 }
 
@@ -130,20 +135,23 @@ LaneCycleEstimate SummarizeLaneCycle(const LaneCycle& cycle, const Lane& lane,
   // the burn-in share of iterations.
   const int m = static_cast<int>(chains.size());
   const int total = static_cast<int>(chains[0].draws.size());
-  const int skip = o.sampler.paper
-                       ? static_cast<int>(total * o.sampler.paper_burn_in_fraction)
-                       : 0;
+  const int skip =
+      o.sampler.paper
+          ? static_cast<int>(total * o.sampler.paper_burn_in_fraction)
+          : 0;
   const int n = total - skip;
   std::vector<double> diag_values(4 * static_cast<size_t>(m) * n);
-  auto slot = [&](int q) { return diag_values.data() + static_cast<size_t>(q) * m * n; };
+  auto slot = [&](int q) {
+    return diag_values.data() + static_cast<size_t>(q) * m * n;
+  };
   std::vector<double> queue;  // max queue of each summarised draw
   int over = 0, beyond = 0;   // draws oversaturated / beyond the range
   if (!o.sampler.paper) queue.resize(static_cast<size_t>(m) * n);
   for (int c = 0; c < m; ++c)
     for (int i = 0; i < n; ++i) {
       const Point3& x = chains[c].draws[skip + i];
-      const QueueDelay qd =
-          ShockwaveQueueDelay({x[0], x[1], x[2]}, cycle.red_s, cycle.cycle_s(), lane);
+      const QueueDelay qd = ShockwaveQueueDelay({x[0], x[1], x[2]}, cycle.red_s,
+                                                cycle.cycle_s(), lane);
       const size_t k = static_cast<size_t>(c) * n + i;
       slot(0)[k] = x[0];
       slot(1)[k] = x[1];
@@ -174,8 +182,8 @@ LaneCycleEstimate SummarizeLaneCycle(const LaneCycle& cycle, const Lane& lane,
                                 : ConvergenceDiagnostics{NAN, NAN, NAN};
     std::vector<Point3> pool;
     for (const ChainOutput& c : chains) {
-      const size_t drop = static_cast<size_t>(
-          c.accepted_states.size() * o.sampler.paper_burn_in_fraction);
+      const size_t drop = static_cast<size_t>(c.accepted_states.size() *
+                                              o.sampler.paper_burn_in_fraction);
       pool.insert(pool.end(), c.accepted_states.begin() + drop,
                   c.accepted_states.end());
     }
@@ -210,8 +218,10 @@ LaneCycleEstimate SummarizeLaneCycle(const LaneCycle& cycle, const Lane& lane,
   e.delay_draws.resize(keep);
   for (int j = 0; j < keep; ++j)
     e.delay_draws[j] = pool_delay[static_cast<size_t>(j) * pool_size / keep];
-  e.oversaturated_share = pool_size ? static_cast<double>(over) / pool_size : 0.0;
-  e.beyond_range_share = pool_size ? static_cast<double>(beyond) / pool_size : 0.0;
+  e.oversaturated_share =
+      pool_size ? static_cast<double>(over) / pool_size : 0.0;
+  e.beyond_range_share =
+      pool_size ? static_cast<double>(beyond) / pool_size : 0.0;
   e.max_queue_m = Summarize(queue);
 
   if (e.oversaturated_share > 0.5) e.flags |= kFlagOversaturated;
@@ -231,7 +241,8 @@ LaneCycleEstimate FitLaneCycle(const LaneCycle& cycle, const Lane& lane,
   std::vector<ChainOutput> chains;
   if (PrecheckLaneCycle(cycle, options) == FitStatus::kOk)
     for (int c = 0; c < options.sampler.chains; ++c)
-      chains.push_back(RunLaneCycleChain(cycle, lane, factor, options, run_seed, c));
+      chains.push_back(
+          RunLaneCycleChain(cycle, lane, factor, options, run_seed, c));
   return SummarizeLaneCycle(cycle, lane, chains, options);
 }
 

@@ -64,7 +64,8 @@ TEST(LaneCycleFitTest, NinetyPercentIntervalsCoverTheTruth) {
     const LaneCycleEstimate e = FitLaneCycle(s.cycle, lane, f, o, k);
     ASSERT_EQ(e.status, FitStatus::kOk);
     const double delay =
-        ShockwaveQueueDelay(s.truth, s.cycle.red_s, s.cycle.cycle_s(), lane).delay_veh_s;
+        ShockwaveQueueDelay(s.truth, s.cycle.red_s, s.cycle.cycle_s(), lane)
+            .delay_veh_s;
     cover[0] += Covers(e.v_n, s.truth.v_n);
     cover[1] += Covers(e.v_s, s.truth.v_s);
     cover[2] += Covers(e.xi0, s.truth.xi0);
@@ -92,8 +93,8 @@ TEST(LaneCycleFitTest, RhatFlagsShortChainsStartedFarApart) {
   o.sampler.initial_step_fraction = 0.002;
   const CycleLikelihood target(s.cycle, lane, f);
   const Box box = ThetaBox(lane, o.bounds);
-  const Point3 starts[4] = {{0.01, 0.2, 1}, {0.5, 0.95, 19}, {0.05, 0.9, 10},
-                            {0.3, 0.4, 2}};
+  const Point3 starts[4] = {
+      {0.01, 0.2, 1}, {0.5, 0.95, 19}, {0.05, 0.9, 10}, {0.3, 0.4, 2}};
   std::vector<ChainOutput> chains;
   for (int c = 0; c < 4; ++c)
     chains.push_back(RunChain(target, box, o.sampler, 11 + c, &starts[c]));
@@ -103,7 +104,8 @@ TEST(LaneCycleFitTest, RhatFlagsShortChainsStartedFarApart) {
   EXPECT_TRUE(bad.flags & kFlagLowEss);
 
   // The default sampler on the same cycle converges.
-  const LaneCycleEstimate good = FitLaneCycle(s.cycle, lane, f, LaneCycleFitOptions{}, 1);
+  const LaneCycleEstimate good =
+      FitLaneCycle(s.cycle, lane, f, LaneCycleFitOptions{}, 1);
   EXPECT_LT(good.rhat_max, 1.05);
   EXPECT_FALSE(good.flags & kFlagRhat && good.rhat_max > 1.05);
 }
@@ -153,7 +155,8 @@ TEST(LaneCycleFitTest, TooFewSamplesIsReportedNotFitted) {
   c.t_s = {2.5, 7.5};
   c.count_veh = {1, 1};
   const GpFactor f(c.t_s, GpKernelOptions{});
-  const LaneCycleEstimate e = FitLaneCycle(c, lane, f, LaneCycleFitOptions{}, 1);
+  const LaneCycleEstimate e =
+      FitLaneCycle(c, lane, f, LaneCycleFitOptions{}, 1);
   EXPECT_EQ(e.status, FitStatus::kTooFewSamples);
 }
 
@@ -166,14 +169,15 @@ TEST(LaneCycleFitTest, FlagsOversaturationAndQueueBeyondRange) {
   c.flow_complete = true;
   c.cycle_flow_veh = 15;
   const Theta truth{0.45, 0.5, 18};
-  const QueueModel m({c.red_s, c.green_s, c.cycle_flow_veh, lane.capacity_veh(), 25},
-                     truth);
+  const QueueModel m(
+      {c.red_s, c.green_s, c.cycle_flow_veh, lane.capacity_veh(), 25}, truth);
   for (double t = 2.5; t < c.cycle_s(); t += 5) {
     c.t_s.push_back(t);
     c.count_veh.push_back(m.Count(t));
   }
   const GpFactor f(c.t_s, GpKernelOptions{});
-  const LaneCycleEstimate e = FitLaneCycle(c, lane, f, LaneCycleFitOptions{}, 1);
+  const LaneCycleEstimate e =
+      FitLaneCycle(c, lane, f, LaneCycleFitOptions{}, 1);
   ASSERT_EQ(e.status, FitStatus::kOk);
   EXPECT_TRUE(e.flags & kFlagBeyondRange) << FlagNames(e.flags);
   EXPECT_GT(e.max_queue_m.q50, lane.detection_range_m);

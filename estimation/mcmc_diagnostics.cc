@@ -18,7 +18,8 @@ std::vector<double> Split(const ChainDraws& d, int* chains, int* n) {
   out.reserve(2 * d.chains * half);
   for (int c = 0; c < d.chains; ++c) {
     for (int i = 0; i < half; ++i) out.push_back(d.at(c, i));
-    for (int i = d.per_chain - half; i < d.per_chain; ++i) out.push_back(d.at(c, i));
+    for (int i = d.per_chain - half; i < d.per_chain; ++i)
+      out.push_back(d.at(c, i));
   }
   *chains = 2 * d.chains;
   *n = half;
@@ -76,8 +77,8 @@ double Ess(const std::vector<double>& x, int m, int n) {
     double acov = 0.0;
     for (int c = 0; c < m; ++c) {
       const double* v = centred.data() + c * n;
-      acov += Eigen::Map<const Eigen::VectorXd>(v, n - t)
-                  .dot(Eigen::Map<const Eigen::VectorXd>(v + t, n - t));
+      acov += Eigen::Map<const Eigen::VectorXd>(v, n - t).dot(
+          Eigen::Map<const Eigen::VectorXd>(v + t, n - t));
     }
     acov /= static_cast<double>(m) * n;
     return 1.0 - (W - acov) / var_plus;
@@ -132,10 +133,12 @@ std::vector<double> RankNormalise(const std::vector<double>& x) {
   const size_t S = x.size();
   std::vector<size_t> order(S);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return x[a] < x[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return x[a] < x[b]; });
   std::vector<double> z(S);
-  ScoreSorted(S, [&](size_t k) { return x[order[k]]; },
-              [&](size_t k) { return order[k]; }, &z);
+  ScoreSorted(
+      S, [&](size_t k) { return x[order[k]]; },
+      [&](size_t k) { return order[k]; }, &z);
   return z;
 }
 
@@ -215,7 +218,8 @@ QuantitySummary SummarizeDraws(const ChainDraws& d) {
   std::vector<std::pair<double, int>> sorted;
   sorted.reserve(all);
   for (const auto& [value, r] : runs)
-    for (int j = 0; j < run_length[r]; ++j) sorted.push_back({value, run_start[r] + j});
+    for (int j = 0; j < run_length[r]; ++j)
+      sorted.push_back({value, run_start[r] + j});
   std::vector<double> values(all);
   double sum = 0.0;
   for (size_t k = 0; k < all; ++k) {
@@ -262,8 +266,9 @@ QuantitySummary SummarizeDraws(const ChainDraws& d) {
     return out;
   }
   std::vector<double> z(S), zf(S);
-  ScoreSorted(S, [&](size_t k) { return inc_value[k]; },
-              [&](size_t k) { return inc_slot[k]; }, &z);
+  ScoreSorted(
+      S, [&](size_t k) { return inc_value[k]; },
+      [&](size_t k) { return inc_slot[k]; }, &z);
   // Folded values |x - median| in increasing order: merge the values below
   // the median (walking down) with those above it (walking up).
   const double med = Quantile(inc_value, 0.5);
@@ -279,8 +284,9 @@ QuantitySummary SummarizeDraws(const ChainDraws& d) {
       folded_order.push_back(hi++);
     }
   }
-  ScoreSorted(S, [&](size_t k) { return std::abs(inc_value[folded_order[k]] - med); },
-              [&](size_t k) { return inc_slot[folded_order[k]]; }, &zf);
+  ScoreSorted(
+      S, [&](size_t k) { return std::abs(inc_value[folded_order[k]] - med); },
+      [&](size_t k) { return inc_slot[folded_order[k]]; }, &zf);
   g.rhat = std::max(Rhat(z, sm, half), Rhat(zf, sm, half));
   g.ess_bulk = Ess(z, sm, half);
   const double q05 = Quantile(inc_value, 0.05), q95 = Quantile(inc_value, 0.95);

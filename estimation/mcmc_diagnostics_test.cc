@@ -61,7 +61,8 @@ TEST(McmcDiagnosticsTest, ScaleDifferenceIsCaughtByFolding) {
   std::normal_distribution<double> normal;
   std::vector<double> x;
   for (int c = 0; c < 4; ++c)
-    for (int i = 0; i < 1000; ++i) x.push_back(normal(rng) * (c < 2 ? 1.0 : 4.0));
+    for (int i = 0; i < 1000; ++i)
+      x.push_back(normal(rng) * (c < 2 ? 1.0 : 4.0));
   EXPECT_GT(Diagnose({x.data(), 4, 1000}).rhat, 1.05);
 }
 

@@ -1,9 +1,9 @@
 #include "estimation/mh_sampler.h"
 
 #include <Eigen/Cholesky>
-#include <cmath>
 #include <boost/random/normal_distribution.hpp>
 #include <boost/random/uniform_01.hpp>
+#include <cmath>
 #include <random>
 
 #include "estimation/input_error.h"
@@ -42,7 +42,8 @@ void SamplerOptions::Validate() const {
     throw OptionError("paper_burn_in_fraction", "must be in [0, 1)");
   if (!(target_acceptance > 0.0 && target_acceptance < 1.0))
     throw OptionError("target_acceptance", "must be in (0, 1)");
-  if (!(global_proposal_probability >= 0.0 && global_proposal_probability < 1.0))
+  if (!(global_proposal_probability >= 0.0 &&
+        global_proposal_probability < 1.0))
     throw OptionError("global_proposal_probability", "must be in [0, 1)");
   if (!(independence_probability >= 0.0 &&
         independence_probability + global_proposal_probability < 1.0))
@@ -138,7 +139,8 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
   Eigen::Matrix3d ind_chol = Eigen::Matrix3d::Identity();
   bool have_ind = false;
   auto ind_log_q = [&](const Point3& p) {
-    const Point3 d = ind_chol.triangularView<Eigen::Lower>().solve(p - ind_mean);
+    const Point3 d =
+        ind_chol.triangularView<Eigen::Lower>().solve(p - ind_mean);
     return -0.5 * (nu + 3.0) * std::log1p(d.squaredNorm() / nu);
   };
   double lq_x = 0.0;
@@ -155,7 +157,8 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
       }
       cov /= count - 1;
       for (int d = 0; d < 3; ++d) cov(d, d) += 1e-4 * width[d] * width[d];
-      Eigen::LLT<Eigen::Matrix3d> llt(o.independence_inflation * o.independence_inflation * cov);
+      Eigen::LLT<Eigen::Matrix3d> llt(o.independence_inflation *
+                                      o.independence_inflation * cov);
       if (llt.info() == Eigen::Success) {
         ind_chol = llt.matrixL();
         have_ind = true;
@@ -168,8 +171,8 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
     // warm-up also the independence proposal, with its Hastings correction.
     const double pick = unit(rng);
     const bool independent = have_ind && pick < o.independence_probability;
-    const bool global = !independent &&
-                        pick < (have_ind ? o.independence_probability : 0.0) +
+    const bool global =
+        !independent && pick < (have_ind ? o.independence_probability : 0.0) +
                                    o.global_proposal_probability;
     Point3 y;
     double lq_y = 0.0;
@@ -182,7 +185,8 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
     } else {
       const Point3 z(normal(rng), normal(rng), normal(rng));
       y = x + step * (shape * z);
-      for (int d = 0; d < 3; ++d) y[d] = Reflect(y[d], box.lower[d], box.upper[d]);
+      for (int d = 0; d < 3; ++d)
+        y[d] = Reflect(y[d], box.lower[d], box.upper[d]);
     }
     const bool inside = (y.array() >= box.lower.array()).all() &&
                         (y.array() <= box.upper.array()).all();
@@ -200,7 +204,8 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
         // (two square roots: cheaper than pow, and the gains still sum to
         // infinity while their squares do not).
         const double r = std::sqrt(i + 1.0);
-        log_scale += ((accept ? 1.0 : 0.0) - o.target_acceptance) / (r * std::sqrt(r));
+        log_scale +=
+            ((accept ? 1.0 : 0.0) - o.target_acceptance) / (r * std::sqrt(r));
         log_scale = std::clamp(log_scale, -12.0, 3.0);
         step = std::exp(log_scale);
       }

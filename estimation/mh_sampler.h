@@ -75,10 +75,10 @@ struct ChainOutput {
   std::vector<Point3> draws;
   // Paper mode: the accepted states in order (the chain's distinct values).
   std::vector<Point3> accepted_states;
-  int proposals = 0;        // post-warm-up proposals
-  int accepted = 0;         // post-warm-up acceptances
-  int nonfinite = 0;        // proposals whose log density was NaN
-  bool init_failed = false; // no finite starting point was found
+  int proposals = 0;         // post-warm-up proposals
+  int accepted = 0;          // post-warm-up acceptances
+  int nonfinite = 0;         // proposals whose log density was NaN
+  bool init_failed = false;  // no finite starting point was found
 };
 
 // Runs one chain from a uniform random start inside the box (or from `init`

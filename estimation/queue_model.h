@@ -26,11 +26,11 @@ struct Theta {
 
 // What the model needs to know of the cycle and lane besides theta.
 struct CycleGeometry {
-  double red_s = 0.0;              // T_r
-  double green_s = 0.0;            // T_g
-  double flow_veh = 0.0;           // x^f, cycle flow
-  double capacity_veh = 20.0;      // N_cap = L_dr k_j
-  double starting_wave_s = 25.0;   // t^S
+  double red_s = 0.0;             // T_r
+  double green_s = 0.0;           // T_g
+  double flow_veh = 0.0;          // x^f, cycle flow
+  double capacity_veh = 20.0;     // N_cap = L_dr k_j
+  double starting_wave_s = 25.0;  // t^S
 };
 
 class QueueModel {
@@ -38,8 +38,8 @@ class QueueModel {
   QueueModel(const CycleGeometry& g, const Theta& theta)
       : g_(g), theta_(theta) {
     const double dv = theta.v_s - theta.v_n;
-    const double raw = dv > 0 ? (g.flow_veh - theta.v_n * g.green_s) / dv
-                              : g.green_s;
+    const double raw =
+        dv > 0 ? (g.flow_veh - theta.v_n * g.green_s) / dv : g.green_s;
     tau_ = std::clamp(raw, 0.0, g.green_s);
   }
 
@@ -48,13 +48,15 @@ class QueueModel {
   // Written with min/max instead of branches so that Evaluate vectorises.
   double Departures(double t) const {
     const double s = std::max(0.0, t - g_.red_s);
-    return theta_.v_s * std::min(s, tau_) + theta_.v_n * std::max(0.0, s - tau_);
+    return theta_.v_s * std::min(s, tau_) +
+           theta_.v_n * std::max(0.0, s - tau_);
   }
   // xi_t(theta): the expected count in the detection range at time t.
   double Count(double t) const {
     const double d = Departures(t);
     const double in_lane = Arrivals(t) - d;
-    const double newell = Departures(t - g_.starting_wave_s) - d + g_.capacity_veh;
+    const double newell =
+        Departures(t - g_.starting_wave_s) - d + g_.capacity_veh;
     return std::max(0.0, std::min(in_lane, newell));
   }
   // Fills out[i] = xi(t[i]) for n times.

@@ -8,17 +8,28 @@ namespace d2tsc {
 
 const char* RejectReasonName(RejectReason reason) {
   switch (reason) {
-    case RejectReason::kNegativeValue: return "negative_value";
-    case RejectReason::kNonIntegerValue: return "non_integer_value";
-    case RejectReason::kAboveCapacity: return "above_capacity";
-    case RejectReason::kUnknownLane: return "unknown_lane";
-    case RejectReason::kUnknownPhaseOrder: return "unknown_phase_order";
-    case RejectReason::kDuplicateTime: return "duplicate_time";
-    case RejectReason::kUnsortedTime: return "unsorted_time";
-    case RejectReason::kGreensDoNotAddUp: return "greens_do_not_add_up";
-    case RejectReason::kNonPositiveDuration: return "non_positive_duration";
-    case RejectReason::kOverlap: return "overlap";
-    case RejectReason::kGap: return "gap";
+    case RejectReason::kNegativeValue:
+      return "negative_value";
+    case RejectReason::kNonIntegerValue:
+      return "non_integer_value";
+    case RejectReason::kAboveCapacity:
+      return "above_capacity";
+    case RejectReason::kUnknownLane:
+      return "unknown_lane";
+    case RejectReason::kUnknownPhaseOrder:
+      return "unknown_phase_order";
+    case RejectReason::kDuplicateTime:
+      return "duplicate_time";
+    case RejectReason::kUnsortedTime:
+      return "unsorted_time";
+    case RejectReason::kGreensDoNotAddUp:
+      return "greens_do_not_add_up";
+    case RejectReason::kNonPositiveDuration:
+      return "non_positive_duration";
+    case RejectReason::kOverlap:
+      return "overlap";
+    case RejectReason::kGap:
+      return "gap";
   }
   return "unknown";
 }

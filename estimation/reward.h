@@ -17,9 +17,9 @@ namespace d2tsc {
 
 struct IntervalReward {
   double interval_start_s = 0.0;
-  int lane_cycles = 0;  // lane-cycles in the interval
-  int fitted = 0;       // of which fitted and used
-  int flagged = 0;      // of the fitted, with any flag
+  int lane_cycles = 0;    // lane-cycles in the interval
+  int fitted = 0;         // of which fitted and used
+  int flagged = 0;        // of the fitted, with any flag
   double flow_veh = 0.0;  // sum of cycle flows of the fitted lane-cycles
   PosteriorSummary total_delay_veh_s;
   PosteriorSummary reward_flow_weighted;  // the paper's r_t

@@ -46,18 +46,18 @@ void ParallelFor(int n, int threads, Fn fn) {
 
 }  // namespace
 
-RewardInferenceResult InferRewards(const Intersection& x,
-                                   const std::vector<LaneCycle>& cycles,
-                                   const RewardInferenceOptions& o,
-                                   const std::function<void(int, int)>& progress) {
+RewardInferenceResult InferRewards(
+    const Intersection& x, const std::vector<LaneCycle>& cycles,
+    const RewardInferenceOptions& o,
+    const std::function<void(int, int)>& progress) {
   o.Validate();
   const auto t0 = std::chrono::steady_clock::now();
   RewardInferenceResult result;
   const int n = static_cast<int>(cycles.size());
   result.estimates.resize(n);
-  const int threads =
-      o.threads > 0 ? o.threads
-                    : std::max(1u, std::thread::hardware_concurrency());
+  const int threads = o.threads > 0
+                          ? o.threads
+                          : std::max(1u, std::thread::hardware_concurrency());
   // Factor every timestamp pattern up front; workers only read the cache.
   GpFactorCache cache(o.gp);
   std::vector<const GpFactor*> factors(n, nullptr);
@@ -98,7 +98,9 @@ RewardInferenceResult InferRewards(const Intersection& x,
   }
   s.gp_patterns = cache.patterns();
   s.intervals = static_cast<int>(result.rewards.size());
-  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
   return result;
 }
 

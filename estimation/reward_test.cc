@@ -24,9 +24,10 @@ LaneCycleEstimate Estimate(std::vector<double> delay_draws) {
 TEST(RewardTest, FlowWeightedAndPerVehicleByHand) {
   // Interval 0: delays 100 (flow 10) and 300 (flow 30).
   //   paper: (100*10 + 300*30) / 40 = 250 veh s; per vehicle 400 / 40 = 10 s.
-  const std::vector<LaneCycle> cycles = {Cycle(0, 10), Cycle(0, 30), Cycle(300, 5)};
-  std::vector<LaneCycleEstimate> est = {Estimate({90, 110}), Estimate({300, 300}),
-                                        Estimate({50, 50})};
+  const std::vector<LaneCycle> cycles = {Cycle(0, 10), Cycle(0, 30),
+                                         Cycle(300, 5)};
+  std::vector<LaneCycleEstimate> est = {
+      Estimate({90, 110}), Estimate({300, 300}), Estimate({50, 50})};
   est[2].status = FitStatus::kTooFewSamples;  // excluded, but counted
   const std::vector<IntervalReward> r = ComputeRewards(cycles, est);
   ASSERT_EQ(r.size(), 2u);

@@ -16,7 +16,8 @@ QueueDelay ShockwaveQueueDelay(const Theta& theta, double red_s, double cycle_s,
   out.meet_time_s = (q0 + w2 * red_s) / (w2 - w1);
   if (out.meet_time_s <= cycle_s) {
     out.max_queue_m = w2 * (q0 + w1 * red_s) / (w2 - w1);
-    out.delay_veh_s = kj * 0.5 * (red_s * out.max_queue_m + q0 * out.meet_time_s);
+    out.delay_veh_s =
+        kj * 0.5 * (red_s * out.max_queue_m + q0 * out.meet_time_s);
     return out;
   }
   // Clip the queued polygon (0,0), (0,q0), (t*,q_max), (T_r,0) at t = T_c:

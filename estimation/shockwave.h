@@ -19,14 +19,14 @@
 namespace d2tsc {
 
 struct QueueDelay {
-  double max_queue_m = 0.0;   // farthest extent of the queue from the stop line
-  double delay_veh_s = 0.0;   // total delay of the lane in the cycle
-  double meet_time_s = 0.0;   // t*, from the start of the red
-  bool oversaturated = false; // t* > T_c
+  double max_queue_m = 0.0;  // farthest extent of the queue from the stop line
+  double delay_veh_s = 0.0;  // total delay of the lane in the cycle
+  double meet_time_s = 0.0;  // t*, from the start of the red
+  bool oversaturated = false;  // t* > T_c
 };
 
-QueueDelay ShockwaveQueueDelay(const Theta& theta, double red_s,
-                               double cycle_s, const Lane& lane);
+QueueDelay ShockwaveQueueDelay(const Theta& theta, double red_s, double cycle_s,
+                               const Lane& lane);
 
 }  // namespace d2tsc
 

@@ -19,7 +19,10 @@ double NumericDelay(double w1, double w2, double q0, double red, double cycle,
   for (int i = 0; i < steps && !met; ++i) {
     const double t = (i + 0.5) * dt;
     const double back = q0 + w1 * t, front = std::max(0.0, w2 * (t - red));
-    if (back <= front) met = true; else area += (back - front) * dt;
+    if (back <= front)
+      met = true;
+    else
+      area += (back - front) * dt;
   }
   return kj * area;
 }
@@ -72,8 +75,8 @@ TEST(ShockwaveTest, OversaturatedIsBoundedByCycleEnd) {
 TEST(ShockwaveTest, NoArrivalsKeepsInitialQueue) {
   const Lane lane = PaperLane();
   const QueueDelay qd = ShockwaveQueueDelay({0.0, 0.5, 4.0}, 60, 100, lane);
-  EXPECT_NEAR(qd.max_queue_m, 30.0, 1e-12);       // q0 = 4 * 7.5
-  EXPECT_NEAR(qd.meet_time_s, 65.0, 1e-12);       // (30 + 360) / 6
+  EXPECT_NEAR(qd.max_queue_m, 30.0, 1e-12);  // q0 = 4 * 7.5
+  EXPECT_NEAR(qd.meet_time_s, 65.0, 1e-12);  // (30 + 360) / 6
   EXPECT_NEAR(qd.delay_veh_s, NumericDelay(0, 6, 30, 60, 100, 1 / 7.5), 1e-2);
 }
 

@@ -26,14 +26,21 @@ Intersection FourArmIntersection() {
     bool signalized;
   };
   const Spec specs[] = {
-      {"N_L", "N", "left", true},      {"N_T1", "N", "through", true},
-      {"N_T2", "N", "through", true},  {"N_TR", "N", "through_right", true},
-      {"S_L", "S", "left", true},      {"S_T1", "S", "through", true},
-      {"S_T2", "S", "through", true},  {"S_TR", "S", "through_right", true},
-      {"E_L1", "E", "left", true},     {"E_L2", "E", "left", true},
-      {"E_T1", "E", "through", true},  {"E_T2", "E", "through", true},
+      {"N_L", "N", "left", true},
+      {"N_T1", "N", "through", true},
+      {"N_T2", "N", "through", true},
+      {"N_TR", "N", "through_right", true},
+      {"S_L", "S", "left", true},
+      {"S_T1", "S", "through", true},
+      {"S_T2", "S", "through", true},
+      {"S_TR", "S", "through_right", true},
+      {"E_L1", "E", "left", true},
+      {"E_L2", "E", "left", true},
+      {"E_T1", "E", "through", true},
+      {"E_T2", "E", "through", true},
       {"E_TR", "E", "through_right", true},
-      {"W_L", "W", "left", true},      {"W_T1", "W", "through", true},
+      {"W_L", "W", "left", true},
+      {"W_T1", "W", "through", true},
       {"W_TR", "W", "through_right", true},
       {"W_R", "W", "right", false},
   };
@@ -62,7 +69,8 @@ Intersection FourArmIntersection() {
 
 void SyntheticDayOptions::Validate() const {
   if (!(hours > 0.0)) throw OptionError("hours", "must be positive");
-  if (!(demand_scale > 0.0)) throw OptionError("demand_scale", "must be positive");
+  if (!(demand_scale > 0.0))
+    throw OptionError("demand_scale", "must be positive");
   noise.Validate();
 }
 
@@ -71,12 +79,17 @@ namespace {
 // Time-of-day demand multiplier: night trough, morning and evening peaks.
 double DemandProfile(double t_s) {
   const double h = std::fmod(t_s / 3600.0, 24.0);
-  auto bump = [&](double c, double w) { return std::exp(-std::pow((h - c) / w, 2)); };
-  return 0.25 + 1.0 * bump(8.0, 1.2) + 0.9 * bump(17.5, 1.5) + 0.35 * bump(12.5, 2.5);
+  auto bump = [&](double c, double w) {
+    return std::exp(-std::pow((h - c) / w, 2));
+  };
+  return 0.25 + 1.0 * bump(8.0, 1.2) + 0.9 * bump(17.5, 1.5) +
+         0.35 * bump(12.5, 2.5);
 }
 
 double BaseRate(const Lane& l) {
-  double r = l.movement == "left" ? 0.075 : l.movement == "through" ? 0.13 : 0.11;
+  double r = l.movement == "left"      ? 0.075
+             : l.movement == "through" ? 0.13
+                                       : 0.11;
   if (l.approach == "E" || l.approach == "W") r *= 0.85;
   return r;
 }
@@ -119,7 +132,8 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
     for (double d : demand) total += d;
     double used = 0.0;
     for (int p = 0; p < P; ++p) {
-      double g = std::max(lim.min_green_s, std::round(effective * demand[p] / total));
+      double g =
+          std::max(lim.min_green_s, std::round(effective * demand[p] / total));
       if (p == P - 1) g = effective - used;
       c.green_s.push_back(g);
       used += g;
@@ -148,12 +162,14 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
   counts << "time_s,lane,count_veh\n";
   std::vector<std::vector<double>> count_grid(x.lanes.size());
   const int samples = static_cast<int>(std::floor((end_s - o.start_s) / dt));
-  std::vector<std::vector<double>> cum_departures(x.lanes.size());  // per sample
+  std::vector<std::vector<double>> cum_departures(
+      x.lanes.size());  // per sample
   std::vector<double> sat_rate(x.lanes.size());
   for (size_t l = 0; l < x.lanes.size(); ++l) {
     std::mt19937_64 lane_rng(StreamSeed({o.seed, l, 0xfdULL}));
-    sat_rate[l] = (x.lanes[l].movement == "left" ? 0.45 : 0.52) +
-                  0.04 * std::uniform_real_distribution<double>(-1, 1)(lane_rng);
+    sat_rate[l] =
+        (x.lanes[l].movement == "left" ? 0.45 : 0.52) +
+        0.04 * std::uniform_real_distribution<double>(-1, 1)(lane_rng);
   }
   for (size_t l = 0; l < x.lanes.size(); ++l) {
     const Lane& lane = x.lanes[l];
@@ -165,7 +181,8 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
     if (!lane.signalized) {
       // Free right turn: a light random count, flows at the arrival rate.
       for (int i = 0; i < samples; ++i) {
-        const double rate = o.demand_scale * BaseRate(lane) * DemandProfile(o.start_s + i * dt);
+        const double rate =
+            o.demand_scale * BaseRate(lane) * DemandProfile(o.start_s + i * dt);
         count_grid[l][i] = std::poisson_distribution<int>(rate * 8.0)(rng);
         cum_departures[l][i + 1] = cum_departures[l][i] + rate * dt;
       }
@@ -184,18 +201,20 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
       th.xi0 = std::min(residual, lane.capacity_veh());
       const double Tg = c.green_s, Tr = c.red_s;
       const double clear = (th.xi0 + th.v_n * Tr) / (th.v_s - th.v_n);
-      c.cycle_flow_veh = clear <= Tg ? th.v_s * clear + th.v_n * (Tg - clear)
-                                     : th.v_s * Tg;
-      residual = std::max(0.0, th.xi0 + th.v_n * c.cycle_s() - c.cycle_flow_veh);
+      c.cycle_flow_veh =
+          clear <= Tg ? th.v_s * clear + th.v_n * (Tg - clear) : th.v_s * Tg;
+      residual =
+          std::max(0.0, th.xi0 + th.v_n * c.cycle_s() - c.cycle_flow_veh);
       CycleGeometry g{Tr, Tg, c.cycle_flow_veh, lane.capacity_veh(),
                       lane.fd.starting_wave_time_s};
       const QueueModel model(g, th);
       const QueueDelay qd = ShockwaveQueueDelay(th, Tr, c.cycle_s(), lane);
-      truth << lane.id << ',' << FormatNumber(c.start_s) << ',' << FormatNumber(Tr)
-            << ',' << FormatNumber(Tg) << ',' << FormatNumber(th.v_n) << ','
-            << FormatNumber(th.v_s) << ',' << FormatNumber(th.xi0) << ','
-            << FormatNumber(c.cycle_flow_veh) << ',' << FormatNumber(qd.max_queue_m)
-            << ',' << FormatNumber(qd.delay_veh_s) << ',' << qd.oversaturated << '\n';
+      truth << lane.id << ',' << FormatNumber(c.start_s) << ','
+            << FormatNumber(Tr) << ',' << FormatNumber(Tg) << ','
+            << FormatNumber(th.v_n) << ',' << FormatNumber(th.v_s) << ','
+            << FormatNumber(th.xi0) << ',' << FormatNumber(c.cycle_flow_veh)
+            << ',' << FormatNumber(qd.max_queue_m) << ','
+            << FormatNumber(qd.delay_veh_s) << ',' << qd.oversaturated << '\n';
       // Samples inside this cycle.
       std::vector<double> t_rel;
       std::vector<int> idx;
@@ -219,8 +238,9 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
       for (int i = 0; i < z.size(); ++i) z[i] = normal(rng);
       const Eigen::VectorXd e = f.cholesky() * z;
       for (size_t i = 0; i < idx.size(); ++i)
-        count_grid[l][idx[i]] = std::clamp(std::round(noise_free[idx[i]] + e[i]), 0.0,
-                                           std::floor(lane.capacity_veh()));
+        count_grid[l][idx[i]] =
+            std::clamp(std::round(noise_free[idx[i]] + e[i]), 0.0,
+                       std::floor(lane.capacity_veh()));
     }
     for (; sample < samples; ++sample) cum_departures[l][sample + 1] = departed;
   }
@@ -235,7 +255,8 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
   // integer flows add up to the rounded total.
   std::ofstream flows(dir + "/flows.csv");
   flows << "interval_start_s,lane,flow_veh\n";
-  const int per_interval = static_cast<int>(std::llround(x.flow_interval_s / dt));
+  const int per_interval =
+      static_cast<int>(std::llround(x.flow_interval_s / dt));
   for (int k = 0; (k + 1) * per_interval <= samples; ++k)
     for (size_t l = 0; l < x.lanes.size(); ++l) {
       const double a = std::round(cum_departures[l][k * per_interval]);
@@ -253,7 +274,8 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
     timing << FormatNumber(c.start_s) << ',' << FormatNumber(c.cycle_s) << ','
            << x.phase_orders[c.phase_order].id;
     for (double g : c.green_s) timing << ',' << FormatNumber(g);
-    timing << ',' << FormatNumber(c.yellow_s) << ',' << FormatNumber(c.all_red_s) << '\n';
+    timing << ',' << FormatNumber(c.yellow_s) << ','
+           << FormatNumber(c.all_red_s) << '\n';
   }
   std::ofstream(dir + "/intersection.json") << IntersectionToJson(x);
   return summary;

@@ -23,12 +23,12 @@ namespace d2tsc {
 Intersection FourArmIntersection();
 
 struct SyntheticDayOptions {
-  double start_s = 0.0;     // first second of the data
-  double hours = 24.0;      // length of the data
-  std::uint64_t seed = 1;   // all randomness flows from it
+  double start_s = 0.0;       // first second of the data
+  double hours = 24.0;        // length of the data
+  std::uint64_t seed = 1;     // all randomness flows from it
   double demand_scale = 1.0;  // multiplies every lane's arrival rate
-  GpKernelOptions noise;    // GP noise added to the model counts
-  void Validate() const;    // throws OptionError naming the field
+  GpKernelOptions noise;      // GP noise added to the model counts
+  void Validate() const;      // throws OptionError naming the field
 };
 
 struct SyntheticDaySummary {

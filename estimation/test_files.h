@@ -13,9 +13,9 @@ namespace d2tsc::testing {
 // A fresh directory under the system temp dir, named after the running test.
 inline std::string ScratchDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    (std::string("d2tsc_") + info->test_suite_name() +
-                                     "_" + info->name());
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() /
+      (std::string("d2tsc_") + info->test_suite_name() + "_" + info->name());
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();

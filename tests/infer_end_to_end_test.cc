@@ -4,14 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <vector>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -23,7 +22,8 @@ std::string Slurp(const std::string& path) {
 }
 
 int RunD2tsc(const std::string& args, const std::string& log) {
-  const std::string cmd = std::string(D2TSC_BINARY) + " " + args + " > " + log + " 2>&1";
+  const std::string cmd =
+      std::string(D2TSC_BINARY) + " " + args + " > " + log + " 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -33,13 +33,15 @@ class InferEndToEnd : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = (std::filesystem::temp_directory_path() / "d2tsc_e2e").string();
     std::filesystem::remove_all(dir_);
-    ASSERT_EQ(RunD2tsc("synth --out " + dir_ + "/day --hours 1.5 --start 25200 --seed 3",
-                  dir_ + ".synth.log"),
+    ASSERT_EQ(RunD2tsc("synth --out " + dir_ +
+                           "/day --hours 1.5 --start 25200 --seed 3",
+                       dir_ + ".synth.log"),
               0);
   }
   static std::string Inputs(const std::string& day) {
     return "--intersection " + day + "/intersection.json --counts " + day +
-           "/counts.csv --flows " + day + "/flows.csv --timing " + day + "/timing.csv";
+           "/counts.csv --flows " + day + "/flows.csv --timing " + day +
+           "/timing.csv";
   }
   static std::string dir_;
 };
@@ -47,15 +49,23 @@ std::string InferEndToEnd::dir_;
 
 TEST_F(InferEndToEnd, OutputIsByteIdenticalWithOneAndTwoThreads) {
   const std::string day = dir_ + "/day";
-  ASSERT_EQ(RunD2tsc("infer " + Inputs(day) + " --out " + dir_ + "/t1 --threads 1 --seed 9",
-                dir_ + "/t1.log"), 0) << Slurp(dir_ + "/t1.log");
-  ASSERT_EQ(RunD2tsc("infer " + Inputs(day) + " --out " + dir_ + "/t2 --threads 2 --seed 9",
-                dir_ + "/t2.log"), 0);
+  ASSERT_EQ(RunD2tsc("infer " + Inputs(day) + " --out " + dir_ +
+                         "/t1 --threads 1 --seed 9",
+                     dir_ + "/t1.log"),
+            0)
+      << Slurp(dir_ + "/t1.log");
+  ASSERT_EQ(RunD2tsc("infer " + Inputs(day) + " --out " + dir_ +
+                         "/t2 --threads 2 --seed 9",
+                     dir_ + "/t2.log"),
+            0);
   for (const char* f : {"lane_cycles.csv", "rewards.csv", "rejects.csv"}) {
-    const std::string a = Slurp(dir_ + "/t1/" + f), b = Slurp(dir_ + "/t2/" + f);
+    const std::string a = Slurp(dir_ + "/t1/" + f),
+                      b = Slurp(dir_ + "/t2/" + f);
     ASSERT_FALSE(a.empty()) << f;
     // The headers record the thread count; everything after them must match.
-    auto body = [](const std::string& s) { return s.substr(s.find("\n# ", s.find("# options"))); };
+    auto body = [](const std::string& s) {
+      return s.substr(s.find("\n# ", s.find("# options")));
+    };
     EXPECT_EQ(body(a), body(b)) << f;
   }
   const std::string lc = Slurp(dir_ + "/t1/lane_cycles.csv");
@@ -86,9 +96,12 @@ TEST_F(InferEndToEnd, DelaysFollowTheModelTruth) {
   // weakly identified and the posterior mean overstates delay; the bounds
   // here are on correlation and the median, which that does not move.)
   const std::string day = dir_ + "/day";
-  ASSERT_EQ(RunD2tsc("infer " + Inputs(day) + " --out " + dir_ + "/acc --seed 2",
-                     dir_ + "/acc.log"), 0);
-  std::ifstream truth(day + "/truth_lane_cycles.csv"), est(dir_ + "/acc/lane_cycles.csv");
+  ASSERT_EQ(
+      RunD2tsc("infer " + Inputs(day) + " --out " + dir_ + "/acc --seed 2",
+               dir_ + "/acc.log"),
+      0);
+  std::ifstream truth(day + "/truth_lane_cycles.csv"),
+      est(dir_ + "/acc/lane_cycles.csv");
   std::string line;
   std::map<std::string, double> truth_delay;
   while (std::getline(truth, line)) {
@@ -119,7 +132,8 @@ TEST_F(InferEndToEnd, DelaysFollowTheModelTruth) {
   std::sort(ratio.begin(), ratio.end());
   EXPECT_NEAR(ratio[ratio.size() / 2], 1.0, 0.1);
   std::vector<double> ie, it;
-  for (const auto& [k, v] : by_interval) ie.push_back(v.first), it.push_back(v.second);
+  for (const auto& [k, v] : by_interval)
+    ie.push_back(v.first), it.push_back(v.second);
   EXPECT_GT(Correlation(ie, it), 0.95);
 }
 
@@ -128,8 +142,9 @@ TEST_F(InferEndToEnd, BadRowsAreRejectedAndStructuralErrorsStop) {
   const std::string bad = dir_ + "/bad";
   std::filesystem::create_directories(bad);
   for (const char* f : {"intersection.json", "flows.csv", "timing.csv"})
-    std::filesystem::copy_file(day + "/" + f, bad + "/" + f,
-                               std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::copy_file(
+        day + "/" + f, bad + "/" + f,
+        std::filesystem::copy_options::overwrite_existing);
   {
     std::ofstream out(bad + "/counts.csv");
     std::ifstream in(day + "/counts.csv");
@@ -140,14 +155,19 @@ TEST_F(InferEndToEnd, BadRowsAreRejectedAndStructuralErrorsStop) {
       out << line << "\n";
     }
   }
-  ASSERT_EQ(RunD2tsc("infer " + Inputs(bad) + " --out " + bad + "/out --iterations 200",
-                bad + "/run.log"), 0);
+  ASSERT_EQ(RunD2tsc("infer " + Inputs(bad) + " --out " + bad +
+                         "/out --iterations 200",
+                     bad + "/run.log"),
+            0);
   const std::string rejects = Slurp(bad + "/out/rejects.csv");
-  EXPECT_NE(rejects.find("counts.csv,50,negative_value,"), std::string::npos) << rejects;
+  EXPECT_NE(rejects.find("counts.csv,50,negative_value,"), std::string::npos)
+      << rejects;
   EXPECT_NE(Slurp(bad + "/run.log").find("+ rejected 1 "), std::string::npos);
 
   std::ofstream(bad + "/counts.csv", std::ios::app) << "oops,N_L,1\n";
-  EXPECT_EQ(RunD2tsc("infer " + Inputs(bad) + " --out " + bad + "/out2", bad + "/run2.log"), 1);
+  EXPECT_EQ(RunD2tsc("infer " + Inputs(bad) + " --out " + bad + "/out2",
+                     bad + "/run2.log"),
+            1);
   const std::string err = Slurp(bad + "/run2.log");
   EXPECT_NE(err.find("counts.csv:"), std::string::npos) << err;
   EXPECT_NE(err.find("column time_s"), std::string::npos) << err;
@@ -157,13 +177,15 @@ TEST_F(InferEndToEnd, BadRowsAreRejectedAndStructuralErrorsStop) {
 TEST_F(InferEndToEnd, HelpExplainsOptionsWithUnitsAndDefaults) {
   ASSERT_EQ(RunD2tsc("infer --help", dir_ + "/help.log"), 0);
   const std::string help = Slurp(dir_ + "/help.log");
-  for (const char* opt : {"--chains", "--iterations", "--threads", "--seed", "--paper",
-                          "--gp-length-scale", "veh/s", "(=1000)"})
+  for (const char* opt : {"--chains", "--iterations", "--threads", "--seed",
+                          "--paper", "--gp-length-scale", "veh/s", "(=1000)"})
     EXPECT_NE(help.find(opt), std::string::npos) << opt;
   EXPECT_EQ(RunD2tsc("--help", dir_ + "/help2.log"), 0);
   EXPECT_NE(Slurp(dir_ + "/help2.log").find("infer"), std::string::npos);
-  EXPECT_EQ(RunD2tsc("infer --chains 0 --intersection a --counts b --flows c --timing d --out e",
-                dir_ + "/bad_opt.log"), 2);
+  EXPECT_EQ(RunD2tsc("infer --chains 0 --intersection a --counts b --flows c "
+                     "--timing d --out e",
+                     dir_ + "/bad_opt.log"),
+            2);
   EXPECT_NE(Slurp(dir_ + "/bad_opt.log").find("chains"), std::string::npos);
 }
 
