@@ -66,7 +66,9 @@ TEST_F(DetectorLogTest, RowProblemsGoToRejectsWithReasons) {
   EXPECT_EQ(log.counts[0].time_s, (std::vector<double>{0, 15, 30}));
   // Each reject names its line.
   for (const Reject& r : rejects_.entries()) {
-    if (r.reason == RejectReason::kNegativeValue) EXPECT_EQ(r.line, 4);
+    if (r.reason == RejectReason::kNegativeValue) {
+      EXPECT_EQ(r.line, 4);
+    }
   }
 }
 
