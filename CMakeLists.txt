@@ -30,6 +30,9 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+# SUMO 1.15 from Debian: libsumocpp from `sumo`, its CMake package from
+# `sumo-tools` (SUMO_HOME=/usr/share/sumo).
+find_package(SUMO REQUIRED CONFIG PATHS /usr/share/sumo/cmake)
 
 add_compile_definitions(D2TSC_VERSION="${PROJECT_VERSION}")
 
@@ -53,5 +56,6 @@ function(d2tsc_add_test name)
 endfunction()
 
 add_subdirectory(estimation)
+add_subdirectory(sumo)
 add_subdirectory(apps)
 add_subdirectory(tests)

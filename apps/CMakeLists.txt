@@ -3,6 +3,7 @@ add_executable(d2tsc
   infer_command.cc
   program_options_util.cc
   progress_bar.cc
+  simulate_command.cc
   synth_command.cc
 )
-target_link_libraries(d2tsc PRIVATE d2tsc_estimation Boost::program_options)
+target_link_libraries(d2tsc PRIVATE d2tsc_estimation d2tsc_sumo Boost::program_options)

@@ -10,6 +10,8 @@ namespace d2tsc {
 
 int InferCommand(const std::vector<std::string>& args);
 int SynthCommand(const std::vector<std::string>& args);
+int ScenarioCommand(const std::vector<std::string>& args);
+int SimulateCommand(const std::vector<std::string>& args);
 
 // "# d2tsc <version> <command>\n# <arg> ...\n": the first lines of every
 // output file, recording what produced it.

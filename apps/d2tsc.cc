@@ -45,6 +45,8 @@ int main(int argc, char** argv) {
   }
   if (cmd == "infer") return d2tsc::InferCommand(args);
   if (cmd == "synth") return d2tsc::SynthCommand(args);
+  if (cmd == "scenario") return d2tsc::ScenarioCommand(args);
+  if (cmd == "simulate") return d2tsc::SimulateCommand(args);
   std::fprintf(stderr, "d2tsc: unknown command '%s'\n\n%s", cmd.c_str(),
                kUsage);
   return 2;

@@ -1,0 +1,114 @@
+// d2tsc scenario and d2tsc simulate: the SUMO bridge on the command line.
+#include <boost/program_options.hpp>
+#include <iostream>
+
+#include "apps/commands.h"
+#include "estimation/input_error.h"
+#include "sumo/closed_loop.h"
+#include "sumo/scenario.h"
+
+namespace po = boost::program_options;
+
+namespace d2tsc {
+
+int ScenarioCommand(const std::vector<std::string>& args) {
+  ScenarioOptions o;
+  std::string out_dir;
+  po::options_description all(
+      "d2tsc scenario: build the SUMO network of the 4-arm, 17-lane, 4-phase\n"
+      "intersection with netconvert from plain XML, and its "
+      "intersection.json\n\n"
+      "usage: d2tsc scenario --out DIR [options]");
+  all.add_options()("help,h", "show this help")(
+      "out", po::value(&out_dir)->required(), "scenario directory (created)")(
+      "approach-length", po::value(&o.approach_length_m)->default_value(500.0),
+      "length of each approach, m (>= 450 so queues can exceed the 150 m "
+      "range)")("speed-limit",
+                po::value(&o.speed_limit_m_s)->default_value(13.89),
+                "speed limit, m/s");
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(args).options(all).run(), vm);
+    if (vm.count("help")) {
+      std::cout << all << "\n";
+      return 0;
+    }
+    po::notify(vm);
+    o.Validate();
+  } catch (const std::exception& e) {
+    std::cerr << "d2tsc scenario: " << e.what() << "\n\n" << all << "\n";
+    return 2;
+  }
+  try {
+    BuildScenario(o, out_dir);
+  } catch (const std::exception& e) {
+    std::cerr << "d2tsc scenario: " << e.what() << "\n";
+    return 1;
+  }
+  std::cout << "d2tsc scenario: " << out_dir << "/net.net.xml, " << out_dir
+            << "/intersection.json\n";
+  return 0;
+}
+
+int SimulateCommand(const std::vector<std::string>& args) {
+  ClosedLoopOptions o;
+  std::string scenario, out_dir;
+  po::options_description all(
+      "d2tsc simulate: run one day of the SUMO scenario in closed loop "
+      "(libsumo,\n"
+      "in process) and write counts.csv, flows.csv, timing.csv (what d2tsc "
+      "infer\n"
+      "reads), truth_lane_cycles.csv and truth_intervals.csv\n\n"
+      "usage: d2tsc simulate --scenario DIR --day N --controller "
+      "fixed|webster|balance --out DIR [options]");
+  all.add_options()("help,h", "show this help")(
+      "scenario", po::value(&scenario)->required(),
+      "directory made by d2tsc scenario")("day", po::value(&o.day)->required(),
+                                          "day number: days differ in demand")(
+      "controller", po::value(&o.controller)->default_value("balance"),
+      "fixed | webster | balance")("out", po::value(&out_dir)->required(),
+                                   "output directory (created)")(
+      "hours", po::value(&o.hours)->default_value(24.0),
+      "end of the simulation, h after midnight")(
+      "begin", po::value(&o.begin_hours)->default_value(0.0),
+      "start of the simulation, h after midnight (on a 5-min boundary)")(
+      "seed", po::value(&o.seed)->default_value(1), "seed of demand and SUMO")(
+      "demand-scale", po::value(&o.demand_scale)->default_value(1.0),
+      "multiplies every flow")(
+      "demand-noise", po::value(&o.demand_noise)->default_value(0.1),
+      "day-to-day log-normal sd of each route-hour flow")(
+      "fixed-cycle",
+      po::value(&o.controller_options.fixed_cycle_s)->default_value(120.0),
+      "cycle of the fixed plan, s")(
+      "target-saturation",
+      po::value(&o.controller_options.target_saturation)->default_value(0.9),
+      "balance controller: target degree of saturation");
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(args).options(all).run(), vm);
+    if (vm.count("help")) {
+      std::cout << all << "\n";
+      return 0;
+    }
+    po::notify(vm);
+    o.Validate();
+  } catch (const std::exception& e) {
+    std::cerr << "d2tsc simulate: " << e.what() << "\n\n" << all << "\n";
+    return 2;
+  }
+  try {
+    const ClosedLoopSummary s = RunClosedLoop(scenario, out_dir, o);
+    std::cout << "d2tsc simulate: day " << o.day << " " << o.controller
+              << ": departed " << s.departed << ", crossed " << s.crossed
+              << ", on approaches at end " << s.on_approach_at_end
+              << ", cycles " << s.cycles << ", lane-cycles " << s.lane_cycles
+              << ", total delay " << s.total_delay_veh_s << " veh s, "
+              << s.seconds << " s -> " << out_dir << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "d2tsc simulate: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace d2tsc

@@ -1,0 +1,7 @@
+# The SUMO bridge: scenario, closed loop through libsumo, controllers.
+add_library(d2tsc_sumo closed_loop.cc scenario.cc signal_controller.cc)
+target_include_directories(d2tsc_sumo PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(d2tsc_sumo PUBLIC d2tsc_estimation SUMO::libsumocpp)
+
+set(D2TSC_TEST_LIBS d2tsc_sumo)
+d2tsc_add_test(sumo_test signal_controller_test.cc scenario_test.cc)

@@ -1,0 +1,153 @@
+#include "sumo/signal_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "estimation/input_error.h"
+
+namespace d2tsc {
+
+void ControllerOptions::Validate() const {
+  if (!(fixed_cycle_s > 0))
+    throw OptionError("fixed_cycle_s", "must be positive");
+  if (!(saturation_flow_veh_s > 0))
+    throw OptionError("saturation_flow_veh_s", "must be positive");
+  if (!(target_saturation > 0 && target_saturation < 1))
+    throw OptionError("target_saturation", "must be in (0, 1)");
+  if (!(max_cycle_step_s > 0))
+    throw OptionError("max_cycle_step_s", "must be positive");
+}
+
+TimingPlan FeasiblePlan(const Intersection& x, double cycle_s,
+                        const std::vector<double>& weights) {
+  const TimingLimits& lim = x.limits;
+  const int P = x.phases_per_cycle();
+  const double lost = P * (lim.yellow_s + lim.all_red_s);
+  const double min_cycle =
+      std::max(lim.min_cycle_s, lost + P * lim.min_green_s);
+  TimingPlan plan;
+  plan.cycle_s = std::round(
+      std::clamp(cycle_s, min_cycle, std::max(min_cycle, lim.max_cycle_s)));
+  const double effective = plan.cycle_s - lost;
+  // Share what is left above the minimum greens by the weights.
+  const double spare = effective - P * lim.min_green_s;
+  double total = 0.0;
+  for (double w : weights) total += std::max(0.0, w);
+  plan.green_s.resize(P);
+  double used = 0.0;
+  for (int p = 0; p < P; ++p) {
+    const double share =
+        total > 0 ? std::max(0.0, weights[p]) / total : 1.0 / P;
+    plan.green_s[p] = p + 1 < P
+                          ? lim.min_green_s + std::floor(spare * share + 0.5)
+                          : effective - used;
+    if (p + 1 < P) used += plan.green_s[p];
+  }
+  // Rounding can push the last green below the minimum: take from the
+  // largest other green.
+  while (plan.green_s[P - 1] < lim.min_green_s) {
+    const int big = static_cast<int>(
+        std::max_element(plan.green_s.begin(), plan.green_s.end() - 1) -
+        plan.green_s.begin());
+    plan.green_s[big] -= 1;
+    plan.green_s[P - 1] += 1;
+  }
+  return plan;
+}
+
+namespace {
+
+// Largest flow ratio y = flow rate / saturation flow over each phase's lanes.
+std::vector<double> FlowRatios(const Intersection& x, const CoarseState& s,
+                               double sat) {
+  const PhaseOrder& order = x.phase_orders[s.phase_order];
+  std::vector<double> y(order.phases.size(), 0.0);
+  for (size_t p = 0; p < order.phases.size(); ++p)
+    for (int l : x.phases[order.phases[p]].lanes)
+      y[p] = std::max(y[p], s.flow_veh[l] / s.interval_s / sat);
+  return y;
+}
+
+class FixedController : public SignalController {
+ public:
+  FixedController(const Intersection& x, const ControllerOptions& o)
+      : x_(x), o_(o) {}
+  std::string name() const override { return "fixed"; }
+  TimingPlan NextPlan(const CoarseState& s) override {
+    // The background plan: splits by the phases' lane counts.
+    const PhaseOrder& order = x_.phase_orders[s.phase_order];
+    std::vector<double> w;
+    for (int ph : order.phases)
+      w.push_back(static_cast<double>(x_.phases[ph].lanes.size()));
+    return FeasiblePlan(x_, o_.fixed_cycle_s, w);
+  }
+
+ private:
+  const Intersection& x_;
+  ControllerOptions o_;
+};
+
+// Webster (1958): C0 = (1.5 L + 5) / (1 - Y), greens proportional to y.
+class WebsterController : public SignalController {
+ public:
+  WebsterController(const Intersection& x, const ControllerOptions& o)
+      : x_(x), o_(o) {}
+  std::string name() const override { return "webster"; }
+  TimingPlan NextPlan(const CoarseState& s) override {
+    const std::vector<double> y = FlowRatios(x_, s, o_.saturation_flow_veh_s);
+    const double Y = std::accumulate(y.begin(), y.end(), 0.0);
+    const double lost =
+        x_.phases_per_cycle() * (x_.limits.yellow_s + x_.limits.all_red_s);
+    const double cycle =
+        Y < 0.95 ? (1.5 * lost + 5.0) / (1.0 - Y) : x_.limits.max_cycle_s;
+    return FeasiblePlan(x_, cycle, y);
+  }
+
+ private:
+  const Intersection& x_;
+  ControllerOptions o_;
+};
+
+// Saturation balance in the spirit of SCATS: splits equalise the degree of
+// saturation across phases (greens proportional to flow ratios), and the
+// cycle moves by at most max_cycle_step_s per plan towards the length at
+// which the critical degree of saturation meets the target.
+class BalanceController : public SignalController {
+ public:
+  BalanceController(const Intersection& x, const ControllerOptions& o)
+      : x_(x), o_(o) {}
+  std::string name() const override { return "balance"; }
+  TimingPlan NextPlan(const CoarseState& s) override {
+    const std::vector<double> y = FlowRatios(x_, s, o_.saturation_flow_veh_s);
+    const double Y = std::accumulate(y.begin(), y.end(), 0.0);
+    const double lost =
+        x_.phases_per_cycle() * (x_.limits.yellow_s + x_.limits.all_red_s);
+    const double ds = o_.target_saturation;
+    const double wanted =
+        Y < 0.98 * ds ? lost / (1.0 - Y / ds) : x_.limits.max_cycle_s;
+    const double from = s.last_cycle_s > 0 ? s.last_cycle_s : wanted;
+    const double cycle = std::clamp(wanted, from - o_.max_cycle_step_s,
+                                    from + o_.max_cycle_step_s);
+    return FeasiblePlan(x_, cycle, y);
+  }
+
+ private:
+  const Intersection& x_;
+  ControllerOptions o_;
+};
+
+}  // namespace
+
+std::unique_ptr<SignalController> MakeController(const std::string& kind,
+                                                 const Intersection& x,
+                                                 const ControllerOptions& o) {
+  o.Validate();
+  if (kind == "fixed") return std::make_unique<FixedController>(x, o);
+  if (kind == "webster") return std::make_unique<WebsterController>(x, o);
+  if (kind == "balance") return std::make_unique<BalanceController>(x, o);
+  throw OptionError("controller", "unknown controller '" + kind +
+                                      "' (fixed|webster|balance)");
+}
+
+}  // namespace d2tsc

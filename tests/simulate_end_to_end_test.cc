@@ -1,0 +1,163 @@
+// End-to-end runs of `d2tsc scenario` and `d2tsc simulate` (SUMO through
+// libsumo), feeding `d2tsc infer`.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int RunD2tsc(const std::string& args, const std::string& log) {
+  const std::string cmd =
+      std::string(D2TSC_BINARY) + " " + args + " > " + log + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Rows of a CSV without its '#' lines and header.
+std::vector<std::vector<std::string>> Rows(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> out;
+  std::string line;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header) {
+      header = false;
+      continue;
+    }
+    std::stringstream s(line);
+    std::vector<std::string> f;
+    for (std::string x; std::getline(s, x, ',');) f.push_back(x);
+    out.push_back(f);
+  }
+  return out;
+}
+
+class SimulateEndToEnd : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = (std::filesystem::temp_directory_path() / "d2tsc_sim_e2e").string();
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    ASSERT_EQ(RunD2tsc("scenario --out " + dir_ + "/scenario",
+                       dir_ + "/scenario.log"),
+              0)
+        << Slurp(dir_ + "/scenario.log");
+    // 15 minutes from midnight, twice with the same seed; 45 minutes into
+    // the morning peak.
+    for (const char* run : {"a", "b"})
+      ASSERT_EQ(RunD2tsc("simulate --scenario " + dir_ +
+                             "/scenario --day 2 --hours 0.25"
+                             " --controller balance --out " +
+                             dir_ + "/" + run,
+                         dir_ + "/" + run + ".log"),
+                0)
+          << Slurp(dir_ + "/" + run + ".log");
+    ASSERT_EQ(RunD2tsc("simulate --scenario " + dir_ +
+                           "/scenario --day 2 --begin 7.5"
+                           " --hours 8.25 --controller balance --out " +
+                           dir_ + "/peak",
+                       dir_ + "/peak.log"),
+              0)
+        << Slurp(dir_ + "/peak.log");
+  }
+  static std::string dir_;
+};
+std::string SimulateEndToEnd::dir_;
+
+TEST_F(SimulateEndToEnd, InferAcceptsTheOutputWithZeroRejects) {
+  const std::string d = dir_ + "/a";
+  ASSERT_EQ(
+      RunD2tsc("infer --intersection " + d + "/intersection.json --counts " +
+                   d + "/counts.csv --flows " + d + "/flows.csv --timing " + d +
+                   "/timing.csv --out " + d + "/est",
+               d + "/infer.log"),
+      0)
+      << Slurp(d + "/infer.log");
+  const std::string log = Slurp(d + "/infer.log");
+  EXPECT_NE(log.find("+ rejected 0 (gaps 0)"), std::string::npos) << log;
+  EXPECT_GT(Rows(d + "/est/lane_cycles.csv").size(), 100u);
+  // Every fitted lane-cycle has a ground-truth row with the same key.
+  std::map<std::string, int> truth;
+  for (const auto& r : Rows(d + "/truth_lane_cycles.csv"))
+    truth[r[0] + "@" + r[1]] = 1;
+  int matched = 0, ok = 0;
+  for (const auto& r : Rows(d + "/est/lane_cycles.csv")) {
+    if (r[8] != "ok") continue;
+    ++ok;
+    matched += truth.count(r[0] + "@" + r[1]);
+  }
+  EXPECT_GT(ok, 100);
+  EXPECT_EQ(matched, ok);
+}
+
+TEST_F(SimulateEndToEnd, StopLineFlowsEqualTheVehiclesThatLeft) {
+  // departed = crossed + still on the approaches, and the flows add up to the
+  // crossings.
+  const std::string log = Slurp(dir_ + "/a.log");
+  long departed = 0, crossed = 0, left = 0;
+  ASSERT_EQ(std::sscanf(log.substr(log.find("departed")).c_str(),
+                        "departed %ld, crossed %ld, on approaches at end %ld",
+                        &departed, &crossed, &left),
+            3)
+      << log;
+  EXPECT_GT(departed, 50);
+  EXPECT_EQ(departed, crossed + left);
+  double flow = 0;
+  for (const auto& r : Rows(dir_ + "/a/flows.csv")) flow += std::stod(r[2]);
+  // 15 minutes are whole intervals, so every crossing is in a flow row.
+  EXPECT_EQ(static_cast<long>(flow), crossed);
+}
+
+TEST_F(SimulateEndToEnd, SameSeedGivesIdenticalFiles) {
+  for (const char* f :
+       {"counts.csv", "flows.csv", "timing.csv", "truth_lane_cycles.csv",
+        "truth_intervals.csv", "routes.rou.xml"})
+    EXPECT_EQ(Slurp(dir_ + "/a/" + f), Slurp(dir_ + "/b/" + f)) << f;
+}
+
+TEST_F(SimulateEndToEnd, PlansRespectMinimumGreensAndCycleBounds) {
+  const auto rows = Rows(dir_ + "/peak/timing.csv");
+  ASSERT_GT(rows.size(), 15u);
+  for (const auto& r : rows) {
+    const double cycle = std::stod(r[1]);
+    EXPECT_GE(cycle, 60);
+    EXPECT_LE(cycle, 180);
+    double total = 0;
+    for (int p = 3; p < 7; ++p) {
+      EXPECT_GE(std::stod(r[p]), 10);
+      total += std::stod(r[p]) + 5;
+    }
+    EXPECT_DOUBLE_EQ(total, cycle);
+  }
+  // The peak runs the leading-left order.
+  EXPECT_EQ(rows.back()[2], "lead");
+}
+
+TEST_F(SimulateEndToEnd, PeakQueuesSpillBeyondTheCameraRange) {
+  int beyond = 0, total = 0;
+  for (const auto& r : Rows(dir_ + "/peak/truth_lane_cycles.csv")) {
+    if (std::stod(r[1]) < 7.75 * 3600) continue;  // after 15 min of warm-up
+    ++total;
+    beyond += std::stod(r[4]) > 150;
+  }
+  ASSERT_GT(total, 100);
+  EXPECT_GT(beyond, total / 20);  // some, not all
+  EXPECT_LT(beyond, total * 9 / 10);
+}
+
+}  // namespace
