@@ -12,6 +12,9 @@ PACKAGES=(
   nlohmann-json3-dev       # intersection.json
   libgtest-dev             # GoogleTest
   libbenchmark-dev         # Google Benchmark
+  sumo                     # SUMO 1.15: libsumocpp, netconvert
+  sumo-tools               # SUMO_HOME data and SUMOConfig.cmake
+  chromium                 # headless rendering test of the HTML report
 )
 
 missing=()

@@ -4,6 +4,8 @@ add_executable(d2tsc
   program_options_util.cc
   progress_bar.cc
   simulate_command.cc
+  report_command.cc
   synth_command.cc
+  validate_command.cc
 )
 target_link_libraries(d2tsc PRIVATE d2tsc_estimation d2tsc_sumo Boost::program_options)

@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
   if (cmd == "synth") return d2tsc::SynthCommand(args);
   if (cmd == "scenario") return d2tsc::ScenarioCommand(args);
   if (cmd == "simulate") return d2tsc::SimulateCommand(args);
+  if (cmd == "validate") return d2tsc::ValidateCommand(args);
+  if (cmd == "report") return d2tsc::ReportCommand(args);
   std::fprintf(stderr, "d2tsc: unknown command '%s'\n\n%s", cmd.c_str(),
                kUsage);
   return 2;

@@ -14,6 +14,9 @@ add_library(d2tsc_estimation
   reward_inference.cc
   shockwave.cc
   synthetic_data.cc
+  validation.cc
+  audit_report.cc
+  svg_plot.cc
 )
 target_include_directories(d2tsc_estimation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2tsc_estimation

@@ -39,13 +39,16 @@ void AddSummaryColumns(Columns* c, const std::string& name,
   c->push_back({name + "_mean", "posterior mean of " + what});
   c->push_back({name + "_sd", "posterior sd of " + what});
   c->push_back({name + "_q05", "5% posterior quantile of " + what});
+  c->push_back({name + "_q25", "25% posterior quantile of " + what});
   c->push_back({name + "_q50", "posterior median of " + what});
+  c->push_back({name + "_q75", "75% posterior quantile of " + what});
   c->push_back({name + "_q95", "95% posterior quantile of " + what});
 }
 
 void PutSummary(std::ostream& out, const PosteriorSummary& s) {
   out << ',' << FormatNumber(s.mean) << ',' << FormatNumber(s.sd) << ','
-      << FormatNumber(s.q05) << ',' << FormatNumber(s.q50) << ','
+      << FormatNumber(s.q05) << ',' << FormatNumber(s.q25) << ','
+      << FormatNumber(s.q50) << ',' << FormatNumber(s.q75) << ','
       << FormatNumber(s.q95);
 }
 
@@ -105,7 +108,7 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
         << FormatNumber(c.interval_start_s) << ',' << c.t_s.size() << ','
         << FormatNumber(c.cycle_flow_veh) << ',' << FitStatusName(e.status);
     const bool ok = e.status == FitStatus::kOk;
-    const PosteriorSummary none{NAN, NAN, NAN, NAN, NAN};
+    const PosteriorSummary none{NAN, NAN, NAN, NAN, NAN, NAN, NAN};
     for (const PosteriorSummary* s :
          {&e.v_n, &e.v_s, &e.xi0, &e.max_queue_m, &e.delay_veh_s})
       PutSummary(out, ok ? *s : none);

@@ -232,7 +232,9 @@ QuantitySummary SummarizeDraws(const ChainDraws& d) {
   for (double v : values) ss += (v - p.mean) * (v - p.mean);
   p.sd = all > 1 ? std::sqrt(ss / (all - 1)) : 0.0;
   p.q05 = Quantile(values, 0.05);
+  p.q25 = Quantile(values, 0.25);
   p.q50 = Quantile(values, 0.5);
+  p.q75 = Quantile(values, 0.75);
   p.q95 = Quantile(values, 0.95);
   if (n < 4) {
     out.diagnostics = {NAN, NAN, NAN};
@@ -302,7 +304,7 @@ QuantitySummary SummarizeDraws(const ChainDraws& d) {
 PosteriorSummary Summarize(std::vector<double>& v) {
   PosteriorSummary s;
   if (v.empty()) {
-    s.mean = s.sd = s.q05 = s.q50 = s.q95 = NAN;
+    s.mean = s.sd = s.q05 = s.q25 = s.q50 = s.q75 = s.q95 = NAN;
     return s;
   }
   const double n = static_cast<double>(v.size());
@@ -322,7 +324,9 @@ PosteriorSummary Summarize(std::vector<double>& v) {
     return a + (h - lo) * (b - a);
   };
   s.q05 = quantile(0.05);
+  s.q25 = quantile(0.25);
   s.q50 = quantile(0.5);
+  s.q75 = quantile(0.75);
   s.q95 = quantile(0.95);
   return s;
 }

@@ -30,7 +30,9 @@ struct PosteriorSummary {
   double mean = 0.0;
   double sd = 0.0;
   double q05 = 0.0;
+  double q25 = 0.0;
   double q50 = 0.0;
+  double q75 = 0.0;
   double q95 = 0.0;
 };
 
@@ -50,7 +52,7 @@ struct QuantitySummary {
 // of the batch labeller. Same results as Summarize + Diagnose.
 QuantitySummary SummarizeDraws(const ChainDraws& draws);
 
-// Mean, sd and 5/50/95% quantiles (linear interpolation between order
+// Mean, sd and 5/25/50/75/95% quantiles (linear interpolation between order
 // statistics) of a set of values. `values` is reordered.
 PosteriorSummary Summarize(std::vector<double>& values);
 

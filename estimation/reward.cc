@@ -31,7 +31,7 @@ std::vector<IntervalReward> ComputeRewards(
     }
     if (r.fitted == 0 || draws == 0 || draws == SIZE_MAX) {
       r.total_delay_veh_s = r.reward_flow_weighted = r.delay_per_vehicle_s =
-          PosteriorSummary{NAN, NAN, NAN, NAN, NAN};
+          PosteriorSummary{NAN, NAN, NAN, NAN, NAN, NAN, NAN};
       out.push_back(r);
       continue;
     }
@@ -59,7 +59,7 @@ std::vector<IntervalReward> ComputeRewards(
       r.delay_per_vehicle_s.mean = total / flow;
     } else {
       r.reward_flow_weighted = r.delay_per_vehicle_s =
-          PosteriorSummary{NAN, NAN, NAN, NAN, NAN};
+          PosteriorSummary{NAN, NAN, NAN, NAN, NAN, NAN, NAN};
     }
     out.push_back(r);
   }

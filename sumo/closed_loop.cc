@@ -51,6 +51,7 @@ struct TruthCycle {
   double max_queue_m = 0.0;
   double delay_veh_s = 0.0;
   int served = 0;
+  bool cleared = false;  // no stopped vehicle at some second of the green
 };
 
 }  // namespace
@@ -172,21 +173,23 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
     for (size_t i = 0; i < h.size(); ++i) timing << (i ? "," : "") << h[i];
     timing << "\n";
   }
-  truth << prov
-        << "# ground truth per lane-cycle (start of the lane's red to the "
-           "start of its next red)\n"
-        << "# max_queue_m: largest distance from the stop line to the rear of "
-           "a stopped vehicle"
-           " (speed < "
-        << o.stopped_speed_m_s
-        << " m/s) on the whole lane, sampled each second\n"
-        << "# delay_veh_s: sum over vehicles on the lane of (1 - v / v_free) "
-           "dt, v_free = lane"
-           " speed limit x the vehicle's speed factor (SUMO's timeLoss)\n"
-        << "# served_veh: vehicles that crossed the stop line during the "
-           "lane-cycle\n"
-        << "lane,cycle_start_s,red_s,green_s,max_queue_m,delay_veh_s,served_"
-           "veh\n";
+  truth
+      << prov
+      << "# ground truth per lane-cycle (start of the lane's red to the "
+         "start of its next red)\n"
+      << "# max_queue_m: largest distance from the stop line to the rear of "
+         "a stopped vehicle"
+         " (speed < "
+      << o.stopped_speed_m_s << " m/s) on the whole lane, sampled each second\n"
+      << "# delay_veh_s: sum over vehicles on the lane of (1 - v / v_free) "
+         "dt, v_free = lane"
+         " speed limit x the vehicle's speed factor (SUMO's timeLoss)\n"
+      << "# served_veh: vehicles that crossed the stop line during the "
+         "lane-cycle\n"
+      << "# cleared: 1 if at some second of the green no vehicle on the lane "
+         "was stopped; 0 = the queue outlasted the green (oversaturated)\n"
+      << "lane,cycle_start_s,red_s,green_s,max_queue_m,delay_veh_s,served_veh,"
+         "cleared\n";
   truth_int
       << prov
       << "# per interval, signalized lanes: total delay (veh s), vehicles "
@@ -302,7 +305,8 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
               << FormatNumber(lane_red[l]) << ','
               << FormatNumber(red_start_next[l] - c.start_s - lane_red[l])
               << ',' << FormatNumber(c.max_queue_m) << ','
-              << FormatNumber(c.delay_veh_s) << ',' << c.served << '\n';
+              << FormatNumber(c.delay_veh_s) << ',' << c.served << ','
+              << (c.cleared ? 1 : 0) << '\n';
         ++summary.lane_cycles;
       }
       c = TruthCycle{};
@@ -347,6 +351,9 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
       }
       if (x.lanes[l].signalized) {
         open[l].max_queue_m = std::max(open[l].max_queue_m, lane_queue[l]);
+        if (lane_queue[l] == 0.0 && open[l].start_s >= 0 && lane_red[l] > 0 &&
+            now >= open[l].start_s + lane_red[l])
+          open[l].cleared = true;
         open[l].delay_veh_s += lane_delay[l];
         int_delay += lane_delay[l];
         summary.total_delay_veh_s += lane_delay[l];

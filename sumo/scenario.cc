@@ -168,11 +168,14 @@ void WriteDemand(const DemandOptions& o, const std::string& path) {
   std::normal_distribution<double> normal;
   // Peak-hour vehicles per hour by approach and movement (left, through,
   // right) at profile 1.
+  // Peak-hour demand brings the critical phases near capacity: the balance
+  // controller then runs its longest cycle and some queues spill back past
+  // the 150 m range.
   const std::map<std::string, std::array<double, 3>> peak = {
-      {"N", {170, 920, 150}},
-      {"S", {155, 850, 140}},
-      {"E", {280, 680, 130}},
-      {"W", {140, 460, 190}},
+      {"N", {310, 1675, 270}},
+      {"S", {285, 1550, 255}},
+      {"E", {515, 1240, 235}},
+      {"W", {255, 835, 345}},
   };
   auto profile = [](double h) {
     auto bump = [&](double c, double w) {

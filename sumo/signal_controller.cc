@@ -109,27 +109,45 @@ class WebsterController : public SignalController {
   ControllerOptions o_;
 };
 
-// Saturation balance in the spirit of SCATS: splits equalise the degree of
-// saturation across phases (greens proportional to flow ratios), and the
-// cycle moves by at most max_cycle_step_s per plan towards the length at
-// which the critical degree of saturation meets the target.
+// Saturation balance in the spirit of SCATS. The degree of saturation of a
+// phase is the flow it passed over what its green could pass at saturation,
+// DS = flow / (s g / C x interval), on its busiest lane; a lane whose 5-s
+// counts filled the camera range counts as saturated whatever its flow (a
+// queue that spills back caps the flow it can show). Splits move greens
+// towards equal DS (new weight DS x g), and the cycle moves by at most
+// max_cycle_step_s per plan, up while the critical DS is above the target,
+// down while it is well below.
 class BalanceController : public SignalController {
  public:
   BalanceController(const Intersection& x, const ControllerOptions& o)
       : x_(x), o_(o) {}
   std::string name() const override { return "balance"; }
   TimingPlan NextPlan(const CoarseState& s) override {
-    const std::vector<double> y = FlowRatios(x_, s, o_.saturation_flow_veh_s);
-    const double Y = std::accumulate(y.begin(), y.end(), 0.0);
-    const double lost =
-        x_.phases_per_cycle() * (x_.limits.yellow_s + x_.limits.all_red_s);
-    const double ds = o_.target_saturation;
-    const double wanted =
-        Y < 0.98 * ds ? lost / (1.0 - Y / ds) : x_.limits.max_cycle_s;
-    const double from = s.last_cycle_s > 0 ? s.last_cycle_s : wanted;
-    const double cycle = std::clamp(wanted, from - o_.max_cycle_step_s,
-                                    from + o_.max_cycle_step_s);
-    return FeasiblePlan(x_, cycle, y);
+    const PhaseOrder& order = x_.phase_orders[s.phase_order];
+    const int P = static_cast<int>(order.phases.size());
+    const double cycle = s.last_cycle_s > 0 ? s.last_cycle_s : o_.fixed_cycle_s;
+    std::vector<double> green = s.last_green_s;
+    if (static_cast<int>(green.size()) != P)
+      green.assign(P, (cycle - P * 5.0) / P);
+    std::vector<double> ds(P, 0.0), weight(P, 0.0);
+    double critical = 0.0;
+    for (int p = 0; p < P; ++p) {
+      const double capacity = o_.saturation_flow_veh_s * green[p] / cycle *
+                              s.interval_s;  // per lane
+      for (int l : x_.phases[order.phases[p]].lanes) {
+        double d = capacity > 0 ? s.flow_veh[l] / capacity : 0.0;
+        if (l < static_cast<int>(s.max_count_veh.size()) &&
+            s.max_count_veh[l] >= 0.9 * x_.lanes[l].capacity_veh())
+          d = std::max(d, 1.1);
+        ds[p] = std::max(ds[p], d);
+      }
+      weight[p] = std::max(ds[p], 0.05) * green[p];
+      critical = std::max(critical, ds[p]);
+    }
+    double next = cycle;
+    if (critical > o_.target_saturation) next += o_.max_cycle_step_s;
+    if (critical < o_.target_saturation - 0.15) next -= o_.max_cycle_step_s;
+    return FeasiblePlan(x_, next, weight);
   }
 
  private:

@@ -65,11 +65,34 @@ TEST(SignalControllerTest, BalanceMovesTheCycleByBoundedSteps) {
   auto c = MakeController("balance", x, o);
   CoarseState s;
   s.phase_order = 0;
-  s.flow_veh.assign(x.lanes.size(), 120.0);  // heavy: wants the longest cycle
   s.last_cycle_s = 100;
+  s.last_green_s = {20, 20, 20, 20};
+  // 20 s of green in 100 s at 0.5 veh/s passes 30 vehicles per 300 s.
+  s.flow_veh.assign(x.lanes.size(), 29.0);  // DS 0.97 > 0.9: longer
+  s.max_count_veh.assign(x.lanes.size(), 5.0);
   EXPECT_DOUBLE_EQ(c->NextPlan(s).cycle_s, 110);
-  s.flow_veh.assign(x.lanes.size(), 5.0);  // light: wants a short cycle
+  s.flow_veh.assign(x.lanes.size(), 6.0);  // DS 0.2: shorter
   EXPECT_DOUBLE_EQ(c->NextPlan(s).cycle_s, 90);
+  s.flow_veh.assign(x.lanes.size(), 24.0);  // DS 0.8: keep
+  EXPECT_DOUBLE_EQ(c->NextPlan(s).cycle_s, 100);
+  // A queue filling the camera range counts as saturated.
+  s.max_count_veh.assign(x.lanes.size(), 20.0);
+  EXPECT_DOUBLE_EQ(c->NextPlan(s).cycle_s, 110);
+}
+
+TEST(SignalControllerTest, BalanceGivesMoreGreenToTheMoreSaturatedPhase) {
+  const Intersection x = FourArmIntersection();
+  auto c = MakeController("balance", x, ControllerOptions{});
+  CoarseState s;
+  s.phase_order = 0;
+  s.last_cycle_s = 100;
+  s.last_green_s = {20, 20, 20, 20};
+  s.flow_veh.assign(x.lanes.size(), 12.0);
+  s.max_count_veh.assign(x.lanes.size(), 5.0);
+  for (int l : x.phases[x.phase_orders[0].phases[0]].lanes)
+    s.flow_veh[l] = 27.0;
+  const TimingPlan p = c->NextPlan(s);
+  EXPECT_GT(p.green_s[0], p.green_s[1] + 5);
 }
 
 TEST(SignalControllerTest, UnknownKindNamesTheOption) {

@@ -121,7 +121,7 @@ TEST_F(InferEndToEnd, DelaysFollowTheModelTruth) {
     if (f[8] != "ok") continue;
     auto it = truth_delay.find(f[0] + "@" + f[1]);
     ASSERT_NE(it, truth_delay.end()) << line;
-    e.push_back(std::stod(f[29]));  // delay_veh_s_mean
+    e.push_back(std::stod(f[37]));  // delay_veh_s_mean
     t.push_back(it->second);
     if (it->second > 50) ratio.push_back(e.back() / t.back());
     by_interval[f[5]].first += e.back();

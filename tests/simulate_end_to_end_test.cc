@@ -105,6 +105,73 @@ TEST_F(SimulateEndToEnd, InferAcceptsTheOutputWithZeroRejects) {
   EXPECT_EQ(matched, ok);
 }
 
+// The chain simulate -> infer -> validate -> report, with the report opened
+// in headless Chromium.
+TEST_F(SimulateEndToEnd, ValidateAndReportRenderInChromium) {
+  const std::string d = dir_ + "/peak";
+  ASSERT_EQ(
+      RunD2tsc("infer --intersection " + d + "/intersection.json --counts " +
+                   d + "/counts.csv --flows " + d + "/flows.csv --timing " + d +
+                   "/timing.csv --out " + d + "/est --seed 4",
+               d + "/infer.log"),
+      0)
+      << Slurp(d + "/infer.log");
+  ASSERT_EQ(RunD2tsc("validate --estimates " + d + "/est --truth " + d +
+                         " --out " + d + "/val",
+                     d + "/validate.log"),
+            0)
+      << Slurp(d + "/validate.log");
+  const std::string table = Slurp(d + "/validate.log");
+  for (const char* s :
+       {"overall", "beyond_range", "naive", "interval_delay_veh_s", "R-hat"})
+    EXPECT_NE(table.find(s), std::string::npos) << s << "\n" << table;
+  const auto metrics = Rows(d + "/val/metrics.csv");
+  ASSERT_GT(metrics.size(), 20u);
+  for (const auto& m : metrics) {
+    if (m[0] == "overall" && m[2] == "delay_veh_s" && m[3] == "model") {
+      EXPECT_GT(std::stod(m[7]), 0.5) << "lane-cycle delay R^2";
+    }
+  }
+  ASSERT_EQ(RunD2tsc("report --estimates " + d + "/est --truth " + d +
+                         " --out " + d + "/report.html --seed 4 --worst 3",
+                     d + "/report.log"),
+            0)
+      << Slurp(d + "/report.log");
+  const std::string html = Slurp(d + "/report.html");
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"http"), std::string::npos);
+  EXPECT_EQ(html.find("href=\"http"), std::string::npos);
+  const std::string chromium =
+      "chromium --headless --no-sandbox --disable-gpu --disable-quic "
+      "--no-first-run "
+      "--disable-background-networking --disable-component-update "
+      "--disable-sync "
+      "--user-data-dir=" +
+      d + "/chrome-profile ";
+  const std::string dom = d + "/dom.html", png = d + "/report.png";
+  ASSERT_EQ(std::system((chromium + "--dump-dom file://" + d +
+                         "/report.html > " + dom + " 2> " + d + "/chrome.log")
+                            .c_str()),
+            0)
+      << Slurp(d + "/chrome.log");
+  const std::string rendered = Slurp(dom);
+  for (const char* id :
+       {"id=\"metrics\"", "id=\"lanes\"", "id=\"cycles\"", "id=\"flagged\""})
+    EXPECT_NE(rendered.find(id), std::string::npos) << id;
+  size_t svgs = 0;
+  for (size_t p = rendered.find("<svg"); p != std::string::npos;
+       p = rendered.find("<svg", p + 1))
+    ++svgs;
+  EXPECT_GE(svgs, 16u * 4u + 3u);  // 4 per signalized lane + detailed cycles
+  EXPECT_EQ(rendered.find("parsererror"), std::string::npos);
+  ASSERT_EQ(std::system((chromium + "--screenshot=" + png +
+                         " --window-size=1200,2000 file://" + d +
+                         "/report.html 2>> " + d + "/chrome.log")
+                            .c_str()),
+            0);
+  EXPECT_GT(std::filesystem::file_size(png), 20000u);
+}
+
 TEST_F(SimulateEndToEnd, StopLineFlowsEqualTheVehiclesThatLeft) {
   // departed = crossed + still on the approaches, and the flows add up to the
   // crossings.

@@ -1,0 +1,71 @@
+// d2tsc report: the self-contained HTML audit report.
+#include <boost/program_options.hpp>
+#include <filesystem>
+#include <iostream>
+
+#include "apps/commands.h"
+#include "estimation/audit_report.h"
+#include "estimation/input_error.h"
+#include "estimation/validation.h"
+
+namespace po = boost::program_options;
+
+namespace d2tsc {
+
+int ReportCommand(const std::vector<std::string>& args) {
+  AuditReportOptions o;
+  ValidationOptions v;
+  std::string estimates, truth, out;
+  po::options_description all(
+      "d2tsc report: write one self-contained HTML file (inline SVG, no "
+      "scripts)\n"
+      "with the validation tables, per-lane plots of estimate and truth over "
+      "the\n"
+      "day, detailed lane-cycles (counts, fitted xi_t band, N_cap, red/green) "
+      "and\n"
+      "the flagged lane-cycles\n\n"
+      "usage: d2tsc report --estimates DIR --truth DIR --out FILE.html "
+      "[options]");
+  all.add_options()("help,h", "show this help")(
+      "estimates", po::value(&estimates)->required(),
+      "output directory of d2tsc infer")("truth", po::value(&truth)->required(),
+                                         "output directory of d2tsc simulate")(
+      "out", po::value(&out)->required(), "HTML file to write")(
+      "cycle", po::value(&o.cycles)->composing(),
+      "a lane-cycle to draw in detail, LANE@START_S (repeatable)")(
+      "worst", po::value(&o.worst_cycles)->default_value(8),
+      "also draw this many lane-cycles with the largest delay error")(
+      "seed", po::value(&o.seed)->default_value(1),
+      "seed of the infer run (redraws its posterior for the xi_t bands)")(
+      "chains", po::value(&o.fit.sampler.chains)->default_value(4),
+      "as in the infer run")(
+      "iterations", po::value(&o.fit.sampler.iterations)->default_value(1000),
+      "as in the infer run");
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(args).options(all).run(), vm);
+    if (vm.count("help")) {
+      std::cout << all << "\n";
+      return 0;
+    }
+    po::notify(vm);
+    o.Validate();
+  } catch (const std::exception& e) {
+    std::cerr << "d2tsc report: " << e.what() << "\n\n" << all << "\n";
+    return 2;
+  }
+  try {
+    const ValidationResult r = ValidateEstimates(estimates, truth, v);
+    const std::filesystem::path p(out);
+    if (p.has_parent_path())
+      std::filesystem::create_directories(p.parent_path());
+    WriteAuditReport(out, r, truth, o);
+    std::cout << "d2tsc report: " << out << "\n";
+  } catch (const InputError& e) {
+    std::cerr << "d2tsc report: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace d2tsc

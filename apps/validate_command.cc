@@ -1,0 +1,60 @@
+// d2tsc validate: estimates against SUMO ground truth.
+#include <boost/program_options.hpp>
+#include <filesystem>
+#include <iostream>
+
+#include "apps/commands.h"
+#include "apps/program_options_util.h"
+#include "estimation/input_error.h"
+#include "estimation/validation.h"
+
+namespace po = boost::program_options;
+
+namespace d2tsc {
+
+int ValidateCommand(const std::vector<std::string>& args) {
+  ValidationOptions o;
+  std::string estimates, truth, out_dir;
+  po::options_description all(
+      "d2tsc validate: join lane-cycle estimates with ground truth and report\n"
+      "max-queue and delay errors overall, per lane and per regime, next to a\n"
+      "naive counts-as-queue estimator; writes metrics.csv\n\n"
+      "usage: d2tsc validate --estimates DIR --truth DIR --out DIR");
+  all.add_options()("help,h", "show this help")(
+      "estimates", po::value(&estimates)->required(),
+      "output directory of d2tsc infer")(
+      "truth", po::value(&truth)->required(),
+      "output directory of d2tsc simulate (truth_lane_cycles.csv, counts.csv)")(
+      "out", po::value(&out_dir)->required(), "output directory (created)")(
+      "mape-min-queue", po::value(&o.mape_min_queue_m)->default_value(20.0),
+      "MAPE of max queue over true queues of at least this, m")(
+      "mape-min-delay", po::value(&o.mape_min_delay_veh_s)->default_value(60.0),
+      "MAPE of delay over true delays of at least this, veh s");
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(args).options(all).run(), vm);
+    if (vm.count("help")) {
+      std::cout << all << "\n";
+      return 0;
+    }
+    po::notify(vm);
+    o.Validate();
+  } catch (const std::exception& e) {
+    std::cerr << "d2tsc validate: " << e.what() << "\n\n" << all << "\n";
+    return 2;
+  }
+  try {
+    const ValidationResult r = ValidateEstimates(estimates, truth, o);
+    std::filesystem::create_directories(out_dir);
+    WriteMetricsCsv(
+        out_dir + "/metrics.csv",
+        ProvenanceHeader("validate", EffectiveOptions(vm, {"help"})), r);
+    std::cout << MetricsTable(r);
+  } catch (const InputError& e) {
+    std::cerr << "d2tsc validate: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace d2tsc
