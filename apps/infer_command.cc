@@ -23,6 +23,7 @@ int InferCommand(const std::vector<std::string>& args) {
   RewardInferenceOptions o;
   DetectorLogOptions d;
   std::string intersection_path, counts, flows, timing, out_dir;
+  double jam_spacing = 0.0, starting_wave = 0.0;
   po::options_description io("Input and output");
   io.add_options()(
       "intersection", po::value(&intersection_path)->required(),
@@ -65,6 +66,10 @@ int InferCommand(const std::vector<std::string>& args) {
       "lower bound of the saturation flow v_s, veh/s")(
       "v-s-max", po::value(&o.fit.bounds.v_s_max_veh_s)->default_value(1.0),
       "upper bound of the saturation flow v_s, veh/s")(
+      "jam-spacing", po::value(&jam_spacing)->default_value(0.0),
+      "override every lane's jam spacing 1/k_j, m/veh (0 = intersection.json)")(
+      "starting-wave-time", po::value(&starting_wave)->default_value(0.0),
+      "override every lane's t^S, s (0 = intersection.json)")(
       "min-samples", po::value(&o.fit.min_samples)->default_value(6),
       "lane-cycles with fewer 5-s samples are not fitted");
   po::options_description checks("Flags and validation");
@@ -112,7 +117,11 @@ int InferCommand(const std::vector<std::string>& args) {
   try {
     const std::string header =
         ProvenanceHeader("infer", EffectiveOptions(vm, {"help"}));
-    const Intersection x = ReadIntersection(intersection_path);
+    Intersection x = ReadIntersection(intersection_path);
+    for (Lane& lane : x.lanes) {
+      if (jam_spacing > 0) lane.fd.jam_spacing_m = jam_spacing;
+      if (starting_wave > 0) lane.fd.starting_wave_time_s = starting_wave;
+    }
     RejectLog rejects;
     DetectorLogSummary read;
     const DetectorLog log =

@@ -14,7 +14,8 @@ namespace d2tsc {
 
 int ValidateCommand(const std::vector<std::string>& args) {
   ValidationOptions o;
-  std::string estimates, truth, out_dir;
+  std::vector<std::string> estimates, truth;
+  std::string out_dir;
   po::options_description all(
       "d2tsc validate: join lane-cycle estimates with ground truth and report\n"
       "max-queue and delay errors overall, per lane and per regime, next to a\n"
@@ -23,7 +24,7 @@ int ValidateCommand(const std::vector<std::string>& args) {
   all.add_options()("help,h", "show this help")(
       "estimates", po::value(&estimates)->required(),
       "output directory of d2tsc infer")(
-      "truth", po::value(&truth)->required(),
+      "truth", po::value(&truth)->required()->composing(),
       "output directory of d2tsc simulate (truth_lane_cycles.csv, counts.csv)")(
       "out", po::value(&out_dir)->required(), "output directory (created)")(
       "mape-min-queue", po::value(&o.mape_min_queue_m)->default_value(20.0),
@@ -44,7 +45,13 @@ int ValidateCommand(const std::vector<std::string>& args) {
     return 2;
   }
   try {
-    const ValidationResult r = ValidateEstimates(estimates, truth, o);
+    if (estimates.size() != truth.size())
+      throw InputError("--estimates/--truth", 0, "", "",
+                       "give one --truth directory per --estimates directory");
+    std::vector<ValidationRun> runs;
+    for (size_t i = 0; i < estimates.size(); ++i)
+      runs.push_back({estimates[i], truth[i]});
+    const ValidationResult r = ValidateEstimates(runs, o);
     std::filesystem::create_directories(out_dir);
     WriteMetricsCsv(
         out_dir + "/metrics.csv",

@@ -69,132 +69,144 @@ ErrorMetrics Measure(const std::vector<Pair>& v, double mape_min,
 ValidationResult ValidateEstimates(const std::string& est_dir,
                                    const std::string& truth_dir,
                                    const ValidationOptions& o) {
-  o.Validate();
-  ValidationResult r;
-  const Intersection x = ReadIntersection(truth_dir + "/intersection.json");
+  return ValidateEstimates(std::vector<ValidationRun>{{est_dir, truth_dir}}, o);
+}
 
-  // Truth per lane-cycle.
-  struct Truth {
-    double queue, delay;
-    bool cleared;
-  };
-  std::map<std::string, Truth> truth;
-  {
-    CsvReader csv(truth_dir + "/truth_lane_cycles.csv");
-    const int lane = csv.ColumnIndex("lane"),
-              start = csv.ColumnIndex("cycle_start_s"),
-              q = csv.ColumnIndex("max_queue_m"),
-              d = csv.ColumnIndex("delay_veh_s");
-    int cleared = -1;
-    for (size_t i = 0; i < csv.header().size(); ++i)
-      if (csv.header()[i] == "cleared") cleared = static_cast<int>(i);
-    while (csv.Next())
-      truth[Key(csv.Text(lane), csv.Text(start))] = {
-          csv.Number(q), csv.Number(d),
-          cleared < 0 || csv.Number(cleared) != 0.0};
-  }
-  // Counts for the naive estimator.
-  std::map<std::string, std::vector<std::pair<double, double>>> counts;
-  {
-    CsvReader csv(truth_dir + "/counts.csv");
-    csv.RequireHeader({"time_s", "lane", "count_veh"});
-    while (csv.Next())
-      counts[csv.Text(1)].push_back({csv.Number(0), csv.Number(2)});
-  }
-  // Estimates.
-  CsvReader csv(est_dir + "/lane_cycles.csv");
-  auto col = [&](const char* name) { return csv.ColumnIndex(name); };
-  const int c_lane = col("lane"), c_start = col("cycle_start_s"),
-            c_red = col("red_s"), c_green = col("green_s"),
-            c_int = col("interval_start_s"), c_status = col("status"),
-            c_flags = col("flags"), c_flow = col("cycle_flow_veh");
-  const int cq[5] = {col("max_queue_m_mean"), col("max_queue_m_q05"),
-                     col("max_queue_m_q25"), col("max_queue_m_q75"),
-                     col("max_queue_m_q95")};
-  const int cd[5] = {col("delay_veh_s_mean"), col("delay_veh_s_q05"),
-                     col("delay_veh_s_q25"), col("delay_veh_s_q75"),
-                     col("delay_veh_s_q95")};
+ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
+                                   const ValidationOptions& o) {
+  o.Validate();
+  if (runs.empty())
+    throw OptionError("runs", "at least one estimates/truth pair");
+  ValidationResult r;
+  const Intersection x =
+      ReadIntersection(runs[0].truth_dir + "/intersection.json");
   int rhat = 0, ess = 0;
-  std::map<double, JoinedInterval> intervals;
-  while (csv.Next()) {
-    if (csv.Text(c_status) != "ok") continue;
-    ++r.estimates_fitted;
-    const std::string flags = csv.Text(c_flags);
-    rhat += flags.find("rhat") != std::string::npos;
-    ess += flags.find("low_ess") != std::string::npos;
-    auto t = truth.find(Key(csv.Text(c_lane), csv.Text(c_start)));
-    if (t == truth.end()) {
-      ++r.estimates_unmatched;
-      continue;
+  for (size_t day = 0; day < runs.size(); ++day) {
+    const std::string& est_dir = runs[day].estimates_dir;
+    const std::string& truth_dir = runs[day].truth_dir;
+    // Truth per lane-cycle.
+    struct Truth {
+      double queue, delay;
+      bool cleared;
+    };
+    std::map<std::string, Truth> truth;
+    {
+      CsvReader csv(truth_dir + "/truth_lane_cycles.csv");
+      const int lane = csv.ColumnIndex("lane"),
+                start = csv.ColumnIndex("cycle_start_s"),
+                q = csv.ColumnIndex("max_queue_m"),
+                d = csv.ColumnIndex("delay_veh_s");
+      int cleared = -1;
+      for (size_t i = 0; i < csv.header().size(); ++i)
+        if (csv.header()[i] == "cleared") cleared = static_cast<int>(i);
+      while (csv.Next())
+        truth[Key(csv.Text(lane), csv.Text(start))] = {
+            csv.Number(q), csv.Number(d),
+            cleared < 0 || csv.Number(cleared) != 0.0};
     }
-    JoinedLaneCycle j;
-    j.lane = csv.Text(c_lane);
-    j.start_s = csv.Number(c_start);
-    j.red_s = csv.Number(c_red);
-    j.green_s = csv.Number(c_green);
-    j.interval_start_s = csv.Number(c_int);
-    j.cycle_flow_veh = csv.Number(c_flow);
-    j.flags = flags;
-    j.true_queue_m = t->second.queue;
-    j.true_delay_veh_s = t->second.delay;
-    const auto lane = x.LaneIndex(j.lane);
-    const double range = lane ? x.lanes[*lane].detection_range_m : 150.0;
-    const double spacing = lane ? x.lanes[*lane].fd.jam_spacing_m : 7.5;
-    j.regime = !t->second.cleared       ? "oversaturated"
-               : j.true_queue_m > range ? "beyond_range"
-                                        : "undersaturated";
-    j.queue_m = csv.Number(cq[0]);
-    j.queue_q05 = csv.Number(cq[1]);
-    j.queue_q25 = csv.Number(cq[2]);
-    j.queue_q75 = csv.Number(cq[3]);
-    j.queue_q95 = csv.Number(cq[4]);
-    j.delay = csv.Number(cd[0]);
-    j.delay_q05 = csv.Number(cd[1]);
-    j.delay_q25 = csv.Number(cd[2]);
-    j.delay_q75 = csv.Number(cd[3]);
-    j.delay_q95 = csv.Number(cd[4]);
-    const auto& series = counts[j.lane];
-    auto lo = std::lower_bound(series.begin(), series.end(),
-                               std::make_pair(j.start_s, -1.0));
-    const double end = j.start_s + j.red_s + j.green_s;
-    double max_count = 0.0, area = 0.0, prev = j.start_s;
-    for (auto it = lo; it != series.end() && it->first < end; ++it) {
-      max_count = std::max(max_count, it->second);
-      area += it->second * (it->first - prev);
-      prev = it->first;
+    // Counts for the naive estimator.
+    std::map<std::string, std::vector<std::pair<double, double>>> counts;
+    {
+      CsvReader csv(truth_dir + "/counts.csv");
+      csv.RequireHeader({"time_s", "lane", "count_veh"});
+      while (csv.Next())
+        counts[csv.Text(1)].push_back({csv.Number(0), csv.Number(2)});
     }
-    j.naive_queue_m = max_count * spacing;
-    j.naive_delay_veh_s = area;
-    JoinedInterval& in = intervals[j.interval_start_s];
-    in.start_s = j.interval_start_s;
-    in.true_delay_veh_s += j.true_delay_veh_s;
-    in.naive_delay_veh_s += j.naive_delay_veh_s;
-    r.lane_cycles.push_back(j);
+    // Estimates.
+    CsvReader csv(est_dir + "/lane_cycles.csv");
+    auto col = [&](const char* name) { return csv.ColumnIndex(name); };
+    const int c_lane = col("lane"), c_start = col("cycle_start_s"),
+              c_red = col("red_s"), c_green = col("green_s"),
+              c_int = col("interval_start_s"), c_status = col("status"),
+              c_flags = col("flags"), c_flow = col("cycle_flow_veh");
+    const int cq[5] = {col("max_queue_m_mean"), col("max_queue_m_q05"),
+                       col("max_queue_m_q25"), col("max_queue_m_q75"),
+                       col("max_queue_m_q95")};
+    const int cd[5] = {col("delay_veh_s_mean"), col("delay_veh_s_q05"),
+                       col("delay_veh_s_q25"), col("delay_veh_s_q75"),
+                       col("delay_veh_s_q95")};
+    std::map<double, JoinedInterval> intervals;
+    while (csv.Next()) {
+      if (csv.Text(c_status) != "ok") continue;
+      ++r.estimates_fitted;
+      const std::string flags = csv.Text(c_flags);
+      rhat += flags.find("rhat") != std::string::npos;
+      ess += flags.find("low_ess") != std::string::npos;
+      auto t = truth.find(Key(csv.Text(c_lane), csv.Text(c_start)));
+      if (t == truth.end()) {
+        ++r.estimates_unmatched;
+        continue;
+      }
+      JoinedLaneCycle j;
+      j.day = static_cast<int>(day);
+      j.lane = csv.Text(c_lane);
+      j.start_s = csv.Number(c_start);
+      j.red_s = csv.Number(c_red);
+      j.green_s = csv.Number(c_green);
+      j.interval_start_s = csv.Number(c_int);
+      j.cycle_flow_veh = csv.Number(c_flow);
+      j.flags = flags;
+      j.true_queue_m = t->second.queue;
+      j.true_delay_veh_s = t->second.delay;
+      const auto lane = x.LaneIndex(j.lane);
+      const double range = lane ? x.lanes[*lane].detection_range_m : 150.0;
+      const double spacing = lane ? x.lanes[*lane].fd.jam_spacing_m : 7.5;
+      j.regime = !t->second.cleared       ? "oversaturated"
+                 : j.true_queue_m > range ? "beyond_range"
+                                          : "undersaturated";
+      j.queue_m = csv.Number(cq[0]);
+      j.queue_q05 = csv.Number(cq[1]);
+      j.queue_q25 = csv.Number(cq[2]);
+      j.queue_q75 = csv.Number(cq[3]);
+      j.queue_q95 = csv.Number(cq[4]);
+      j.delay = csv.Number(cd[0]);
+      j.delay_q05 = csv.Number(cd[1]);
+      j.delay_q25 = csv.Number(cd[2]);
+      j.delay_q75 = csv.Number(cd[3]);
+      j.delay_q95 = csv.Number(cd[4]);
+      const auto& series = counts[j.lane];
+      auto lo = std::lower_bound(series.begin(), series.end(),
+                                 std::make_pair(j.start_s, -1.0));
+      const double end = j.start_s + j.red_s + j.green_s;
+      double max_count = 0.0, area = 0.0, prev = j.start_s;
+      for (auto it = lo; it != series.end() && it->first < end; ++it) {
+        max_count = std::max(max_count, it->second);
+        area += it->second * (it->first - prev);
+        prev = it->first;
+      }
+      j.naive_queue_m = max_count * spacing;
+      j.naive_delay_veh_s = area;
+      JoinedInterval& in = intervals[j.interval_start_s];
+      in.day = static_cast<int>(day);
+      in.start_s = j.interval_start_s;
+      in.true_delay_veh_s += j.true_delay_veh_s;
+      in.naive_delay_veh_s += j.naive_delay_veh_s;
+      r.lane_cycles.push_back(j);
+    }
+    {
+      CsvReader rw(est_dir + "/rewards.csv");
+      const int s = rw.ColumnIndex("interval_start_s"),
+                m = rw.ColumnIndex("total_delay_veh_s_mean"),
+                a = rw.ColumnIndex("total_delay_veh_s_q05"),
+                b = rw.ColumnIndex("total_delay_veh_s_q25"),
+                c = rw.ColumnIndex("total_delay_veh_s_q75"),
+                d = rw.ColumnIndex("total_delay_veh_s_q95");
+      while (rw.Next()) {
+        auto it = intervals.find(rw.Number(s));
+        if (it == intervals.end() || std::isnan(rw.Number(m))) continue;
+        it->second.delay = rw.Number(m);
+        it->second.delay_q05 = rw.Number(a);
+        it->second.delay_q25 = rw.Number(b);
+        it->second.delay_q75 = rw.Number(c);
+        it->second.delay_q95 = rw.Number(d);
+        r.intervals.push_back(it->second);
+      }
+    }
   }
   r.share_rhat_flagged =
       r.estimates_fitted ? static_cast<double>(rhat) / r.estimates_fitted : NAN;
   r.share_ess_flagged =
       r.estimates_fitted ? static_cast<double>(ess) / r.estimates_fitted : NAN;
-  {
-    CsvReader rw(est_dir + "/rewards.csv");
-    const int s = rw.ColumnIndex("interval_start_s"),
-              m = rw.ColumnIndex("total_delay_veh_s_mean"),
-              a = rw.ColumnIndex("total_delay_veh_s_q05"),
-              b = rw.ColumnIndex("total_delay_veh_s_q25"),
-              c = rw.ColumnIndex("total_delay_veh_s_q75"),
-              d = rw.ColumnIndex("total_delay_veh_s_q95");
-    while (rw.Next()) {
-      auto it = intervals.find(rw.Number(s));
-      if (it == intervals.end() || std::isnan(rw.Number(m))) continue;
-      it->second.delay = rw.Number(m);
-      it->second.delay_q05 = rw.Number(a);
-      it->second.delay_q25 = rw.Number(b);
-      it->second.delay_q75 = rw.Number(c);
-      it->second.delay_q95 = rw.Number(d);
-      r.intervals.push_back(it->second);
-    }
-  }
-
   // Metrics by scope and group.
   using Select = std::function<bool(const JoinedLaneCycle&)>;
   std::vector<std::tuple<std::string, std::string, Select>> groups = {

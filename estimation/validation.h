@@ -22,6 +22,7 @@ struct ValidationOptions {
 
 // One estimate joined with its truth.
 struct JoinedLaneCycle {
+  int day = 0;  // index of the estimates/truth pair
   std::string lane;
   double start_s = 0.0, red_s = 0.0, green_s = 0.0, interval_start_s = 0.0;
   double cycle_flow_veh = 0.0;
@@ -38,6 +39,7 @@ struct JoinedLaneCycle {
 };
 
 struct JoinedInterval {
+  int day = 0;
   double start_s = 0.0;
   double true_delay_veh_s = 0.0, naive_delay_veh_s = 0.0;
   double delay = 0.0, delay_q05 = 0.0, delay_q25 = 0.0, delay_q75 = 0.0,
@@ -74,6 +76,14 @@ struct ValidationResult {
 // `d2tsc simulate`. Throws InputError on malformed files.
 ValidationResult ValidateEstimates(const std::string& estimates_dir,
                                    const std::string& truth_dir,
+                                   const ValidationOptions& options);
+
+// Several days pooled: one estimates/truth pair per day.
+struct ValidationRun {
+  std::string estimates_dir;
+  std::string truth_dir;
+};
+ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
                                    const ValidationOptions& options);
 
 // metrics.csv, one row per MetricRow.
