@@ -30,6 +30,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
 # SUMO 1.15 from Debian: libsumocpp from `sumo`, its CMake package from
 # `sumo-tools` (SUMO_HOME=/usr/share/sumo).
 find_package(SUMO REQUIRED CONFIG PATHS /usr/share/sumo/cmake)

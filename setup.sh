@@ -10,6 +10,7 @@ PACKAGES=(
   libboost-dev             # Boost.Math (normal quantiles), Boost.Random
   libboost-program-options-dev
   nlohmann-json3-dev       # intersection.json
+  libceres-dev             # Ceres 2.1: the smoothed fit
   libgtest-dev             # GoogleTest
   libbenchmark-dev         # Google Benchmark
   sumo                     # SUMO 1.15: libsumocpp, netconvert

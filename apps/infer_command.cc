@@ -24,6 +24,7 @@ int InferCommand(const std::vector<std::string>& args) {
   DetectorLogOptions d;
   std::string intersection_path, counts, flows, timing, out_dir;
   double jam_spacing = 0.0, starting_wave = 0.0;
+  std::string method = "mh";
   po::options_description io("Input and output");
   io.add_options()(
       "intersection", po::value(&intersection_path)->required(),
@@ -66,6 +67,15 @@ int InferCommand(const std::vector<std::string>& args) {
       "lower bound of the saturation flow v_s, veh/s")(
       "v-s-max", po::value(&o.fit.bounds.v_s_max_veh_s)->default_value(1.0),
       "upper bound of the saturation flow v_s, veh/s")(
+      "method", po::value(&method)->default_value("mh"),
+      "mh: MH chains with intervals and diagnostics; ceres: the smoothed Ceres "
+      "fit alone (fast point estimate); both: chains started at the Ceres "
+      "optimum, disagreements flagged")(
+      "smoothing-width",
+      po::value(&o.ceres.smoothing_width)->default_value(0.1),
+      "Ceres fit: width of the smooth min/max/clamp, veh or s")(
+      "ceres-starts", po::value(&o.ceres.starts)->default_value(3),
+      "Ceres fit: starting points (1-3, light to heavy demand)")(
       "jam-spacing", po::value(&jam_spacing)->default_value(0.0),
       "override every lane's jam spacing 1/k_j, m/veh (0 = intersection.json)")(
       "starting-wave-time", po::value(&starting_wave)->default_value(0.0),
@@ -107,6 +117,15 @@ int InferCommand(const std::vector<std::string>& args) {
       if (vm["chains"].defaulted()) o.fit.sampler.chains = 1;
       if (vm["iterations"].defaulted()) o.fit.sampler.iterations = 1000;
     }
+    if (method == "mh")
+      o.method = FitMethod::kMh;
+    else if (method == "ceres")
+      o.method = FitMethod::kCeres;
+    else if (method == "both")
+      o.method = FitMethod::kBoth;
+    else
+      throw OptionError("method",
+                        "must be mh, ceres or both (got '" + method + "')");
     o.Validate();
     d.Validate();
   } catch (const std::exception& e) {

@@ -1,4 +1,5 @@
 add_library(d2tsc_estimation
+  ceres_fit.cc
   csv_reader.cc
   detector_log.cc
   estimate_writer.cc
@@ -20,11 +21,13 @@ add_library(d2tsc_estimation
 )
 target_include_directories(d2tsc_estimation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2tsc_estimation
-  PUBLIC Eigen3::Eigen Threads::Threads
+  PUBLIC Eigen3::Eigen Threads::Threads Ceres::ceres
   PRIVATE nlohmann_json::nlohmann_json Boost::headers)
 
 set(D2TSC_TEST_LIBS d2tsc_estimation)
 d2tsc_add_test(estimation_test
+  ceres_fit_test.cc
+  smooth_queue_model_test.cc
   detector_log_test.cc
   gp_likelihood_test.cc
   intersection_test.cc

@@ -97,7 +97,16 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
   cols.push_back(
       {"flags",
        "semicolon-separated flags: oversaturated, beyond_range, rhat, low_ess, "
-       "count_gap, flow_fallback, nonfinite, few_accepted"});
+       "count_gap, flow_fallback, nonfinite, few_accepted, methods_disagree, "
+       "ceres_failed"});
+  cols.push_back({"ceres_v_n_veh_s",
+                  "Ceres smoothed-fit optimum of v_n (method ceres/both)"});
+  cols.push_back({"ceres_v_s_veh_s", "Ceres optimum of v_s"});
+  cols.push_back({"ceres_xi0_veh", "Ceres optimum of xi_0"});
+  cols.push_back({"ceres_cost", "0.5 |whitened residual|^2 at the optimum"});
+  cols.push_back(
+      {"ceres_termination", "Ceres termination type of the best start"});
+  cols.push_back({"ceres_iterations", "Ceres iterations of the best start"});
   std::ofstream out = Open(path, header, cols);
   for (size_t i = 0; i < cycles.size(); ++i) {
     const LaneCycle& c = cycles[i];
@@ -119,7 +128,13 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
     out << ',' << FormatNumber(ok ? e.acceptance : NAN) << ',' << e.draws << ','
         << e.nonfinite << ',' << FormatNumber(ok ? e.oversaturated_share : NAN)
         << ',' << FormatNumber(ok ? e.beyond_range_share : NAN) << ','
-        << FlagNames(e.flags) << '\n';
+        << FlagNames(e.flags) << ','
+        << FormatNumber(e.has_ceres ? e.ceres_theta.v_n : NAN) << ','
+        << FormatNumber(e.has_ceres ? e.ceres_theta.v_s : NAN) << ','
+        << FormatNumber(e.has_ceres ? e.ceres_theta.xi0 : NAN) << ','
+        << FormatNumber(e.has_ceres ? e.ceres_cost : NAN) << ','
+        << (e.has_ceres ? e.ceres_termination : "") << ','
+        << (e.has_ceres ? e.ceres_iterations : 0) << '\n';
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include <random>
 
+#include "estimation/ceres_fit.h"
 #include "estimation/gp_likelihood.h"
 #include "estimation/lane_cycle.h"
 #include "estimation/lane_cycle_fit.h"
@@ -112,6 +113,23 @@ void BM_LaneCycleChains(benchmark::State& state) {
       benchmark::DoNotOptimize(RunLaneCycleChain(c, lane, f, o, seed++, k));
 }
 BENCHMARK(BM_LaneCycleChains)
+    ->Arg(24)
+    ->Arg(30)
+    ->Arg(36)
+    ->Unit(benchmark::kMillisecond);
+
+// The smoothed Ceres fit of the same cycle (3 starts).
+void BM_CeresFit(benchmark::State& state) {
+  const Lane lane;
+  const GpKernelOptions gp;
+  const LaneCycle c = MakeCycle(static_cast<int>(state.range(0)), lane, gp);
+  const GpFactor f(c.t_s, gp);
+  const CeresFitOptions o;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        FitLaneCycleCeres(c, lane, f, ParameterBounds{}, o));
+}
+BENCHMARK(BM_CeresFit)
     ->Arg(24)
     ->Arg(30)
     ->Arg(36)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "estimation/input_error.h"
 #include "estimation/seed_sequence.h"
@@ -44,10 +45,11 @@ const char* FitStatusName(FitStatus status) {
 
 std::string FlagNames(unsigned flags) {
   static const char* kNames[] = {
-      "oversaturated", "beyond_range",  "rhat",      "low_ess",
-      "count_gap",     "flow_fallback", "nonfinite", "few_accepted"};
+      "oversaturated",    "beyond_range",  "rhat",      "low_ess",
+      "count_gap",        "flow_fallback", "nonfinite", "few_accepted",
+      "methods_disagree", "ceres_failed"};
   std::string out;
-  for (int b = 0; b < 8; ++b)
+  for (int b = 0; b < 10; ++b)
     if (flags & (1u << b))
       out += (out.empty() ? "" : ";") + std::string(kNames[b]);
   return out;
@@ -109,10 +111,21 @@ FitStatus PrecheckLaneCycle(const LaneCycle& c, const LaneCycleFitOptions& o) {
 ChainOutput RunLaneCycleChain(const LaneCycle& cycle, const Lane& lane,
                               const GpFactor& factor,
                               const LaneCycleFitOptions& options,
-                              std::uint64_t run_seed, int chain) {
+                              std::uint64_t run_seed, int chain,
+                              const Point3* center) {
   const CycleLikelihood target(cycle, lane, factor);
-  return RunChain(target, ThetaBox(lane, options.bounds), options.sampler,
-                  ChainSeed(run_seed, cycle.lane, cycle.start_s, chain));
+  const Box box = ThetaBox(lane, options.bounds);
+  const std::uint64_t seed =
+      ChainSeed(run_seed, cycle.lane, cycle.start_s, chain);
+  if (center == nullptr) return RunChain(target, box, options.sampler, seed);
+  std::mt19937_64 rng(seed ^ 0x5eedc3e5ULL);
+  std::normal_distribution<double> normal;
+  Point3 init;
+  for (int d = 0; d < 3; ++d)
+    init[d] = std::clamp(
+        (*center)[d] + 0.05 * (box.upper[d] - box.lower[d]) * normal(rng),
+        box.lower[d], box.upper[d]);
+  return RunChain(target, box, options.sampler, seed, &init);
 }
 
 LaneCycleEstimate SummarizeLaneCycle(const LaneCycle& cycle, const Lane& lane,

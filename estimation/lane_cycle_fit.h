@@ -58,6 +58,8 @@ enum LaneCycleFlag : unsigned {
   kFlagFlowFallback = 1u << 5,   // cycle flow split by time shares
   kFlagNonFinite = 1u << 6,      // some likelihood evaluations were NaN
   kFlagFewAccepted = 1u << 7,    // paper mode: under 4 accepted samples kept
+  kFlagMethodsDisagree = 1u << 8,  // MH mean and Ceres optimum > 1 sd apart
+  kFlagCeresFailed = 1u << 9,      // Ceres found no usable solution
 };
 std::string FlagNames(unsigned flags);
 
@@ -75,6 +77,12 @@ struct LaneCycleEstimate {
   int draws = 0;
   unsigned flags = 0;
   std::vector<double> delay_draws;  // reward_draws thinned draws
+  // The smoothed Ceres fit, when the method ran it.
+  bool has_ceres = false;
+  Theta ceres_theta;
+  double ceres_cost = 0.0;
+  std::string ceres_termination;
+  int ceres_iterations = 0;
 };
 
 // The GP log-likelihood of a lane-cycle's counts as a function of theta
@@ -106,10 +114,13 @@ std::uint64_t ChainSeed(std::uint64_t run_seed, int lane, double start_s,
 FitStatus PrecheckLaneCycle(const LaneCycle& cycle,
                             const LaneCycleFitOptions& options);
 
+// With `center`, the chain starts near it (a Gaussian jitter of 5% of the
+// box width, from the chain's own stream) instead of uniformly in the box.
 ChainOutput RunLaneCycleChain(const LaneCycle& cycle, const Lane& lane,
                               const GpFactor& factor,
                               const LaneCycleFitOptions& options,
-                              std::uint64_t run_seed, int chain);
+                              std::uint64_t run_seed, int chain,
+                              const Point3* center = nullptr);
 
 LaneCycleEstimate SummarizeLaneCycle(const LaneCycle& cycle, const Lane& lane,
                                      const std::vector<ChainOutput>& chains,

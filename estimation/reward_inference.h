@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "estimation/ceres_fit.h"
 #include "estimation/gp_likelihood.h"
 #include "estimation/intersection.h"
 #include "estimation/lane_cycle.h"
@@ -20,7 +21,14 @@
 
 namespace d2tsc {
 
+// mh: parallel MH chains (credible intervals, diagnostics); ceres: the
+// smoothed fit alone, a fast point estimate; both: chains started at the
+// Ceres optimum, and lane-cycles where the two disagree flagged.
+enum class FitMethod { kMh, kCeres, kBoth };
+
 struct RewardInferenceOptions {
+  FitMethod method = FitMethod::kMh;
+  CeresFitOptions ceres;  // used by ceres and both
   LaneCycleFitOptions fit;
   GpKernelOptions gp;
   // Run seed; all randomness flows from it.

@@ -54,6 +54,8 @@ ErrorMetrics Measure(const std::vector<Pair>& v, double mape_min,
       ape += std::abs(e) / p.truth;
       ++m.mape_n;
     }
+    // A point estimate (NaN bounds) has no interval to cover with.
+    if (std::isnan(p.lo90) || std::isnan(p.hi90)) intervals = false;
     c50 += p.lo50 <= p.truth && p.truth <= p.hi50;
     c90 += p.lo90 <= p.truth && p.truth <= p.hi90;
   }

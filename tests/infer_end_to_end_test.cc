@@ -190,3 +190,47 @@ TEST_F(InferEndToEnd, HelpExplainsOptionsWithUnitsAndDefaults) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(InferMethods, CeresAndBothRunAndReportTheOptimum) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "d2tsc_methods").string();
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(
+      RunD2tsc("synth --out " + dir + "/day --hours 1 --start 27000 --seed 5",
+               dir + ".synth.log"),
+      0);
+  const std::string in = "--intersection " + dir +
+                         "/day/intersection.json --counts " + dir +
+                         "/day/counts.csv --flows " + dir +
+                         "/day/flows.csv --timing " + dir + "/day/timing.csv";
+  for (const char* m : {"ceres", "both"}) {
+    ASSERT_EQ(
+        RunD2tsc("infer " + in + " --method " + m + " --out " + dir + "/" + m,
+                 dir + "/" + m + ".log"),
+        0)
+        << Slurp(dir + "/" + m + ".log");
+    const std::string lc = Slurp(dir + "/" + m + "/lane_cycles.csv");
+    EXPECT_NE(lc.find("CONVERGENCE"), std::string::npos) << m;
+  }
+  // In ceres mode the point estimate is the optimum; in both mode the MH
+  // mean sits near it on model-generated data for most lane-cycles.
+  const std::string both = Slurp(dir + "/both.log");
+  EXPECT_NE(both.find("fitted"), std::string::npos);
+  const std::string flags = Slurp(dir + "/both/lane_cycles.csv");
+  size_t rows = 0, disagree = 0;
+  for (size_t p = flags.find("\nN_"); p != std::string::npos;
+       p = flags.find('\n', p + 1))
+    ++rows;
+  for (size_t p = flags.find("methods_disagree"); p != std::string::npos;
+       p = flags.find("methods_disagree", p + 1))
+    ++disagree;
+  EXPECT_GT(rows, 100u);
+  EXPECT_LT(disagree, rows / 2);
+  EXPECT_EQ(RunD2tsc("infer " + in + " --method nuts --out " + dir + "/x",
+                     dir + "/x.log"),
+            2);
+}
+
+}  // namespace
