@@ -106,32 +106,28 @@ int InferCommand(const std::vector<std::string>& args) {
   all.add(io).add(sampler).add(model).add(checks);
 
   po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(args).options(all).run(), vm);
-    if (vm.count("help")) {
-      std::cout << all << "\n";
-      return 0;
-    }
-    po::notify(vm);
-    if (o.fit.sampler.paper) {
-      if (vm["chains"].defaulted()) o.fit.sampler.chains = 1;
-      if (vm["iterations"].defaulted()) o.fit.sampler.iterations = 1000;
-    }
-    if (method == "mh")
-      o.method = FitMethod::kMh;
-    else if (method == "ceres")
-      o.method = FitMethod::kCeres;
-    else if (method == "both")
-      o.method = FitMethod::kBoth;
-    else
-      throw OptionError("method",
-                        "must be mh, ceres or both (got '" + method + "')");
-    o.Validate();
-    d.Validate();
-  } catch (const std::exception& e) {
-    std::cerr << "d2tsc infer: " << e.what() << "\n\n" << all << "\n";
-    return 2;
-  }
+  int exit_code = 0;
+  if (!ParseCommandLine(
+          "infer", all, args, &vm,
+          [&] {
+            if (o.fit.sampler.paper) {
+              if (vm["chains"].defaulted()) o.fit.sampler.chains = 1;
+              if (vm["iterations"].defaulted()) o.fit.sampler.iterations = 1000;
+            }
+            if (method == "mh")
+              o.method = FitMethod::kMh;
+            else if (method == "ceres")
+              o.method = FitMethod::kCeres;
+            else if (method == "both")
+              o.method = FitMethod::kBoth;
+            else
+              throw OptionError(
+                  "method", "must be mh, ceres or both (got '" + method + "')");
+            o.Validate();
+            d.Validate();
+          },
+          &exit_code))
+    return exit_code;
 
   try {
     const std::string header =

@@ -1,6 +1,7 @@
 #include "apps/program_options_util.h"
 
 #include <cstdint>
+#include <iostream>
 #include <sstream>
 
 #include "apps/commands.h"
@@ -29,6 +30,30 @@ std::vector<std::string> EffectiveOptions(
     out.push_back(s.str());
   }
   return out;
+}
+
+bool ParseCommandLine(const std::string& command,
+                      const boost::program_options::options_description& all,
+                      const std::vector<std::string>& args,
+                      boost::program_options::variables_map* vm,
+                      const std::function<void()>& check, int* exit_code) {
+  namespace po = boost::program_options;
+  try {
+    po::store(po::command_line_parser(args).options(all).run(), *vm);
+    if (vm->count("help")) {
+      std::cout << all << "\n";
+      *exit_code = 0;
+      return false;
+    }
+    po::notify(*vm);
+    if (check) check();
+  } catch (const std::exception& e) {
+    std::cerr << "d2tsc " << command << ": " << e.what() << "\n\n"
+              << all << "\n";
+    *exit_code = 2;
+    return false;
+  }
+  return true;
 }
 
 std::string ProvenanceHeader(const std::string& command,

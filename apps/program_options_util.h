@@ -3,6 +3,7 @@
 #define D2TSC_APPS_PROGRAM_OPTIONS_UTIL_H_
 
 #include <boost/program_options.hpp>
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
@@ -14,6 +15,16 @@ namespace d2tsc {
 std::vector<std::string> EffectiveOptions(
     const boost::program_options::variables_map& vm,
     const std::set<std::string>& skip);
+
+// Parses a subcommand's arguments into `vm`, then runs `check` (the Options
+// validity checks). On --help prints the help and sets *exit_code = 0; on
+// any error prints it with the help and sets *exit_code = 2. Returns true
+// when the command should go on.
+bool ParseCommandLine(const std::string& command,
+                      const boost::program_options::options_description& all,
+                      const std::vector<std::string>& args,
+                      boost::program_options::variables_map* vm,
+                      const std::function<void()>& check, int* exit_code);
 
 }  // namespace d2tsc
 

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "apps/commands.h"
+#include "apps/program_options_util.h"
 #include "estimation/audit_report.h"
 #include "estimation/input_error.h"
 #include "estimation/validation.h"
@@ -42,18 +43,10 @@ int ReportCommand(const std::vector<std::string>& args) {
       "iterations", po::value(&o.fit.sampler.iterations)->default_value(1000),
       "as in the infer run");
   po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(args).options(all).run(), vm);
-    if (vm.count("help")) {
-      std::cout << all << "\n";
-      return 0;
-    }
-    po::notify(vm);
-    o.Validate();
-  } catch (const std::exception& e) {
-    std::cerr << "d2tsc report: " << e.what() << "\n\n" << all << "\n";
-    return 2;
-  }
+  int exit_code = 0;
+  if (!ParseCommandLine(
+          "report", all, args, &vm, [&] { o.Validate(); }, &exit_code))
+    return exit_code;
   try {
     const ValidationResult r = ValidateEstimates(estimates, truth, v);
     const std::filesystem::path p(out);

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "apps/commands.h"
+#include "apps/program_options_util.h"
 #include "estimation/input_error.h"
 #include "sumo/closed_loop.h"
 #include "sumo/scenario.h"
@@ -27,18 +28,10 @@ int ScenarioCommand(const std::vector<std::string>& args) {
                 po::value(&o.speed_limit_m_s)->default_value(13.89),
                 "speed limit, m/s");
   po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(args).options(all).run(), vm);
-    if (vm.count("help")) {
-      std::cout << all << "\n";
-      return 0;
-    }
-    po::notify(vm);
-    o.Validate();
-  } catch (const std::exception& e) {
-    std::cerr << "d2tsc scenario: " << e.what() << "\n\n" << all << "\n";
-    return 2;
-  }
+  int exit_code = 0;
+  if (!ParseCommandLine(
+          "scenario", all, args, &vm, [&] { o.Validate(); }, &exit_code))
+    return exit_code;
   try {
     BuildScenario(o, out_dir);
   } catch (const std::exception& e) {
@@ -84,18 +77,10 @@ int SimulateCommand(const std::vector<std::string>& args) {
       po::value(&o.controller_options.target_saturation)->default_value(0.9),
       "balance controller: target degree of saturation");
   po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(args).options(all).run(), vm);
-    if (vm.count("help")) {
-      std::cout << all << "\n";
-      return 0;
-    }
-    po::notify(vm);
-    o.Validate();
-  } catch (const std::exception& e) {
-    std::cerr << "d2tsc simulate: " << e.what() << "\n\n" << all << "\n";
-    return 2;
-  }
+  int exit_code = 0;
+  if (!ParseCommandLine(
+          "simulate", all, args, &vm, [&] { o.Validate(); }, &exit_code))
+    return exit_code;
   try {
     const ClosedLoopSummary s = RunClosedLoop(scenario, out_dir, o);
     std::cout << "d2tsc simulate: day " << o.day << " " << o.controller

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "apps/commands.h"
+#include "apps/program_options_util.h"
 #include "estimation/input_error.h"
 #include "estimation/synthetic_data.h"
 
@@ -28,18 +29,10 @@ int SynthCommand(const std::vector<std::string>& args) {
       "demand-scale", po::value(&o.demand_scale)->default_value(1.0),
       "multiplies every lane's arrival rate");
   po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(args).options(all).run(), vm);
-    if (vm.count("help")) {
-      std::cout << all << "\n";
-      return 0;
-    }
-    po::notify(vm);
-    o.Validate();
-  } catch (const std::exception& e) {
-    std::cerr << "d2tsc synth: " << e.what() << "\n\n" << all << "\n";
-    return 2;
-  }
+  int exit_code = 0;
+  if (!ParseCommandLine(
+          "synth", all, args, &vm, [&] { o.Validate(); }, &exit_code))
+    return exit_code;
   const SyntheticDaySummary s =
       WriteSyntheticDay(FourArmIntersection(), o, out_dir);
   std::cout << "d2tsc synth: " << s.cycles << " cycles, " << s.lane_cycles

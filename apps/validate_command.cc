@@ -32,18 +32,10 @@ int ValidateCommand(const std::vector<std::string>& args) {
       "mape-min-delay", po::value(&o.mape_min_delay_veh_s)->default_value(60.0),
       "MAPE of delay over true delays of at least this, veh s");
   po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(args).options(all).run(), vm);
-    if (vm.count("help")) {
-      std::cout << all << "\n";
-      return 0;
-    }
-    po::notify(vm);
-    o.Validate();
-  } catch (const std::exception& e) {
-    std::cerr << "d2tsc validate: " << e.what() << "\n\n" << all << "\n";
-    return 2;
-  }
+  int exit_code = 0;
+  if (!ParseCommandLine(
+          "validate", all, args, &vm, [&] { o.Validate(); }, &exit_code))
+    return exit_code;
   try {
     if (estimates.size() != truth.size())
       throw InputError("--estimates/--truth", 0, "", "",

@@ -11,21 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "tests/d2tsc_runner.h"
+
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-int RunD2tsc(const std::string& args, const std::string& log) {
-  const std::string cmd =
-      std::string(D2TSC_BINARY) + " " + args + " > " + log + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using d2tsc::testing::RunD2tsc;
+using d2tsc::testing::Slurp;
 
 // Rows of a CSV without its '#' lines and header.
 std::vector<std::vector<std::string>> Rows(const std::string& path) {
