@@ -98,4 +98,9 @@ double CsvReader::Number(int i) const {
   return v;
 }
 
+double CsvReader::NumberOrNan(int i) const {
+  if (fields_[i] == "nan") return NAN;
+  return Number(i);
+}
+
 }  // namespace d2tsc

@@ -34,6 +34,9 @@ class CsvReader {
   // Parses field i as a finite double; throws InputError (file, line, column,
   // value) when it is not a number.
   double Number(int i) const;
+  // Like Number, but "nan" (as the toolkit writes for undefined values)
+  // reads as NaN.
+  double NumberOrNan(int i) const;
   std::string Text(int i) const { return std::string(fields_[i]); }
 
  private:

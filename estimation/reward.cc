@@ -51,12 +51,23 @@ std::vector<IntervalReward> ComputeRewards(
       per_vehicle[j] = flow > 0 ? tot[j] / flow : NAN;
     }
     r.total_delay_veh_s = Summarize(tot);
+    // A single draw per lane-cycle (a point estimate, --method ceres) gives
+    // no interval.
+    const bool spread = draws >= 2;
     r.total_delay_veh_s.mean = total;
+    if (!spread) {
+      PosteriorSummary& p = r.total_delay_veh_s;
+      p.sd = p.q05 = p.q25 = p.q75 = p.q95 = NAN;
+    }
     if (flow > 0) {
       r.reward_flow_weighted = Summarize(reward);
       r.reward_flow_weighted.mean = weighted / flow;
       r.delay_per_vehicle_s = Summarize(per_vehicle);
       r.delay_per_vehicle_s.mean = total / flow;
+      if (!spread)
+        for (PosteriorSummary* p :
+             {&r.reward_flow_weighted, &r.delay_per_vehicle_s})
+          p->sd = p->q05 = p->q25 = p->q75 = p->q95 = NAN;
     } else {
       r.reward_flow_weighted = r.delay_per_vehicle_s =
           PosteriorSummary{NAN, NAN, NAN, NAN, NAN, NAN, NAN};

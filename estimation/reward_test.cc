@@ -47,3 +47,20 @@ TEST(RewardTest, FlowWeightedAndPerVehicleByHand) {
 
 }  // namespace
 }  // namespace d2tsc
+
+namespace d2tsc {
+namespace {
+
+TEST(RewardTest, PointEstimatesGiveNoInterval) {
+  const std::vector<LaneCycle> cycles = {Cycle(0, 10), Cycle(0, 30)};
+  const std::vector<LaneCycleEstimate> est = {Estimate({100}), Estimate({300})};
+  const std::vector<IntervalReward> r = ComputeRewards(cycles, est);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_DOUBLE_EQ(r[0].total_delay_veh_s.mean, 400);
+  EXPECT_DOUBLE_EQ(r[0].reward_flow_weighted.mean, 250);
+  EXPECT_TRUE(std::isnan(r[0].total_delay_veh_s.q05));
+  EXPECT_TRUE(std::isnan(r[0].reward_flow_weighted.q95));
+}
+
+}  // namespace
+}  // namespace d2tsc

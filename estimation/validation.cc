@@ -157,15 +157,15 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
                  : j.true_queue_m > range ? "beyond_range"
                                           : "undersaturated";
       j.queue_m = csv.Number(cq[0]);
-      j.queue_q05 = csv.Number(cq[1]);
-      j.queue_q25 = csv.Number(cq[2]);
-      j.queue_q75 = csv.Number(cq[3]);
-      j.queue_q95 = csv.Number(cq[4]);
+      j.queue_q05 = csv.NumberOrNan(cq[1]);
+      j.queue_q25 = csv.NumberOrNan(cq[2]);
+      j.queue_q75 = csv.NumberOrNan(cq[3]);
+      j.queue_q95 = csv.NumberOrNan(cq[4]);
       j.delay = csv.Number(cd[0]);
-      j.delay_q05 = csv.Number(cd[1]);
-      j.delay_q25 = csv.Number(cd[2]);
-      j.delay_q75 = csv.Number(cd[3]);
-      j.delay_q95 = csv.Number(cd[4]);
+      j.delay_q05 = csv.NumberOrNan(cd[1]);
+      j.delay_q25 = csv.NumberOrNan(cd[2]);
+      j.delay_q75 = csv.NumberOrNan(cd[3]);
+      j.delay_q95 = csv.NumberOrNan(cd[4]);
       const auto& series = counts[j.lane];
       auto lo = std::lower_bound(series.begin(), series.end(),
                                  std::make_pair(j.start_s, -1.0));
@@ -195,12 +195,12 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
                 d = rw.ColumnIndex("total_delay_veh_s_q95");
       while (rw.Next()) {
         auto it = intervals.find(rw.Number(s));
-        if (it == intervals.end() || std::isnan(rw.Number(m))) continue;
-        it->second.delay = rw.Number(m);
-        it->second.delay_q05 = rw.Number(a);
-        it->second.delay_q25 = rw.Number(b);
-        it->second.delay_q75 = rw.Number(c);
-        it->second.delay_q95 = rw.Number(d);
+        if (it == intervals.end() || std::isnan(rw.NumberOrNan(m))) continue;
+        it->second.delay = rw.NumberOrNan(m);
+        it->second.delay_q05 = rw.NumberOrNan(a);
+        it->second.delay_q25 = rw.NumberOrNan(b);
+        it->second.delay_q75 = rw.NumberOrNan(c);
+        it->second.delay_q95 = rw.NumberOrNan(d);
         r.intervals.push_back(it->second);
       }
     }

@@ -24,6 +24,7 @@ variants=(
   "spacing8|--jam-spacing 8.0"
   "tS20|--starting-wave-time 20"
   "tS30|--starting-wave-time 30"
+  "ceres|--method ceres"
 )
 for v in "${variants[@]}"; do
   name=${v%%|*}
