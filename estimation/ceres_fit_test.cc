@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include "estimation/test_cycles.h"
+
 namespace d2tsc {
 namespace {
 
@@ -16,15 +18,8 @@ TEST(CeresFitTest, RecoversThetaFromNoiseFreeCounts) {
   c.green_s = 40;
   c.flow_complete = true;
   const Theta truth{0.15, 0.5, 3.0};
-  const double clear =
-      (truth.xi0 + truth.v_n * c.red_s) / (truth.v_s - truth.v_n);
-  c.cycle_flow_veh = truth.v_s * clear + truth.v_n * (c.green_s - clear);
-  const QueueModel m(
-      {c.red_s, c.green_s, c.cycle_flow_veh, lane.capacity_veh(), 25}, truth);
-  for (double t = 2.5; t < c.cycle_s(); t += 5) {
-    c.t_s.push_back(t);
-    c.count_veh.push_back(m.Count(t));
-  }
+  c.cycle_flow_veh = DischargedFlow(truth, c.red_s, c.green_s);
+  testing::SampleModelCounts(lane, truth, &c);
   const GpFactor f(c.t_s, GpKernelOptions{});
   CeresFitOptions o;
   o.smoothing_width = 0.01;

@@ -10,6 +10,7 @@
 #include "estimation/lane_cycle.h"
 #include "estimation/lane_cycle_fit.h"
 #include "estimation/queue_model.h"
+#include "estimation/test_cycles.h"
 
 namespace d2tsc {
 namespace {
@@ -21,22 +22,15 @@ LaneCycle MakeCycle(int n, const Lane& lane, const GpKernelOptions& gp) {
   c.red_s = n * 5.0 - c.green_s;
   c.flow_complete = true;
   const Theta truth{0.12, 0.5, 3.0};
-  const double clear =
-      (truth.xi0 + truth.v_n * c.red_s) / (truth.v_s - truth.v_n);
-  c.cycle_flow_veh = clear <= c.green_s
-                         ? truth.v_s * clear + truth.v_n * (c.green_s - clear)
-                         : truth.v_s * c.green_s;
+  c.cycle_flow_veh = DischargedFlow(truth, c.red_s, c.green_s);
   std::mt19937_64 rng(7);
   std::normal_distribution<double> normal;
-  for (int i = 0; i < n; ++i) c.t_s.push_back(2.5 + 5.0 * i);
+  testing::SampleModelCounts(lane, truth, &c);
   const GpFactor f(c.t_s, gp);
   Eigen::VectorXd z(n);
   for (int i = 0; i < n; ++i) z[i] = normal(rng);
   const Eigen::VectorXd e = f.cholesky() * z;
-  const QueueModel m({c.red_s, c.green_s, c.cycle_flow_veh, lane.capacity_veh(),
-                      lane.fd.starting_wave_time_s},
-                     truth);
-  for (int i = 0; i < n; ++i) c.count_veh.push_back(m.Count(c.t_s[i]) + e[i]);
+  for (int i = 0; i < n; ++i) c.count_veh[i] += e[i];
   return c;
 }
 

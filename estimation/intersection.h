@@ -73,6 +73,10 @@ struct Intersection {
   std::optional<int> GreenPosition(int order, int lane) const;
   // Number of phases per cycle (every order has the same count).
   int phases_per_cycle() const;
+  // Yellow and all-red of every phase in a cycle, s.
+  double lost_time_s() const {
+    return phases_per_cycle() * (limits.yellow_s + limits.all_red_s);
+  }
 };
 
 // Reads and checks intersection.json. Throws InputError naming the file, the

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "estimation/shockwave.h"
+#include "estimation/test_cycles.h"
 
 namespace d2tsc {
 namespace {
@@ -32,16 +33,12 @@ SyntheticCycle Draw(std::mt19937_64& rng, const Lane& lane,
                b.v_s_min_veh_s + (b.v_s_max_veh_s - b.v_s_min_veh_s) * u(rng),
                lane.capacity_veh() * u(rng)};
   } while (!(s.truth.v_n < s.truth.v_s));
-  for (double t = 2.5; t < c.cycle_s(); t += 5) c.t_s.push_back(t);
+  testing::SampleModelCounts(lane, s.truth, &c);
   const GpFactor f(c.t_s, gp);
   Eigen::VectorXd z(c.t_s.size());
   for (int i = 0; i < z.size(); ++i) z[i] = normal(rng);
   const Eigen::VectorXd e = f.cholesky() * z;
-  const QueueModel m({c.red_s, c.green_s, c.cycle_flow_veh, lane.capacity_veh(),
-                      lane.fd.starting_wave_time_s},
-                     s.truth);
-  for (size_t i = 0; i < c.t_s.size(); ++i)
-    c.count_veh.push_back(m.Count(c.t_s[i]) + e[i]);
+  for (size_t i = 0; i < c.t_s.size(); ++i) c.count_veh[i] += e[i];
   return s;
 }
 
@@ -168,13 +165,7 @@ TEST(LaneCycleFitTest, FlagsOversaturationAndQueueBeyondRange) {
   c.green_s = 30;
   c.flow_complete = true;
   c.cycle_flow_veh = 15;
-  const Theta truth{0.45, 0.5, 18};
-  const QueueModel m(
-      {c.red_s, c.green_s, c.cycle_flow_veh, lane.capacity_veh(), 25}, truth);
-  for (double t = 2.5; t < c.cycle_s(); t += 5) {
-    c.t_s.push_back(t);
-    c.count_veh.push_back(m.Count(t));
-  }
+  testing::SampleModelCounts(lane, {0.45, 0.5, 18}, &c);
   const GpFactor f(c.t_s, GpKernelOptions{});
   const LaneCycleEstimate e =
       FitLaneCycle(c, lane, f, LaneCycleFitOptions{}, 1);

@@ -70,6 +70,16 @@ class QueueModel {
   double tau_ = 0.0;
 };
 
+// The cycle flow x^f consistent with theta: the xi_0 + v_n T_r vehicles
+// queued at the end of the red discharge at v_s, then departures follow
+// arrivals; a queue that outlasts the green discharges v_s T_g.
+inline double DischargedFlow(const Theta& theta, double red_s, double green_s) {
+  const double clear =
+      (theta.xi0 + theta.v_n * red_s) / (theta.v_s - theta.v_n);
+  return clear <= green_s ? theta.v_s * clear + theta.v_n * (green_s - clear)
+                          : theta.v_s * green_s;
+}
+
 }  // namespace d2tsc
 
 #endif  // D2TSC_ESTIMATION_QUEUE_MODEL_H_

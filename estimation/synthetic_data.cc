@@ -123,7 +123,7 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
     c.phase_order = peak ? 1 : 0;
     c.yellow_s = lim.yellow_s;
     c.all_red_s = lim.all_red_s;
-    const double effective = c.cycle_s - P * (lim.yellow_s + lim.all_red_s);
+    const double effective = c.cycle_s - x.lost_time_s();
     std::vector<double> demand(P, 0.0);
     for (int p = 0; p < P; ++p)
       for (int l : x.phases[x.phase_orders[c.phase_order].phases[p]].lanes)
@@ -200,9 +200,7 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
       th.v_s = std::max(th.v_n + 0.05, sat_rate[l] + 0.01 * normal(rng));
       th.xi0 = std::min(residual, lane.capacity_veh());
       const double Tg = c.green_s, Tr = c.red_s;
-      const double clear = (th.xi0 + th.v_n * Tr) / (th.v_s - th.v_n);
-      c.cycle_flow_veh =
-          clear <= Tg ? th.v_s * clear + th.v_n * (Tg - clear) : th.v_s * Tg;
+      c.cycle_flow_veh = DischargedFlow(th, Tr, Tg);
       residual =
           std::max(0.0, th.xi0 + th.v_n * c.cycle_s() - c.cycle_flow_veh);
       CycleGeometry g{Tr, Tg, c.cycle_flow_veh, lane.capacity_veh(),

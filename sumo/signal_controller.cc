@@ -23,7 +23,7 @@ TimingPlan FeasiblePlan(const Intersection& x, double cycle_s,
                         const std::vector<double>& weights) {
   const TimingLimits& lim = x.limits;
   const int P = x.phases_per_cycle();
-  const double lost = P * (lim.yellow_s + lim.all_red_s);
+  const double lost = x.lost_time_s();
   const double min_cycle =
       std::max(lim.min_cycle_s, lost + P * lim.min_green_s);
   TimingPlan plan;
@@ -97,8 +97,7 @@ class WebsterController : public SignalController {
   TimingPlan NextPlan(const CoarseState& s) override {
     const std::vector<double> y = FlowRatios(x_, s, o_.saturation_flow_veh_s);
     const double Y = std::accumulate(y.begin(), y.end(), 0.0);
-    const double lost =
-        x_.phases_per_cycle() * (x_.limits.yellow_s + x_.limits.all_red_s);
+    const double lost = x_.lost_time_s();
     const double cycle =
         Y < 0.95 ? (1.5 * lost + 5.0) / (1.0 - Y) : x_.limits.max_cycle_s;
     return FeasiblePlan(x_, cycle, y);

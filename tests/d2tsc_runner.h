@@ -26,6 +26,14 @@ inline int RunD2tsc(const std::string& args, const std::string& log) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// The input options of `d2tsc infer` for a directory holding
+// intersection.json, counts.csv, flows.csv and timing.csv.
+inline std::string InferInputs(const std::string& dir) {
+  return "--intersection " + dir + "/intersection.json --counts " + dir +
+         "/counts.csv --flows " + dir + "/flows.csv --timing " + dir +
+         "/timing.csv";
+}
+
 }  // namespace d2tsc::testing
 
 #endif  // D2TSC_TESTS_D2TSC_RUNNER_H_

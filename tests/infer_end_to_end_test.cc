@@ -16,6 +16,7 @@
 
 namespace {
 
+using d2tsc::testing::InferInputs;
 using d2tsc::testing::RunD2tsc;
 using d2tsc::testing::Slurp;
 
@@ -29,23 +30,18 @@ class InferEndToEnd : public ::testing::Test {
                        dir_ + ".synth.log"),
               0);
   }
-  static std::string Inputs(const std::string& day) {
-    return "--intersection " + day + "/intersection.json --counts " + day +
-           "/counts.csv --flows " + day + "/flows.csv --timing " + day +
-           "/timing.csv";
-  }
   static std::string dir_;
 };
 std::string InferEndToEnd::dir_;
 
 TEST_F(InferEndToEnd, OutputIsByteIdenticalWithOneAndTwoThreads) {
   const std::string day = dir_ + "/day";
-  ASSERT_EQ(RunD2tsc("infer " + Inputs(day) + " --out " + dir_ +
+  ASSERT_EQ(RunD2tsc("infer " + InferInputs(day) + " --out " + dir_ +
                          "/t1 --threads 1 --seed 9",
                      dir_ + "/t1.log"),
             0)
       << Slurp(dir_ + "/t1.log");
-  ASSERT_EQ(RunD2tsc("infer " + Inputs(day) + " --out " + dir_ +
+  ASSERT_EQ(RunD2tsc("infer " + InferInputs(day) + " --out " + dir_ +
                          "/t2 --threads 2 --seed 9",
                      dir_ + "/t2.log"),
             0);
@@ -88,7 +84,7 @@ TEST_F(InferEndToEnd, DelaysFollowTheModelTruth) {
   // here are on correlation and the median, which that does not move.)
   const std::string day = dir_ + "/day";
   ASSERT_EQ(
-      RunD2tsc("infer " + Inputs(day) + " --out " + dir_ + "/acc --seed 2",
+      RunD2tsc("infer " + InferInputs(day) + " --out " + dir_ + "/acc --seed 2",
                dir_ + "/acc.log"),
       0);
   std::ifstream truth(day + "/truth_lane_cycles.csv"),
@@ -146,7 +142,7 @@ TEST_F(InferEndToEnd, BadRowsAreRejectedAndStructuralErrorsStop) {
       out << line << "\n";
     }
   }
-  ASSERT_EQ(RunD2tsc("infer " + Inputs(bad) + " --out " + bad +
+  ASSERT_EQ(RunD2tsc("infer " + InferInputs(bad) + " --out " + bad +
                          "/out --iterations 200",
                      bad + "/run.log"),
             0);
@@ -156,7 +152,7 @@ TEST_F(InferEndToEnd, BadRowsAreRejectedAndStructuralErrorsStop) {
   EXPECT_NE(Slurp(bad + "/run.log").find("+ rejected 1 "), std::string::npos);
 
   std::ofstream(bad + "/counts.csv", std::ios::app) << "oops,N_L,1\n";
-  EXPECT_EQ(RunD2tsc("infer " + Inputs(bad) + " --out " + bad + "/out2",
+  EXPECT_EQ(RunD2tsc("infer " + InferInputs(bad) + " --out " + bad + "/out2",
                      bad + "/run2.log"),
             1);
   const std::string err = Slurp(bad + "/run2.log");
@@ -192,10 +188,7 @@ TEST(InferMethods, CeresAndBothRunAndReportTheOptimum) {
       RunD2tsc("synth --out " + dir + "/day --hours 1 --start 27000 --seed 5",
                dir + ".synth.log"),
       0);
-  const std::string in = "--intersection " + dir +
-                         "/day/intersection.json --counts " + dir +
-                         "/day/counts.csv --flows " + dir +
-                         "/day/flows.csv --timing " + dir + "/day/timing.csv";
+  const std::string in = InferInputs(dir + "/day");
   for (const char* m : {"ceres", "both"}) {
     ASSERT_EQ(
         RunD2tsc("infer " + in + " --method " + m + " --out " + dir + "/" + m,

@@ -15,6 +15,7 @@
 
 namespace {
 
+using d2tsc::testing::InferInputs;
 using d2tsc::testing::RunD2tsc;
 using d2tsc::testing::Slurp;
 
@@ -72,12 +73,9 @@ std::string SimulateEndToEnd::dir_;
 
 TEST_F(SimulateEndToEnd, InferAcceptsTheOutputWithZeroRejects) {
   const std::string d = dir_ + "/a";
-  ASSERT_EQ(
-      RunD2tsc("infer --intersection " + d + "/intersection.json --counts " +
-                   d + "/counts.csv --flows " + d + "/flows.csv --timing " + d +
-                   "/timing.csv --out " + d + "/est",
-               d + "/infer.log"),
-      0)
+  ASSERT_EQ(RunD2tsc("infer " + InferInputs(d) + " --out " + d + "/est",
+                     d + "/infer.log"),
+            0)
       << Slurp(d + "/infer.log");
   const std::string log = Slurp(d + "/infer.log");
   EXPECT_NE(log.find("+ rejected 0 (gaps 0)"), std::string::npos) << log;
@@ -101,9 +99,7 @@ TEST_F(SimulateEndToEnd, InferAcceptsTheOutputWithZeroRejects) {
 TEST_F(SimulateEndToEnd, ValidateAndReportRenderInChromium) {
   const std::string d = dir_ + "/peak";
   ASSERT_EQ(
-      RunD2tsc("infer --intersection " + d + "/intersection.json --counts " +
-                   d + "/counts.csv --flows " + d + "/flows.csv --timing " + d +
-                   "/timing.csv --out " + d + "/est --seed 4",
+      RunD2tsc("infer " + InferInputs(d) + " --out " + d + "/est --seed 4",
                d + "/infer.log"),
       0)
       << Slurp(d + "/infer.log");
