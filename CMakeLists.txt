@@ -34,6 +34,11 @@ find_package(Ceres 2.1 REQUIRED)
 # SUMO 1.15 from Debian: libsumocpp from `sumo`, its CMake package from
 # `sumo-tools` (SUMO_HOME=/usr/share/sumo).
 find_package(SUMO REQUIRED CONFIG PATHS /usr/share/sumo/cmake)
+# NLopt 2.7 from Debian ships two CMake packages under the same name; the C++
+# one (libnlopt-cxx-dev) defines NLopt::nlopt_cxx.
+find_package(NLopt 2.7 REQUIRED CONFIG NAMES NLopt
+             PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx
+             NO_DEFAULT_PATH)
 
 add_compile_definitions(D2TSC_VERSION="${PROJECT_VERSION}")
 
@@ -57,6 +62,7 @@ function(d2tsc_add_test name)
 endfunction()
 
 add_subdirectory(estimation)
+add_subdirectory(fd_calibration)
 add_subdirectory(sumo)
 add_subdirectory(apps)
 add_subdirectory(tests)

@@ -11,6 +11,7 @@ PACKAGES=(
   libboost-program-options-dev
   nlohmann-json3-dev       # intersection.json
   libceres-dev             # Ceres 2.1: the smoothed fit
+  libnlopt-cxx-dev         # NLopt 2.7 (C++ API): fundamental-diagram calibration
   libgtest-dev             # GoogleTest
   libbenchmark-dev         # Google Benchmark
   sumo                     # SUMO 1.15: libsumocpp, netconvert

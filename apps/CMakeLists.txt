@@ -1,5 +1,7 @@
 add_executable(d2tsc
+  calibrate_command.cc
   d2tsc.cc
+  detector_inputs.cc
   infer_command.cc
   program_options_util.cc
   progress_bar.cc
@@ -8,4 +10,4 @@ add_executable(d2tsc
   synth_command.cc
   validate_command.cc
 )
-target_link_libraries(d2tsc PRIVATE d2tsc_estimation d2tsc_sumo Boost::program_options)
+target_link_libraries(d2tsc PRIVATE d2tsc_estimation d2tsc_fd_calibration d2tsc_sumo Boost::program_options)

@@ -14,6 +14,7 @@ int ScenarioCommand(const std::vector<std::string>& args);
 int SimulateCommand(const std::vector<std::string>& args);
 int ValidateCommand(const std::vector<std::string>& args);
 int ReportCommand(const std::vector<std::string>& args);
+int CalibrateCommand(const std::vector<std::string>& args);
 
 // "# d2tsc <version> <command>\n# <arg> ...\n": the first lines of every
 // output file, recording what produced it.

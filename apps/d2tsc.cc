@@ -15,14 +15,25 @@ const char kUsage[] =
     "detector data (D2TSC, AAAI 2024).\n"
     "\n"
     "commands:\n"
-    "  infer   fit the shockwave queuing model to every lane-cycle (parallel "
-    "MH\n"
-    "          chains under a GP likelihood); write per lane-cycle max queue "
+    "  infer      fit the shockwave queuing model to every lane-cycle "
+    "(parallel MH\n"
+    "             chains under a GP likelihood, or the Ceres smoothed fit); "
+    "write\n"
+    "             max queue and delay with credible intervals per lane-cycle "
     "and\n"
-    "          delay with credible intervals, and the reward per 5-min "
-    "interval\n"
-    "  synth   write a model-generated intersection day (data and model "
+    "             the reward per 5-min interval\n"
+    "  calibrate  calibrate each lane's fundamental diagram (jam spacing, "
+    "t^S,\n"
+    "             free speed) with NLopt; write fd_lanes.json for infer --fd\n"
+    "  synth      write a model-generated intersection day (data and model "
     "truth)\n"
+    "  scenario   build the SUMO network of the 17-lane test intersection\n"
+    "  simulate   run a SUMO day in closed loop under a controller; write the "
+    "coarse\n"
+    "             detector data and the ground truth\n"
+    "  validate   estimates against SUMO ground truth (MAE, MAPE, R^2, "
+    "coverage)\n"
+    "  report     the self-contained HTML audit report\n"
     "\n"
     "Run 'd2tsc <command> --help' for the options of a command.\n";
 
@@ -44,6 +55,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "infer") return d2tsc::InferCommand(args);
+  if (cmd == "calibrate") return d2tsc::CalibrateCommand(args);
   if (cmd == "synth") return d2tsc::SynthCommand(args);
   if (cmd == "scenario") return d2tsc::ScenarioCommand(args);
   if (cmd == "simulate") return d2tsc::SimulateCommand(args);

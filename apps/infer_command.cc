@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "apps/commands.h"
+#include "apps/detector_inputs.h"
 #include "apps/program_options_util.h"
 #include "apps/progress_bar.h"
 #include "estimation/detector_log.h"
@@ -21,21 +22,11 @@ namespace d2tsc {
 
 int InferCommand(const std::vector<std::string>& args) {
   RewardInferenceOptions o;
-  DetectorLogOptions d;
-  std::string intersection_path, counts, flows, timing, out_dir;
-  double jam_spacing = 0.0, starting_wave = 0.0;
+  DetectorInputs in;
+  std::string out_dir;
   std::string method = "mh";
-  po::options_description io("Input and output");
+  po::options_description io = in.InputOptions();
   io.add_options()(
-      "intersection", po::value(&intersection_path)->required(),
-      "intersection.json: lanes, phases, phase orders, FD defaults")(
-      "counts", po::value(&counts)->required(),
-      "CSV time_s,lane,count_veh: vehicles in the detection range every 5 s")(
-      "flows", po::value(&flows)->required(),
-      "CSV interval_start_s,lane,flow_veh: stop-line flow per interval")(
-      "timing", po::value(&timing)->required(),
-      "CSV cycle_start_s,cycle_s,phase_order,green_1_s..green_P_s,yellow_s,"
-      "all_red_s: one row per signal cycle as run")(
       "out", po::value(&out_dir)->required(),
       "output directory (created): lane_cycles.csv, rewards.csv, rejects.csv");
   po::options_description sampler("Sampler");
@@ -76,10 +67,6 @@ int InferCommand(const std::vector<std::string>& args) {
       "Ceres fit: width of the smooth min/max/clamp, veh or s")(
       "ceres-starts", po::value(&o.ceres.starts)->default_value(3),
       "Ceres fit: starting points (1-3, light to heavy demand)")(
-      "jam-spacing", po::value(&jam_spacing)->default_value(0.0),
-      "override every lane's jam spacing 1/k_j, m/veh (0 = intersection.json)")(
-      "starting-wave-time", po::value(&starting_wave)->default_value(0.0),
-      "override every lane's t^S, s (0 = intersection.json)")(
       "min-samples", po::value(&o.fit.min_samples)->default_value(6),
       "lane-cycles with fewer 5-s samples are not fitted");
   po::options_description checks("Flags and validation");
@@ -89,21 +76,14 @@ int InferCommand(const std::vector<std::string>& args) {
       "min-ess", po::value(&o.fit.min_ess)->default_value(400.0),
       "flag lane-cycles whose smallest bulk/tail ESS is below this, draws")(
       "reward-draws", po::value(&o.fit.reward_draws)->default_value(200),
-      "thinned delay draws per lane-cycle behind the reward intervals")(
-      "count-capacity-factor",
-      po::value(&d.count_capacity_factor)->default_value(1.1),
-      "reject counts above this times N_cap = L_dr k_j")(
-      "max-flow", po::value(&d.max_flow_veh_per_s)->default_value(1.0),
-      "reject flows above this rate, veh/s per lane")(
-      "timing-tolerance", po::value(&d.timing_tolerance_s)->default_value(0.5),
-      "tolerance for greens adding up to the cycle and cycle continuity, s");
+      "thinned delay draws per lane-cycle behind the reward intervals");
   po::options_description all(
       "d2tsc infer: fit every lane-cycle and label "
       "rewards\n\nusage: d2tsc infer --intersection F "
       "--counts F --flows F --timing F --out DIR "
       "[options]");
   all.add_options()("help,h", "show this help");
-  all.add(io).add(sampler).add(model).add(checks);
+  all.add(io).add(sampler).add(model).add(checks).add(in.CheckOptions());
 
   po::variables_map vm;
   int exit_code = 0;
@@ -124,7 +104,7 @@ int InferCommand(const std::vector<std::string>& args) {
               throw OptionError(
                   "method", "must be mh, ceres or both (got '" + method + "')");
             o.Validate();
-            d.Validate();
+            in.log.Validate();
           },
           &exit_code))
     return exit_code;
@@ -132,18 +112,9 @@ int InferCommand(const std::vector<std::string>& args) {
   try {
     const std::string header =
         ProvenanceHeader("infer", EffectiveOptions(vm, {"help"}));
-    Intersection x = ReadIntersection(intersection_path);
-    for (Lane& lane : x.lanes) {
-      if (jam_spacing > 0) lane.fd.jam_spacing_m = jam_spacing;
-      if (starting_wave > 0) lane.fd.starting_wave_time_s = starting_wave;
-    }
-    RejectLog rejects;
-    DetectorLogSummary read;
-    const DetectorLog log =
-        ReadDetectorLog(x, counts, flows, timing, d, &rejects, &read);
-    LaneCycleSummary lcs;
-    const std::vector<LaneCycle> cycles =
-        BuildLaneCycles(x, log, d.timing_tolerance_s, &lcs);
+    const LoadedDetectorData d = LoadDetectorData(in);
+    const Intersection& x = d.intersection;
+    const std::vector<LaneCycle>& cycles = d.cycles;
     ProgressBar bar("infer", "lane-cycles");
     const RewardInferenceResult r = InferRewards(
         x, cycles, o, [&](int done, int total) { bar.Update(done, total); });
@@ -152,16 +123,12 @@ int InferCommand(const std::vector<std::string>& args) {
     WriteLaneCyclesCsv(out_dir + "/lane_cycles.csv", header, x, cycles,
                        r.estimates);
     WriteRewardsCsv(out_dir + "/rewards.csv", header, r.rewards);
-    rejects.WriteCsv(out_dir + "/rejects.csv", header);
-    std::cerr << read.ToString();
-    std::cout << "d2tsc infer: rows read "
-              << read.counts.read + read.flows.read + read.timing.read
-              << " = kept "
-              << read.counts.kept + read.flows.kept + read.timing.kept
-              << " + rejected " << rejects.rejected_rows() << " (gaps "
-              << read.gaps << "); " << r.summary.ToString()
-              << "; flow splits by time share " << lcs.fallback_intervals
-              << "; out " << out_dir << "\n";
+    d.rejects.WriteCsv(out_dir + "/rejects.csv", header);
+    std::cerr << d.read.ToString();
+    std::cout << "d2tsc infer: " << d.RowsLine() << "; " << r.summary.ToString()
+              << "; flow splits by time share "
+              << d.lane_cycle_summary.fallback_intervals << "; out " << out_dir
+              << "\n";
   } catch (const InputError& e) {
     std::cerr << "d2tsc infer: " << e.what() << "\n";
     return 1;

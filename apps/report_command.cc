@@ -8,6 +8,7 @@
 #include "estimation/audit_report.h"
 #include "estimation/input_error.h"
 #include "estimation/validation.h"
+#include "fd_calibration/calibration_report.h"
 
 namespace po = boost::program_options;
 
@@ -16,7 +17,7 @@ namespace d2tsc {
 int ReportCommand(const std::vector<std::string>& args) {
   AuditReportOptions o;
   ValidationOptions v;
-  std::string estimates, truth, out;
+  std::string estimates, truth, out, calibration;
   po::options_description all(
       "d2tsc report: write one self-contained HTML file (inline SVG, no "
       "scripts)\n"
@@ -32,6 +33,8 @@ int ReportCommand(const std::vector<std::string>& args) {
       "output directory of d2tsc infer")("truth", po::value(&truth)->required(),
                                          "output directory of d2tsc simulate")(
       "out", po::value(&out)->required(), "HTML file to write")(
+      "calibration", po::value(&calibration)->default_value(""),
+      "output directory of d2tsc calibrate: adds the FD calibration section")(
       "cycle", po::value(&o.cycles)->composing(),
       "a lane-cycle to draw in detail, LANE@START_S (repeatable)")(
       "worst", po::value(&o.worst_cycles)->default_value(8),
@@ -49,6 +52,9 @@ int ReportCommand(const std::vector<std::string>& args) {
     return exit_code;
   try {
     const ValidationResult r = ValidateEstimates(estimates, truth, v);
+    if (!calibration.empty())
+      o.extra_sections.push_back(FdCalibrationSection(
+          ReadFdCalibrationCsv(calibration + "/fd_calibration.csv")));
     const std::filesystem::path p(out);
     if (p.has_parent_path())
       std::filesystem::create_directories(p.parent_path());

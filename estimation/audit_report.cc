@@ -249,12 +249,8 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
                       const AuditReportOptions& opt) {
   opt.Validate();
   std::ostringstream o;
-  o << "<!DOCTYPE html><html lang=\"en\"><head><meta "
-       "charset=\"utf-8\"><title>D2TSC audit "
-       "report</title><style>"
-    << kStyle
-    << "</style></head><body><h1>D2TSC audit report</h1><p class=note>d2tsc "
-    << D2TSC_VERSION << "; truth: " << HtmlEscape(truth_dir)
+  o << "<h1>D2TSC audit report</h1><p class=note>d2tsc " << D2TSC_VERSION
+    << "; truth: " << HtmlEscape(truth_dir)
     << ". Sections: <a href=\"#metrics\">metrics</a>, <a "
        "href=\"#lanes\">lanes</a>, "
        "<a href=\"#cycles\">lane-cycles</a>, <a "
@@ -263,10 +259,17 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
   LaneSection(o, r);
   CycleSection(o, r, truth_dir, opt);
   FlaggedSection(o, r, opt.max_flagged_rows);
-  o << "</body></html>\n";
+  for (const std::string& section : opt.extra_sections) o << section;
   std::ofstream out(path);
   if (!out) throw InputError(path, 0, "", "", "cannot write file");
-  out << o.str();
+  out << HtmlReportPage("D2TSC audit report", o.str());
+}
+
+std::string HtmlReportPage(const std::string& title, const std::string& body) {
+  return "<!DOCTYPE html><html lang=\"en\"><head><meta "
+         "charset=\"utf-8\"><title>" +
+         HtmlEscape(title) + "</title><style>" + kStyle +
+         "</style></head><body>" + body + "</body></html>\n";
 }
 
 }  // namespace d2tsc

@@ -30,8 +30,14 @@ struct AuditReportOptions {
   LaneCycleFitOptions fit;
   GpKernelOptions gp;
   std::uint64_t seed = 1;
+  // Further sections appended after the built-in ones, each a complete
+  // <section id="..."> element (for example the FD calibration's).
+  std::vector<std::string> extra_sections;
   void Validate() const;
 };
+
+// A complete self-contained HTML page with the report's style around `body`.
+std::string HtmlReportPage(const std::string& title, const std::string& body);
 
 // Writes the report to `path`; `truth_dir` supplies counts.csv and
 // intersection.json.

@@ -8,6 +8,7 @@
 
 #include "estimation/ceres_fit.h"
 #include "estimation/input_error.h"
+#include "estimation/parallel_for.h"
 #include "estimation/shockwave.h"
 
 namespace d2tsc {
@@ -34,19 +35,6 @@ std::string RewardInferenceSummary::ToString() const {
 }
 
 namespace {
-
-// Runs fn(i) for i in [0, n) on `threads` workers.
-template <typename Fn>
-void ParallelFor(int n, int threads, Fn fn) {
-  std::atomic<int> next{0};
-  auto work = [&] {
-    for (int i = next++; i < n; i = next++) fn(i);
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-}
 
 // The estimate of `--method ceres`: the optimum as a point (no posterior
 // spread: sd and quantiles are NaN, one delay "draw" for the rewards).

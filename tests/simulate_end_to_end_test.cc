@@ -119,12 +119,19 @@ TEST_F(SimulateEndToEnd, ValidateAndReportRenderInChromium) {
       EXPECT_GT(std::stod(m[7]), 0.5) << "lane-cycle delay R^2";
     }
   }
+  ASSERT_EQ(RunD2tsc("calibrate " + InferInputs(d) + " --estimates " + d +
+                         "/est --out " + d + "/cal --bootstrap 5",
+                     d + "/calibrate.log"),
+            0)
+      << Slurp(d + "/calibrate.log");
   ASSERT_EQ(RunD2tsc("report --estimates " + d + "/est --truth " + d +
-                         " --out " + d + "/report.html --seed 4 --worst 3",
+                         " --out " + d + "/report.html --seed 4 --worst 3" +
+                         " --calibration " + d + "/cal",
                      d + "/report.log"),
             0)
       << Slurp(d + "/report.log");
   const std::string html = Slurp(d + "/report.html");
+  EXPECT_NE(html.find("<section id=\"calibration\">"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_EQ(html.find("src=\"http"), std::string::npos);
   EXPECT_EQ(html.find("href=\"http"), std::string::npos);

@@ -1,0 +1,131 @@
+// d2tsc calibrate: per-lane fundamental-diagram calibration with NLopt.
+#include <boost/program_options.hpp>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "apps/commands.h"
+#include "apps/detector_inputs.h"
+#include "apps/program_options_util.h"
+#include "estimation/audit_report.h"
+#include "estimation/input_error.h"
+#include "fd_calibration/calibration_report.h"
+#include "fd_calibration/estimated_thetas.h"
+#include "fd_calibration/fd_calibration.h"
+#include "fd_calibration/fd_lanes_file.h"
+
+namespace po = boost::program_options;
+
+namespace d2tsc {
+
+int CalibrateCommand(const std::vector<std::string>& args) {
+  FdCalibrationOptions o;
+  DetectorInputs in;
+  std::string estimates, out_dir;
+  po::options_description io = in.InputOptions();
+  io.add_options()("estimates", po::value(&estimates)->default_value(""),
+                   "output directory of a d2tsc infer run on the same data: "
+                   "its posterior means start the thetas (default: a Ceres "
+                   "fit under the prior FD)")(
+      "out", po::value(&out_dir)->required(),
+      "output directory (created): fd_lanes.json, fd_calibration.csv, "
+      "calibration.html, rejects.csv");
+  po::options_description fit("Calibration");
+  fit.add_options()("rounds", po::value(&o.rounds)->default_value(3),
+                    "alternations of theta refit and FD fit")(
+      "bootstrap", po::value(&o.bootstrap)->default_value(100),
+      "bootstrap resamples of each lane's cycles (0 = no uncertainty)")(
+      "seed", po::value(&o.seed)->default_value(1), "bootstrap seed")(
+      "threads", po::value(&o.threads)->default_value(0),
+      "worker threads over lanes (0 = all cores); results do not depend on "
+      "it")("global-evaluations",
+            po::value(&o.global_evaluations)->default_value(300),
+            "NLopt DIRECT-L evaluations per FD fit (first round)")(
+      "local-evaluations", po::value(&o.local_evaluations)->default_value(300),
+      "NLopt BOBYQA evaluations per FD fit")(
+      "capacity-sd",
+      po::value(&o.objective.capacity_sd_veh_s)->default_value(0.05),
+      "spread of a cycle's v_s around the triangular capacity, veh/s")(
+      "min-discharge",
+      po::value(&o.objective.min_discharge_s)->default_value(10.0),
+      "a cycle's v_s counts towards capacity when its queue discharged this "
+      "long, s")("free-flow-sd",
+                 po::value(&o.objective.free_flow_sd_veh)->default_value(1.0),
+                 "sd of a free-flow count around v_n L_dr / u, veh")(
+      "free-flow-margin",
+      po::value(&o.objective.free_flow_margin_s)->default_value(10.0),
+      "free-flow samples start this long after the fitted queue cleared, s")(
+      "min-cap-cycles", po::value(&o.min_cap_cycles)->default_value(10),
+      "fit jam spacing and t^S only with this many cycles reaching N_cap")(
+      "min-free-samples", po::value(&o.min_free_samples)->default_value(30),
+      "fit the free speed only with this many free-flow samples")(
+      "jam-spacing-min", po::value(&o.jam_spacing_min_m)->default_value(5.5),
+      "search bound, m")("jam-spacing-max",
+                         po::value(&o.jam_spacing_max_m)->default_value(12.0),
+                         "search bound, m")(
+      "wave-speed-min", po::value(&o.wave_speed_min_m_s)->default_value(2.5),
+      "search bound of the starting-wave speed L_dr / t^S, m/s")(
+      "wave-speed-max", po::value(&o.wave_speed_max_m_s)->default_value(10.0),
+      "search bound, m/s")("free-speed-min",
+                           po::value(&o.free_speed_min_m_s)->default_value(5.0),
+                           "search bound, m/s")(
+      "free-speed-max", po::value(&o.free_speed_max_m_s)->default_value(25.0),
+      "search bound, m/s")("gp-h0", po::value(&o.gp.h0)->default_value(0.5),
+                           "GP kernel variance h_0, veh^2 (as in infer)")(
+      "gp-eta", po::value(&o.gp.eta)->default_value(1.0),
+      "GP white-noise sd eta, veh")(
+      "gp-length-scale", po::value(&o.gp.length_scale_s)->default_value(10.0),
+      "GP length scale lambda, s")(
+      "min-samples", po::value(&o.fit.min_samples)->default_value(6),
+      "lane-cycles with fewer 5-s samples are left out");
+  po::options_description all(
+      "d2tsc calibrate: calibrate each lane's triangular fundamental diagram "
+      "(jam\nspacing, starting-wave time t^S, free speed) from the coarse "
+      "data\n\nusage: d2tsc calibrate --intersection F --counts F --flows F "
+      "--timing F\n       [--estimates DIR] --out DIR [options]");
+  all.add_options()("help,h", "show this help");
+  all.add(io).add(fit).add(in.CheckOptions());
+  po::variables_map vm;
+  int exit_code = 0;
+  if (!ParseCommandLine(
+          "calibrate", all, args, &vm,
+          [&] {
+            o.Validate();
+            in.log.Validate();
+          },
+          &exit_code))
+    return exit_code;
+  try {
+    const std::string header =
+        ProvenanceHeader("calibrate", EffectiveOptions(vm, {"help"}));
+    const LoadedDetectorData d = LoadDetectorData(in);
+    std::vector<std::optional<Theta>> start;
+    int matched = 0;
+    if (!estimates.empty())
+      start = ReadEstimatedThetas(estimates + "/lane_cycles.csv",
+                                  d.intersection, d.cycles, &matched);
+    const FdCalibrationResult r = CalibrateFundamentalDiagrams(
+        d.intersection, d.cycles, o, estimates.empty() ? nullptr : &start);
+    std::filesystem::create_directories(out_dir);
+    WriteFdLanesJson(out_dir + "/fd_lanes.json", header, r);
+    WriteFdCalibrationCsv(out_dir + "/fd_calibration.csv", header, r);
+    d.rejects.WriteCsv(out_dir + "/rejects.csv", header);
+    {
+      std::ofstream html(out_dir + "/calibration.html");
+      html << HtmlReportPage("D2TSC FD calibration",
+                             "<h1>D2TSC fundamental-diagram calibration</h1>" +
+                                 FdCalibrationSection(r.lanes));
+    }
+    std::cerr << d.read.ToString();
+    std::cout << "d2tsc calibrate: " << d.RowsLine() << "; lane-cycles "
+              << d.cycles.size();
+    if (!estimates.empty()) std::cout << " (" << matched << " from estimates)";
+    std::cout << "; " << r.summary.ToString() << "; out " << out_dir << "\n";
+  } catch (const InputError& e) {
+    std::cerr << "d2tsc calibrate: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace d2tsc

@@ -1,0 +1,50 @@
+// DetectorInputs: the command-line options and loading shared by the
+// subcommands that read one intersection's coarse detector data (infer,
+// calibrate, dataset): intersection.json, the three CSVs, the row checks,
+// and an optional per-lane FD file from `d2tsc calibrate`.
+#ifndef D2TSC_APPS_DETECTOR_INPUTS_H_
+#define D2TSC_APPS_DETECTOR_INPUTS_H_
+
+#include <boost/program_options.hpp>
+#include <string>
+#include <vector>
+
+#include "estimation/detector_log.h"
+#include "estimation/intersection.h"
+#include "estimation/lane_cycle.h"
+#include "estimation/reject_log.h"
+
+namespace d2tsc {
+
+struct DetectorInputs {
+  std::string intersection, counts, flows, timing;
+  std::string fd;                // fd_lanes.json (empty: none)
+  double jam_spacing_m = 0.0;    // override every lane (0: none)
+  double starting_wave_s = 0.0;  // override every lane (0: none)
+  DetectorLogOptions log;
+
+  // The four input files and --fd, --jam-spacing, --starting-wave-time.
+  boost::program_options::options_description InputOptions();
+  // The row checks (count capacity factor, max flow, timing tolerance).
+  boost::program_options::options_description CheckOptions();
+};
+
+// What Load read.
+struct LoadedDetectorData {
+  Intersection intersection;
+  DetectorLog log;
+  RejectLog rejects;
+  DetectorLogSummary read;
+  LaneCycleSummary lane_cycle_summary;
+  std::vector<LaneCycle> cycles;
+  int fd_lanes = 0;  // lanes whose FD came from --fd
+  // "rows read R = kept K + rejected J (gaps G)".
+  std::string RowsLine() const;
+};
+
+// Reads everything and builds the lane-cycles; throws InputError.
+LoadedDetectorData LoadDetectorData(const DetectorInputs& inputs);
+
+}  // namespace d2tsc
+
+#endif  // D2TSC_APPS_DETECTOR_INPUTS_H_
