@@ -36,6 +36,8 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(SUMO REQUIRED CONFIG PATHS /usr/share/sumo/cmake)
 # NLopt 2.7 from Debian ships two CMake packages under the same name; the C++
 # one (libnlopt-cxx-dev) defines NLopt::nlopt_cxx.
+# LibTorch 1.13 (CPU) from libtorch-dev, for the offline RL learners.
+find_package(Torch REQUIRED CONFIG)
 find_package(NLopt 2.7 REQUIRED CONFIG NAMES NLopt
              PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx
              NO_DEFAULT_PATH)
@@ -64,5 +66,6 @@ endfunction()
 add_subdirectory(estimation)
 add_subdirectory(fd_calibration)
 add_subdirectory(sumo)
+add_subdirectory(rl)
 add_subdirectory(apps)
 add_subdirectory(tests)

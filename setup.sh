@@ -16,6 +16,8 @@ PACKAGES=(
   libbenchmark-dev         # Google Benchmark
   sumo                     # SUMO 1.15: libsumocpp, netconvert
   sumo-tools               # SUMO_HOME data and SUMOConfig.cmake
+  libtorch-dev             # LibTorch 1.13 (CPU): the offline RL learners in rl/
+  libopenblas0-pthread     # BLAS for LibTorch; the ATLAS default is ~1.7x slower
   chromium                 # headless rendering test of the HTML report
 )
 

@@ -1,0 +1,121 @@
+#include "rl/offline_dataset.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "estimation/test_files.h"
+
+namespace d2tsc {
+namespace {
+
+// Two signalized lanes A (phase P1), B (P2) and a free right turn R; one
+// order; 100-s cycles with greens (40, 50) and lost time 10 s. Flows and
+// counts over four 5-min intervals, rewards for intervals 1-3.
+struct Toy {
+  Intersection x = ParseIntersection(testing::kTwoLaneJson, "two-lane");
+  DetectorLog log;
+  std::string rewards_csv;
+
+  explicit Toy(const std::string& dir) {
+    log.counts.resize(3);
+    log.flows.resize(3);
+    for (int l = 0; l < 3; ++l) {
+      // A sample at t covers (t - 5, t]. Lane A counts 1 in interval 0,
+      // 2 in interval 1, ...; B twice that.
+      for (double t = 5; t <= 1200; t += 5) {
+        log.counts[l].time_s.push_back(t);
+        log.counts[l].count_veh.push_back((l + 1) * std::ceil(t / 300));
+      }
+      for (int k = 0; k < 4; ++k)
+        log.flows[l].push_back({300.0 * k, 10.0 * (k + 1) + l});
+    }
+    for (int c = 0; c < 12; ++c) {
+      CycleTiming t;
+      t.start_s = 100.0 * c;
+      t.cycle_s = 100;
+      t.green_s = {40, 50};
+      t.yellow_s = 3;
+      t.all_red_s = 2;
+      log.cycles.push_back(t);
+    }
+    rewards_csv = testing::WriteFile(
+        dir, "rewards.csv",
+        "interval_start_s,reward_flow_weighted_mean\n0,nan\n300,11\n600,"
+        "12\n900,13\n");
+  }
+};
+
+TEST(OfflineDatasetTest, TransitionsPairEachPlanWithTheIntervalItGoverns) {
+  const std::string dir = testing::ScratchDir();
+  const Toy toy(dir);
+  OfflineDataset d;
+  OfflineDatasetSummary summary;
+  AppendDay(toy.x, toy.log, toy.rewards_csv, 7, {}, &d, &summary);
+  // Decisions at the end of intervals 0..3: at 300 and 600 complete; at 900
+  // the next state needs interval 3's end (1200) with a cycle after it.
+  EXPECT_EQ(summary.decisions, 4);
+  EXPECT_EQ(summary.kept, 2);
+  EXPECT_EQ(summary.skipped.at("no_cycle_starts_in_interval"), 2);
+  ASSERT_EQ(d.size(), 2);
+  // flow_A, flow_B, count_A, count_B, order_o, ppl_1, ppl_2.
+  ASSERT_EQ(d.state_size, 7);
+  EXPECT_EQ(d.state_names[0], "flow_A");
+  EXPECT_EQ(d.state_names[6], "ppl_2");
+  EXPECT_EQ(d.day[0], 7);
+  EXPECT_DOUBLE_EQ(d.decision_s[0], 300);
+  // State at 300: interval 0's flows (10, 11) and mean counts (1, 2).
+  const std::vector<float> s0(d.state.begin(), d.state.begin() + 7);
+  EXPECT_EQ(s0, (std::vector<float>{10, 11, 1, 2, 1, 10, 11}));
+  // Next state: interval 1's (20, 21; 2, 4).
+  EXPECT_FLOAT_EQ(d.next_state[0], 20);
+  EXPECT_FLOAT_EQ(d.next_state[3], 4);
+  EXPECT_FLOAT_EQ(d.state[7], 20);  // the second transition starts there
+  // Reward of interval 1 (the one the plan at 300 governs), negated.
+  EXPECT_FLOAT_EQ(d.reward[0], -11);
+  EXPECT_FLOAT_EQ(d.reward[1], -12);
+  // Action: cycle 100 in [60, 180] and spare 100 - 10 - 20 = 70 split
+  // (30, 40) / 70.
+  EXPECT_NEAR(d.action[0], 40.0 / 120, 1e-6);
+  EXPECT_NEAR(d.action[1], 30.0 / 70, 1e-6);
+  EXPECT_NEAR(d.action[2], 40.0 / 70, 1e-6);
+}
+
+TEST(OfflineDatasetTest, WriteReadRoundTrip) {
+  const std::string dir = testing::ScratchDir();
+  const Toy toy(dir);
+  OfflineDataset d;
+  OfflineDatasetSummary summary;
+  AppendDay(toy.x, toy.log, toy.rewards_csv, 1, {}, &d, &summary);
+  AppendDay(toy.x, toy.log, toy.rewards_csv, 2, {}, &d, &summary);
+  d.ComputeStatistics();
+  EXPECT_FLOAT_EQ(d.state_mean[0], 15);
+  EXPECT_FLOAT_EQ(d.reward_mean, -11.5);
+  EXPECT_FLOAT_EQ(d.state_sd[4], 1.0f);  // constant one-hot
+  WriteOfflineDataset(dir + "/ds", "# test\n", d);
+  const OfflineDataset back = ReadOfflineDataset(dir + "/ds");
+  EXPECT_EQ(back.size(), 4);
+  EXPECT_EQ(back.day, d.day);
+  EXPECT_EQ(back.state, d.state);
+  EXPECT_EQ(back.action.size(), d.action.size());
+  for (size_t i = 0; i < d.action.size(); ++i)
+    EXPECT_NEAR(back.action[i], d.action[i], 1e-6);
+  EXPECT_EQ(back.reward, d.reward);
+  EXPECT_EQ(back.state_mean, d.state_mean);
+  EXPECT_EQ(back.state_names, d.state_names);
+}
+
+TEST(OfflineDatasetTest, PhasePoolingCanBeSwitchedOff) {
+  const std::string dir = testing::ScratchDir();
+  const Toy toy(dir);
+  OfflineDataset d;
+  OfflineDatasetSummary summary;
+  OfflineDatasetOptions o;
+  o.features.phase_pooling = false;
+  AppendDay(toy.x, toy.log, toy.rewards_csv, 1, o, &d, &summary);
+  EXPECT_EQ(d.state_size, 5);
+  EXPECT_FALSE(d.phase_pooling);
+}
+
+}  // namespace
+}  // namespace d2tsc

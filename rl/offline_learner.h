@@ -1,0 +1,133 @@
+// OfflineLearner: the offline RL learners of DESIGN.md §13 on one shared
+// dataset, network set and training loop: Sparse Q-Learning as in the paper
+// (value loss (lv), Bellman loss, policy weighted by (lpi) or by the
+// official code's max(Q - V, 0); Gaussian state noise in the V and Q losses),
+// and the baselines BC, IQL, TD3+BC and CQL. The policy is a Gaussian over
+// z = (logit of the normalised cycle, additive log-ratios of the green
+// shares) pushed through the inverse maps, so every sample is a feasible plan
+// (PlanAction) and the log-probability of a dataset action is exact.
+// Every random number comes from the learner's own seeded generator, saved
+// in checkpoints, so a resumed run equals an uninterrupted one. Torch stays
+// behind this header (pimpl): including it costs nothing.
+#ifndef D2TSC_RL_OFFLINE_LEARNER_H_
+#define D2TSC_RL_OFFLINE_LEARNER_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rl/offline_dataset.h"
+
+namespace d2tsc {
+
+enum class OfflineAlgorithm { kSql, kIql, kTd3Bc, kCql, kBc };
+const char* OfflineAlgorithmName(OfflineAlgorithm a);
+// "sql", "iql", "td3bc", "cql", "bc"; throws OptionError("algo") otherwise.
+OfflineAlgorithm ParseOfflineAlgorithm(const std::string& name);
+
+struct NetworkConfig {
+  int hidden = 256;              // units per hidden layer (paper: 256)
+  int layers = 2;                // hidden layers of every MLP (paper: 2)
+  double learning_rate = 3e-5;   // Adam, every network (paper: 3e-5)
+  int batch_size = 256;          // transitions per step
+  double discount = 0.99;        // gamma
+  double target_update = 0.005;  // Polyak rate of the target Q networks
+  // Rewards are standardised, then shifted by this (the paper: N(5, 1)).
+  double reward_offset = 5.0;
+  double log_std_min = -5.0;  // policy log-std clamp
+  double log_std_max = 1.0;
+};
+
+struct SqlConfig {
+  double alpha = 0.01;  // regularisation weight (paper: 0.01)
+  // Policy weight max(Q - V, 0) of the official code instead of the paper's
+  // (1 + (Q - V) / 2 alpha)_+.
+  bool official_policy_weight = false;
+  double noise_sd = 0.01;     // state augmentation in the V and Q losses
+  double noise_clip = 0.025;  // |noise| clip
+};
+
+struct IqlConfig {
+  double expectile = 0.7;     // tau of the value regression
+  double temperature = 3.0;   // beta of the advantage weights
+  double max_weight = 100.0;  // cap of exp(beta (Q - V))
+};
+
+struct Td3BcConfig {
+  double alpha = 2.5;         // lambda = alpha / mean |Q|
+  int policy_delay = 2;       // critic steps per actor step
+  double policy_noise = 0.2;  // target smoothing noise in z-space
+  double noise_clip = 0.5;
+};
+
+struct CqlConfig {
+  double penalty = 1.0;      // weight of the CQL(H) penalty
+  int sampled_actions = 10;  // per state, from the policy and uniform each
+  double entropy = 0.2;      // fixed SAC temperature
+};
+
+struct OfflineLearnerConfig {
+  OfflineAlgorithm algorithm = OfflineAlgorithm::kSql;
+  NetworkConfig net;
+  SqlConfig sql;
+  IqlConfig iql;
+  Td3BcConfig td3bc;
+  CqlConfig cql;
+  std::uint64_t seed = 1;
+  // Days of the dataset to train on (empty: all).
+  std::vector<int> train_days;
+  void Validate() const;  // throws OptionError naming the field
+  std::string ToJson() const;
+  static OfflineLearnerConfig FromJson(const std::string& text,
+                                       const std::string& source);
+};
+
+struct TrainStepLosses {
+  double value = 0.0, q = 0.0, policy = 0.0;  // NaN where not used
+};
+
+class OfflineLearner {
+ public:
+  OfflineLearner(const OfflineDataset& dataset,
+                 const OfflineLearnerConfig& config);
+  ~OfflineLearner();
+  TrainStepLosses Step();
+  long step() const;
+  int train_transitions() const;
+  // DIR/config.json, networks, optimisers, step and generator state.
+  void Save(const std::string& dir) const;
+  // Restores a Save of a learner with the same dataset and config.
+  void Load(const std::string& dir);
+  // The policy's deterministic action (the mean in z-space mapped back) for
+  // raw (unnormalised) state features.
+  std::vector<double> Act(const std::vector<double>& state) const;
+  // log pi(a|s) of raw states and normalised actions (exact density).
+  double LogProb(const std::vector<double>& state,
+                 const std::vector<double>& action) const;
+  // Every parameter of every network, flattened (for tests of resume).
+  std::vector<float> Parameters() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// A trained policy loaded for deployment: DIR holds a Save and
+// dataset.json's statistics are in the checkpoint.
+class OfflinePolicy {
+ public:
+  explicit OfflinePolicy(const std::string& dir);
+  ~OfflinePolicy();
+  std::vector<double> Act(const std::vector<double>& state) const;
+  bool phase_pooling() const;
+  const OfflineLearnerConfig& config() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace d2tsc
+
+#endif  // D2TSC_RL_OFFLINE_LEARNER_H_
