@@ -15,6 +15,9 @@ int SimulateCommand(const std::vector<std::string>& args);
 int ValidateCommand(const std::vector<std::string>& args);
 int ReportCommand(const std::vector<std::string>& args);
 int CalibrateCommand(const std::vector<std::string>& args);
+int DatasetCommand(const std::vector<std::string>& args);
+int TrainCommand(const std::vector<std::string>& args);
+int EvaluateCommand(const std::vector<std::string>& args);
 
 // "# d2tsc <version> <command>\n# <arg> ...\n": the first lines of every
 // output file, recording what produced it.

@@ -34,6 +34,14 @@ const char kUsage[] =
     "  validate   estimates against SUMO ground truth (MAE, MAPE, R^2, "
     "coverage)\n"
     "  report     the self-contained HTML audit report\n"
+    "  dataset    offline RL transitions from coarse data and inferred "
+    "rewards\n"
+    "  train      train SQL (the paper's learner) or a baseline (BC, IQL, "
+    "TD3+BC,\n"
+    "             CQL) on a dataset; resumable checkpoints\n"
+    "  evaluate   learned policies next to fixed and conventional "
+    "controllers in\n"
+    "             the SUMO closed loop, total delay and queue per day\n"
     "\n"
     "Run 'd2tsc <command> --help' for the options of a command.\n";
 
@@ -56,6 +64,9 @@ int main(int argc, char** argv) {
   }
   if (cmd == "infer") return d2tsc::InferCommand(args);
   if (cmd == "calibrate") return d2tsc::CalibrateCommand(args);
+  if (cmd == "dataset") return d2tsc::DatasetCommand(args);
+  if (cmd == "train") return d2tsc::TrainCommand(args);
+  if (cmd == "evaluate") return d2tsc::EvaluateCommand(args);
   if (cmd == "synth") return d2tsc::SynthCommand(args);
   if (cmd == "scenario") return d2tsc::ScenarioCommand(args);
   if (cmd == "simulate") return d2tsc::SimulateCommand(args);

@@ -5,6 +5,7 @@
 #include "apps/commands.h"
 #include "apps/program_options_util.h"
 #include "estimation/input_error.h"
+#include "rl/policy_controller.h"
 #include "sumo/closed_loop.h"
 #include "sumo/scenario.h"
 
@@ -45,7 +46,7 @@ int ScenarioCommand(const std::vector<std::string>& args) {
 
 int SimulateCommand(const std::vector<std::string>& args) {
   ClosedLoopOptions o;
-  std::string scenario, out_dir;
+  std::string scenario, out_dir, policy;
   po::options_description all(
       "d2tsc simulate: run one day of the SUMO scenario in closed loop "
       "(libsumo,\n"
@@ -53,14 +54,18 @@ int SimulateCommand(const std::vector<std::string>& args) {
       "infer\n"
       "reads), truth_lane_cycles.csv and truth_intervals.csv\n\n"
       "usage: d2tsc simulate --scenario DIR --day N --controller "
-      "fixed|webster|balance --out DIR [options]");
+      "fixed|webster|balance --out DIR [options]\n"
+      "       d2tsc simulate --scenario DIR --day N --policy DIR --out DIR");
   all.add_options()("help,h", "show this help")(
       "scenario", po::value(&scenario)->required(),
       "directory made by d2tsc scenario")("day", po::value(&o.day)->required(),
                                           "day number: days differ in demand")(
       "controller", po::value(&o.controller)->default_value("balance"),
-      "fixed | webster | balance")("out", po::value(&out_dir)->required(),
-                                   "output directory (created)")(
+      "fixed | webster | balance")(
+      "policy", po::value(&policy)->default_value(""),
+      "checkpoint directory of d2tsc train: the learned policy controls "
+      "instead of --controller")("out", po::value(&out_dir)->required(),
+                                 "output directory (created)")(
       "hours", po::value(&o.hours)->default_value(24.0),
       "end of the simulation, h after midnight")(
       "begin", po::value(&o.begin_hours)->default_value(0.0),
@@ -82,12 +87,19 @@ int SimulateCommand(const std::vector<std::string>& args) {
           "simulate", all, args, &vm, [&] { o.Validate(); }, &exit_code))
     return exit_code;
   try {
-    const ClosedLoopSummary s = RunClosedLoop(scenario, out_dir, o);
-    std::cout << "d2tsc simulate: day " << o.day << " " << o.controller
-              << ": departed " << s.departed << ", crossed " << s.crossed
+    std::unique_ptr<SignalController> learned;
+    if (!policy.empty())
+      learned = MakePolicyController(
+          policy, ReadIntersection(scenario + "/intersection.json"));
+    const std::string name = learned ? learned->name() : o.controller;
+    const ClosedLoopSummary s =
+        RunClosedLoop(scenario, out_dir, o, std::move(learned));
+    std::cout << "d2tsc simulate: day " << o.day << " " << name << ": departed "
+              << s.departed << ", crossed " << s.crossed
               << ", on approaches at end " << s.on_approach_at_end
               << ", cycles " << s.cycles << ", lane-cycles " << s.lane_cycles
-              << ", total delay " << s.total_delay_veh_s << " veh s, "
+              << ", total delay " << s.total_delay_veh_s
+              << " veh s, total queue " << s.total_queue_m << " m, "
               << s.seconds << " s -> " << out_dir << "\n";
   } catch (const std::exception& e) {
     std::cerr << "d2tsc simulate: " << e.what() << "\n";

@@ -58,14 +58,15 @@ struct TruthCycle {
 
 ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
                                 const std::string& out_dir,
-                                const ClosedLoopOptions& o) {
+                                const ClosedLoopOptions& o,
+                                std::unique_ptr<SignalController> controller) {
   o.Validate();
   const auto wall0 = std::chrono::steady_clock::now();
   std::filesystem::create_directories(out_dir);
   const Intersection x = ReadIntersection(scenario_dir + "/intersection.json");
   const ScenarioLayout layout = Layout(x);
-  std::unique_ptr<SignalController> controller =
-      MakeController(o.controller, x, o.controller_options);
+  if (!controller)
+    controller = MakeController(o.controller, x, o.controller_options);
   std::unique_ptr<SignalController> fixed =
       MakeController("fixed", x, o.controller_options);
   DemandOptions demand;
@@ -384,6 +385,7 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
               << flow_acc[l] << '\n';
         sum_q += int_queue[l];
       }
+      summary.total_queue_m += sum_q;
       truth_int << FormatNumber(start) << ',' << FormatNumber(int_delay) << ','
                 << int_served << ',' << FormatNumber(sum_q) << '\n';
       CoarseState s;

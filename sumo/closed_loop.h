@@ -12,6 +12,7 @@
 #define D2TSC_SUMO_CLOSED_LOOP_H_
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "sumo/signal_controller.h"
@@ -42,16 +43,22 @@ struct ClosedLoopSummary {
   int cycles = 0;
   int lane_cycles = 0;
   double total_delay_veh_s = 0.0;  // signalized lanes, whole day
-  double seconds = 0.0;            // wall time
+  // Sum over 5-min intervals of the sum over lanes of the interval's max
+  // queue, m (truth_intervals.csv's sum_max_queue_m, summed).
+  double total_queue_m = 0.0;
+  double seconds = 0.0;  // wall time
 };
 
 // Reads `scenario_dir` (net.net.xml, intersection.json), writes into
 // `out_dir`: routes.rou.xml, intersection.json, counts.csv, flows.csv,
 // timing.csv, truth_lane_cycles.csv, truth_intervals.csv, and
 // fixed_plan.add.xml (the fixed plan as a static SUMO program).
-ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
-                                const std::string& out_dir,
-                                const ClosedLoopOptions& options);
+// With `controller` (for example a learned policy), it replaces
+// options.controller.
+ClosedLoopSummary RunClosedLoop(
+    const std::string& scenario_dir, const std::string& out_dir,
+    const ClosedLoopOptions& options,
+    std::unique_ptr<SignalController> controller = nullptr);
 
 }  // namespace d2tsc
 

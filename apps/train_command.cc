@@ -1,0 +1,168 @@
+// d2tsc train: an offline RL learner on a dataset of d2tsc dataset.
+#include <unistd.h>
+
+#include <boost/program_options.hpp>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "apps/commands.h"
+#include "apps/program_options_util.h"
+#include "estimation/input_error.h"
+#include "rl/offline_learner.h"
+
+namespace po = boost::program_options;
+
+namespace d2tsc {
+
+int TrainCommand(const std::vector<std::string>& args) {
+  OfflineLearnerConfig c;
+  std::string algo, dataset_dir, out_dir;
+  long steps = 0, every = 0, checkpoint_every = 0;
+  bool resume = false, no_augment = false;
+  po::options_description all(
+      "d2tsc train: train an offline RL policy (SQL as in the paper, or the "
+      "BC, IQL,\nTD3+BC and CQL baselines) on a d2tsc dataset; the "
+      "checkpoint holds the\nnetworks, optimisers, step, generator state and "
+      "config.json\n\nusage: d2tsc train --algo sql|iql|td3bc|cql|bc "
+      "--dataset DIR --steps N --seed S --out DIR [options]");
+  all.add_options()("help,h", "show this help")(
+      "algo", po::value(&algo)->default_value("sql"),
+      "sql | iql | td3bc | cql | bc")("dataset",
+                                      po::value(&dataset_dir)->required(),
+                                      "output directory of d2tsc dataset")(
+      "steps", po::value(&steps)->required(), "total gradient steps")(
+      "seed", po::value(&c.seed)->default_value(1),
+      "seed of initialisation, batches and noise")(
+      "out", po::value(&out_dir)->required(), "checkpoint directory")(
+      "resume", po::bool_switch(&resume),
+      "continue the checkpoint in --out up to --steps (same result as one "
+      "uninterrupted run)")(
+      "train-days", po::value(&c.train_days)->multitoken(),
+      "train only on these days of the dataset (default: all)")(
+      "log-every", po::value(&every)->default_value(1000),
+      "steps between progress lines (losses averaged, steps/s)")(
+      "checkpoint-every", po::value(&checkpoint_every)->default_value(10000),
+      "steps between checkpoints (and one at the end)")(
+      "hidden", po::value(&c.net.hidden)->default_value(256),
+      "units per hidden layer")(
+      "layers", po::value(&c.net.layers)->default_value(2), "hidden layers")(
+      "lr", po::value(&c.net.learning_rate)->default_value(3e-5),
+      "Adam learning rate of every network")(
+      "batch", po::value(&c.net.batch_size)->default_value(256),
+      "transitions per step")(
+      "discount", po::value(&c.net.discount)->default_value(0.99), "gamma")(
+      "alpha", po::value(&c.sql.alpha)->default_value(0.01),
+      "SQL regularisation weight")(
+      "official-weight", po::bool_switch(&c.sql.official_policy_weight),
+      "SQL: weigh the policy by max(Q - V, 0) as the official code, not the "
+      "paper's (1 + (Q - V) / 2 alpha)_+")(
+      "no-augment", po::bool_switch(&no_augment),
+      "SQL: no Gaussian state noise in the V and Q losses (ablation)")(
+      "noise", po::value(&c.sql.noise_sd)->default_value(0.01),
+      "SQL: sd of the state noise (normalised units)")(
+      "noise-clip", po::value(&c.sql.noise_clip)->default_value(0.025),
+      "SQL: clip of the state noise")(
+      "expectile", po::value(&c.iql.expectile)->default_value(0.7),
+      "IQL: expectile tau")("temperature",
+                            po::value(&c.iql.temperature)->default_value(3.0),
+                            "IQL: advantage temperature beta")(
+      "td3bc-alpha", po::value(&c.td3bc.alpha)->default_value(2.5),
+      "TD3+BC: alpha of lambda = alpha / mean |Q|")(
+      "cql-penalty", po::value(&c.cql.penalty)->default_value(1.0),
+      "CQL: weight of the conservative penalty");
+  po::variables_map vm;
+  int exit_code = 0;
+  if (!ParseCommandLine(
+          "train", all, args, &vm,
+          [&] {
+            c.algorithm = ParseOfflineAlgorithm(algo);
+            if (no_augment) c.sql.noise_sd = 0;
+            if (steps < 1) throw OptionError("steps", "must be at least 1");
+            if (every < 1) throw OptionError("log-every", "must be at least 1");
+            if (checkpoint_every < 1)
+              throw OptionError("checkpoint-every", "must be at least 1");
+            c.Validate();
+          },
+          &exit_code))
+    return exit_code;
+  try {
+    const OfflineDataset d = ReadOfflineDataset(dataset_dir);
+    OfflineLearner learner(d, c);
+    if (resume && std::filesystem::exists(out_dir + "/trainer_state.json")) {
+      std::ifstream in(out_dir + "/config.json");
+      std::stringstream text;
+      text << in.rdbuf();
+      if (OfflineLearnerConfig::FromJson(text.str(), out_dir + "/config.json")
+              .ToJson() != c.ToJson())
+        throw InputError(out_dir + "/config.json", 0, "", "",
+                         "the checkpoint was trained with other options; "
+                         "resume needs the same");
+      learner.Load(out_dir);
+    }
+    std::filesystem::create_directories(out_dir);
+    const bool append = learner.step() > 0;
+    std::ofstream log(out_dir + "/train_log.csv",
+                      append ? std::ios::app : std::ios::trunc);
+    if (!append)
+      log << ProvenanceHeader("train", EffectiveOptions(vm, {"help"}))
+          << "step,value_loss,q_loss,policy_loss,steps_per_s\n";
+    std::cerr << "d2tsc train: " << OfflineAlgorithmName(c.algorithm) << " on "
+              << learner.train_transitions() << " transitions from step "
+              << learner.step() << " to " << steps << "\n";
+    double sums[3] = {0, 0, 0};
+    int counts[3] = {0, 0, 0};
+    auto t0 = std::chrono::steady_clock::now();
+    long since = 0;
+    const auto start = std::chrono::steady_clock::now();
+    const long first = learner.step();
+    while (learner.step() < steps) {
+      const TrainStepLosses l = learner.Step();
+      ++since;
+      const double v[3] = {l.value, l.q, l.policy};
+      for (int k = 0; k < 3; ++k)
+        if (std::isfinite(v[k])) {
+          sums[k] += v[k];
+          ++counts[k];
+        }
+      const long s = learner.step();
+      if (s % every == 0 || s == steps) {
+        const auto now = std::chrono::steady_clock::now();
+        const double rate =
+            since / std::chrono::duration<double>(now - t0).count();
+        auto mean = [&](int k) {
+          return counts[k] ? sums[k] / counts[k] : NAN;
+        };
+        log << s << ',' << mean(0) << ',' << mean(1) << ',' << mean(2) << ','
+            << rate << '\n';
+        std::cerr << "step " << s << "/" << steps << "  V " << mean(0) << "  Q "
+                  << mean(1) << "  pi " << mean(2) << "  "
+                  << static_cast<long>(rate) << " steps/s\n";
+        sums[0] = sums[1] = sums[2] = 0;
+        counts[0] = counts[1] = counts[2] = 0;
+        since = 0;
+        t0 = now;
+      }
+      if (s % checkpoint_every == 0) learner.Save(out_dir);
+    }
+    learner.Save(out_dir);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+    std::cout << "d2tsc train: " << OfflineAlgorithmName(c.algorithm) << " "
+              << learner.step() - first << " steps in " << seconds << " s ("
+              << (learner.step() - first) / std::max(seconds, 1e-9)
+              << " steps/s); checkpoint " << out_dir << "\n";
+  } catch (const InputError& e) {
+    std::cerr << "d2tsc train: " << e.what() << "\n";
+    return 1;
+  } catch (const OptionError& e) {
+    std::cerr << "d2tsc train: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace d2tsc
