@@ -1,5 +1,6 @@
 // d2tsc scenario and d2tsc simulate: the SUMO bridge on the command line.
 #include <boost/program_options.hpp>
+#include <filesystem>
 #include <iostream>
 
 #include "apps/commands.h"
@@ -88,9 +89,12 @@ int SimulateCommand(const std::vector<std::string>& args) {
     return exit_code;
   try {
     std::unique_ptr<SignalController> learned;
-    if (!policy.empty())
+    if (!policy.empty()) {
+      std::filesystem::create_directories(out_dir);
       learned = MakePolicyController(
-          policy, ReadIntersection(scenario + "/intersection.json"));
+          policy, ReadIntersection(scenario + "/intersection.json"),
+          out_dir + "/policy_decisions.csv");
+    }
     const std::string name = learned ? learned->name() : o.controller;
     const ClosedLoopSummary s =
         RunClosedLoop(scenario, out_dir, o, std::move(learned));

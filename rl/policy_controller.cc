@@ -1,5 +1,8 @@
 #include "rl/policy_controller.h"
 
+#include <fstream>
+
+#include "estimation/estimate_writer.h"
 #include "estimation/input_error.h"
 #include "rl/offline_learner.h"
 #include "rl/plan_action.h"
@@ -11,19 +14,47 @@ namespace {
 
 class PolicyController : public SignalController {
  public:
-  PolicyController(const std::string& dir, const Intersection& x)
+  PolicyController(const std::string& dir, const Intersection& x,
+                   const std::string& decisions_csv)
       : x_(x), policy_(dir) {
     features_.phase_pooling = policy_.phase_pooling();
     name_ = std::string("policy:") +
             OfflineAlgorithmName(policy_.config().algorithm);
+    if (!decisions_csv.empty()) {
+      log_.open(decisions_csv);
+      if (!log_)
+        throw InputError(decisions_csv, 0, "", "", "cannot write file");
+      log_ << "# " << name_ << " from " << dir
+           << ": state s_* as the policy saw it, its action a_*, and the plan "
+              "that runs from the next cycle start\n";
+      log_ << "decision_s";
+      for (const std::string& n : StateFeatureNames(x_, features_))
+        log_ << ",s_" << n;
+      log_ << ",a_cycle";
+      for (int p = 0; p < x_.phases_per_cycle(); ++p)
+        log_ << ",a_green_share_" << p + 1;
+      log_ << ",cycle_s";
+      for (int p = 0; p < x_.phases_per_cycle(); ++p)
+        log_ << ",green_s_" << p + 1;
+      log_ << '\n';
+    }
   }
   std::string name() const override { return name_; }
   TimingPlan NextPlan(const CoarseState& state) override {
-    const std::vector<double> a =
-        policy_.Act(StateFeatures(x_, state, features_));
+    const std::vector<double> s = StateFeatures(x_, state, features_);
+    const std::vector<double> a = policy_.Act(s);
     const TimingPlan p = ActionToPlan(x_, a);
-    return FeasiblePlan(x_, p.cycle_s,
-                        std::vector<double>(a.begin() + 1, a.end()));
+    const TimingPlan plan = FeasiblePlan(
+        x_, p.cycle_s, std::vector<double>(a.begin() + 1, a.end()));
+    if (log_.is_open()) {
+      log_ << FormatNumber(state.time_s);
+      for (double v : s) log_ << ',' << FormatNumber(v);
+      for (double v : a) log_ << ',' << FormatNumber(v);
+      log_ << ',' << FormatNumber(plan.cycle_s);
+      for (double g : plan.green_s) log_ << ',' << FormatNumber(g);
+      log_ << '\n';
+    }
+    return plan;
   }
 
  private:
@@ -31,13 +62,15 @@ class PolicyController : public SignalController {
   OfflinePolicy policy_;
   StateFeatureOptions features_;
   std::string name_;
+  std::ofstream log_;
 };
 
 }  // namespace
 
-std::unique_ptr<SignalController> MakePolicyController(const std::string& dir,
-                                                       const Intersection& x) {
-  return std::make_unique<PolicyController>(dir, x);
+std::unique_ptr<SignalController> MakePolicyController(
+    const std::string& dir, const Intersection& x,
+    const std::string& decisions_csv) {
+  return std::make_unique<PolicyController>(dir, x, decisions_csv);
 }
 
 }  // namespace d2tsc

@@ -14,9 +14,13 @@
 namespace d2tsc {
 
 // `policy_dir`: a checkpoint directory of `d2tsc train`. Throws InputError
-// when it cannot be read or does not fit the intersection.
+// when it cannot be read or does not fit the intersection. With
+// `decisions_csv`, every decision is logged there: the time, the state the
+// policy saw, its action and the plan that ran, so that an audit can put
+// the closed loop's states next to the dataset's.
 std::unique_ptr<SignalController> MakePolicyController(
-    const std::string& policy_dir, const Intersection& intersection);
+    const std::string& policy_dir, const Intersection& intersection,
+    const std::string& decisions_csv = "");
 
 }  // namespace d2tsc
 

@@ -157,7 +157,7 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
   const std::string prov = "# d2tsc " + std::string(D2TSC_VERSION) +
                            " simulate: day " + std::to_string(o.day) +
                            ", seed " + std::to_string(o.seed) +
-                           ", controller " + o.controller + "\n";
+                           ", controller " + controller->name() + "\n";
   counts << prov << "# count_veh: vehicles whose front is within the last "
          << o.detection_range_m
          << " m before the stop line, sampled every 5 s\n"

@@ -15,32 +15,9 @@
 namespace {
 
 using d2tsc::testing::InferInputs;
+using d2tsc::testing::Records;
 using d2tsc::testing::RunD2tsc;
 using d2tsc::testing::Slurp;
-
-// fd_calibration.csv as column name -> value, one map per lane.
-std::vector<std::map<std::string, std::string>> CalibrationRows(
-    const std::string& path) {
-  std::istringstream in(Slurp(path));
-  std::string line;
-  std::vector<std::string> header;
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> f;
-    std::stringstream ls(line);
-    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
-    if (header.empty()) {
-      header = f;
-      continue;
-    }
-    std::map<std::string, std::string> row;
-    for (size_t i = 0; i < header.size() && i < f.size(); ++i)
-      row[header[i]] = f[i];
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 TEST(CalibrateEndToEnd, RecoversSumoJamSpacingAndFeedsInfer) {
   const std::string sample =
@@ -53,7 +30,7 @@ TEST(CalibrateEndToEnd, RecoversSumoJamSpacingAndFeedsInfer) {
                      d + ".log"),
             0)
       << Slurp(d + ".log");
-  const auto rows = CalibrationRows(d + "/cal/fd_calibration.csv");
+  const auto rows = Records(d + "/cal/fd_calibration.csv");
   ASSERT_EQ(rows.size(), 16u);  // the signalized lanes
   int checked = 0;
   for (const auto& r : rows) {

@@ -6,8 +6,10 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace d2tsc::testing {
 
@@ -32,6 +34,53 @@ inline std::string InferInputs(const std::string& dir) {
   return "--intersection " + dir + "/intersection.json --counts " + dir +
          "/counts.csv --flows " + dir + "/flows.csv --timing " + dir +
          "/timing.csv";
+}
+
+// Fields of a CSV line (the toolkit writes no quoted fields).
+inline std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream s(line);
+  for (std::string x; std::getline(s, x, ',');) f.push_back(x);
+  return f;
+}
+
+// Rows of a CSV without its '#' lines and header.
+inline std::vector<std::vector<std::string>> Rows(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> out;
+  std::string line;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header) {
+      header = false;
+      continue;
+    }
+    out.push_back(SplitCsvLine(line));
+  }
+  return out;
+}
+
+// Rows of a CSV as column name -> value.
+inline std::vector<std::map<std::string, std::string>> Records(
+    const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::string> header;
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const std::vector<std::string> f = SplitCsvLine(line);
+    if (header.empty()) {
+      header = f;
+      continue;
+    }
+    std::map<std::string, std::string> row;
+    for (size_t i = 0; i < header.size() && i < f.size(); ++i)
+      row[header[i]] = f[i];
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 }  // namespace d2tsc::testing

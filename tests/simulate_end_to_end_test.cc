@@ -16,28 +16,9 @@
 namespace {
 
 using d2tsc::testing::InferInputs;
+using d2tsc::testing::Rows;
 using d2tsc::testing::RunD2tsc;
 using d2tsc::testing::Slurp;
-
-// Rows of a CSV without its '#' lines and header.
-std::vector<std::vector<std::string>> Rows(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<std::vector<std::string>> out;
-  std::string line;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    if (header) {
-      header = false;
-      continue;
-    }
-    std::stringstream s(line);
-    std::vector<std::string> f;
-    for (std::string x; std::getline(s, x, ',');) f.push_back(x);
-    out.push_back(f);
-  }
-  return out;
-}
 
 class SimulateEndToEnd : public ::testing::Test {
  protected:

@@ -1,0 +1,212 @@
+// End-to-end run of the offline RL pipeline on one simulated hour per day:
+// simulate -> infer -> dataset -> train -> evaluate, and the audit that
+// the closed loop feeds a policy the same state the dataset trained it on.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "tests/d2tsc_runner.h"
+
+namespace {
+
+using d2tsc::testing::InferInputs;
+using d2tsc::testing::Records;
+using d2tsc::testing::Rows;
+using d2tsc::testing::RunD2tsc;
+using d2tsc::testing::Slurp;
+
+double Num(const std::map<std::string, std::string>& r, const std::string& c) {
+  const auto it = r.find(c);
+  if (it == r.end()) ADD_FAILURE() << "no column " << c;
+  return it == r.end() ? NAN : std::stod(it->second);
+}
+
+class RlEndToEnd : public ::testing::Test {
+ protected:
+  static void Run(const std::string& args, const std::string& name) {
+    ASSERT_EQ(RunD2tsc(args, dir_ + "/" + name + ".log"), 0)
+        << args << "\n"
+        << Slurp(dir_ + "/" + name + ".log");
+  }
+  static void SetUpTestSuite() {
+    dir_ = (std::filesystem::temp_directory_path() / "d2tsc_rl_e2e").string();
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    const std::string scen = " --scenario " + dir_ + "/scenario";
+    Run("scenario --out " + dir_ + "/scenario", "scenario");
+    // Two historical hours of the morning peak under two behaviour
+    // controllers, labelled by infer.
+    const char* controller[] = {"", "balance", "webster"};
+    for (int d : {1, 2}) {
+      const std::string day = dir_ + "/day" + std::to_string(d);
+      Run("simulate" + scen + " --day " + std::to_string(d) +
+              " --begin 7 --hours 8 --controller " + controller[d] + " --out " +
+              day,
+          "sim" + std::to_string(d));
+      Run("infer " + InferInputs(day) + " --out " + day + "/est",
+          "infer" + std::to_string(d));
+    }
+    Run("dataset --data " + dir_ + "/day1 --estimates " + dir_ +
+            "/day1/est --day 1 --data " + dir_ + "/day2 --estimates " + dir_ +
+            "/day2/est --day 2 --out " + dir_ + "/ds",
+        "dataset");
+    Run("train --algo sql --dataset " + dir_ +
+            "/ds --steps 300 --seed 3 --hidden 32 --batch 64 --log-every 100"
+            " --checkpoint-every 150 --out " +
+            dir_ + "/sql",
+        "train");
+    // Held-out day 3.
+    Run("evaluate --policy " + dir_ + "/sql --baseline fixed" + scen +
+            " --days 3 --begin 7 --hours 8 --out " + dir_ + "/eval",
+        "evaluate");
+  }
+  static std::string dir_;
+};
+std::string RlEndToEnd::dir_;
+
+TEST_F(RlEndToEnd, DatasetRewardsAreTheEstimatesNotTheTruth) {
+  const auto tr = Records(dir_ + "/ds/transitions.csv");
+  std::map<int, int> per_day;
+  int compared = 0;
+  for (int d : {1, 2}) {
+    const std::string day = dir_ + "/day" + std::to_string(d);
+    std::map<long long, double> estimate, truth;
+    for (const auto& r : Records(day + "/est/rewards.csv"))
+      estimate[std::llround(Num(r, "interval_start_s"))] =
+          Num(r, "reward_flow_weighted_mean");
+    for (const auto& r : Records(day + "/truth_intervals.csv"))
+      truth[std::llround(Num(r, "interval_start_s"))] =
+          Num(r, "total_delay_veh_s");
+    for (const auto& r : tr) {
+      if (Num(r, "day") != d) continue;
+      ++per_day[d];
+      // The transition at T rewards the interval [T, T + 5 min) it governs.
+      const long long T = std::llround(Num(r, "decision_s"));
+      ASSERT_TRUE(estimate.count(T)) << T;
+      EXPECT_NEAR(Num(r, "reward"), -estimate[T],
+                  1e-4 * std::max(1.0, estimate[T]));
+      ASSERT_TRUE(truth.count(T)) << T;
+      EXPECT_NE(Num(r, "reward"), -truth[T]);
+      ++compared;
+    }
+  }
+  // 12 intervals a day; the first has no previous interval for its state
+  // and the last no next state.
+  EXPECT_GE(per_day[1], 9);
+  EXPECT_GE(per_day[2], 9);
+  EXPECT_EQ(compared, static_cast<int>(tr.size()));
+}
+
+TEST_F(RlEndToEnd, TrainingLogsFiniteLossesAndACheckpointWithItsConfig) {
+  const auto log = Records(dir_ + "/sql/train_log.csv");
+  ASSERT_EQ(log.size(), 3u);
+  for (size_t i = 0; i < log.size(); ++i) {
+    EXPECT_EQ(Num(log[i], "step"), 100.0 * (i + 1));
+    for (const char* c : {"value_loss", "q_loss", "policy_loss", "steps_per_s"})
+      EXPECT_TRUE(std::isfinite(Num(log[i], c))) << c;
+  }
+  const std::string config = Slurp(dir_ + "/sql/config.json");
+  EXPECT_NE(config.find("\"sql\""), std::string::npos) << config;
+  EXPECT_NE(Slurp(dir_ + "/sql/trainer_state.json").find("\"step\": 300"),
+            std::string::npos);
+}
+
+TEST_F(RlEndToEnd, EvaluationTotalsAreTheGroundTruthOfEachRun) {
+  const auto ev = Records(dir_ + "/eval/evaluation.csv");
+  ASSERT_EQ(ev.size(), 2u);
+  std::set<std::string> seen;
+  for (const auto& r : ev) {
+    const std::string name = r.at("controller");
+    seen.insert(name);
+    EXPECT_EQ(Num(r, "day"), 3);
+    EXPECT_EQ(Num(r, "exit_code"), 0);
+    double delay = 0, queue = 0, served = 0;
+    for (const auto& t :
+         Records(dir_ + "/eval/" + name + "/day3/truth_intervals.csv")) {
+      delay += Num(t, "total_delay_veh_s");
+      queue += Num(t, "sum_max_queue_m");
+      served += Num(t, "served_veh");
+    }
+    EXPECT_GT(delay, 0);
+    EXPECT_GT(served, 1000);  // a peak hour through 17 lanes
+    EXPECT_NEAR(Num(r, "total_delay_veh_s"), delay, 1e-5 * delay);
+    EXPECT_NEAR(Num(r, "total_queue_m"), queue, 1e-5 * queue);
+    EXPECT_EQ(Num(r, "served_veh"), served);
+  }
+  EXPECT_EQ(seen, (std::set<std::string>{"policy_sql", "fixed"}));
+  const std::string table = Slurp(dir_ + "/evaluate.log");
+  EXPECT_NE(table.find("policy_sql"), std::string::npos) << table;
+  EXPECT_NE(table.find("fixed"), std::string::npos) << table;
+}
+
+TEST_F(RlEndToEnd, ThePolicyRunsFeasiblePlans) {
+  const auto rows = Rows(dir_ + "/eval/policy_sql/day3/timing.csv");
+  ASSERT_GT(rows.size(), 15u);
+  for (const auto& r : rows) {
+    const double cycle = std::stod(r[1]);
+    EXPECT_GE(cycle, 60);
+    EXPECT_LE(cycle, 180);
+    double total = 0;
+    for (int p = 3; p < 7; ++p) {
+      EXPECT_GE(std::stod(r[p]), 10);
+      total += std::stod(r[p]) + 5;  // yellow 3 s + all-red 2 s
+    }
+    EXPECT_DOUBLE_EQ(total, cycle);
+  }
+}
+
+// Train-serve skew audit: label the policy's own day and build its dataset;
+// every state the dataset holds must be the state the policy saw in the
+// closed loop at that decision, and its action the plan the policy chose.
+TEST_F(RlEndToEnd, TheClosedLoopFeedsThePolicyTheDatasetsState) {
+  const std::string day = dir_ + "/eval/policy_sql/day3";
+  Run("infer " + InferInputs(day) + " --out " + day + "/est", "infer3");
+  Run("dataset --data " + day + " --estimates " + day + "/est --day 3 --out " +
+          day + "/ds",
+      "dataset3");
+  std::map<long long, std::map<std::string, std::string>> decided;
+  for (const auto& r : Records(day + "/policy_decisions.csv"))
+    decided[std::llround(Num(r, "decision_s"))] = r;
+  const auto tr = Records(day + "/ds/transitions.csv");
+  ASSERT_GE(tr.size(), 9u);
+  for (const auto& r : tr) {
+    const long long T = std::llround(Num(r, "decision_s"));
+    ASSERT_TRUE(decided.count(T)) << T;
+    const auto& p = decided[T];
+    int states = 0;
+    for (const auto& [col, value] : r) {
+      if (col.rfind("s_", 0) != 0) continue;
+      ++states;
+      const double v = std::stod(value);
+      EXPECT_NEAR(v, Num(p, col), 1e-5 * std::max(1.0, std::abs(v)))
+          << col << " at " << T;
+    }
+    EXPECT_GT(states, 17);
+    // The plan that ran, encoded: c = (cycle - 60) / 120.
+    EXPECT_NEAR(Num(r, "a_cycle"), (Num(p, "cycle_s") - 60) / 120, 1.5e-3) << T;
+    const double spare = Num(p, "cycle_s") - 4 * 5 - 4 * 10;
+    for (int k = 1; k <= 4; ++k) {
+      const std::string g = "green_s_" + std::to_string(k);
+      EXPECT_NEAR(Num(r, "a_green_share_" + std::to_string(k)),
+                  (Num(p, g) - 10) / spare, 2e-3)
+          << g << " at " << T;
+    }
+  }
+}
+
+TEST_F(RlEndToEnd, AMissingPolicyIsAClearError) {
+  const std::string log = dir_ + "/missing.log";
+  EXPECT_EQ(RunD2tsc("simulate --scenario " + dir_ +
+                         "/scenario --day 3 --hours 0.1 --policy " + dir_ +
+                         "/no_such_policy --out " + dir_ + "/missing",
+                     log),
+            1);
+  EXPECT_NE(Slurp(log).find("no_such_policy"), std::string::npos) << Slurp(log);
+}
+
+}  // namespace
