@@ -1,5 +1,6 @@
 #include "rl/offline_learner.h"
 
+#include <dlfcn.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -17,6 +18,23 @@
 namespace d2tsc {
 
 using nlohmann::json;
+
+namespace {
+
+// One thread for all of torch's math. torch::set_num_threads does not reach
+// the BLAS: OpenBLAS keeps its own pool, one thread per core, whose threads
+// spin against each other and any second process (2.5x slower per step on
+// two vCPUs). Looked up at run time because libblas.so.3 may be another
+// BLAS (the Debian alternative), which has no such call.
+void UseOneMathThread() {
+  torch::set_num_threads(1);
+  using SetThreads = void (*)(int);
+  if (auto f = reinterpret_cast<SetThreads>(
+          dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+    f(1);
+}
+
+}  // namespace
 
 const char* OfflineAlgorithmName(OfflineAlgorithm a) {
   switch (a) {
@@ -448,7 +466,7 @@ OfflineLearner::OfflineLearner(const OfflineDataset& d,
                                const OfflineLearnerConfig& config)
     : impl_(std::make_unique<Impl>()) {
   config.Validate();
-  torch::set_num_threads(1);
+  UseOneMathThread();
   Impl& m = *impl_;
   m.cfg = config;
   m.S = d.state_size;
@@ -603,7 +621,7 @@ struct OfflinePolicy::Impl {
 
 OfflinePolicy::OfflinePolicy(const std::string& dir)
     : impl_(std::make_unique<Impl>()) {
-  torch::set_num_threads(1);
+  UseOneMathThread();
   const std::string config_path = dir + "/config.json";
   std::ifstream in(config_path);
   if (!in) throw InputError(config_path, 0, "", "", "cannot open");

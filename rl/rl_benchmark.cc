@@ -48,7 +48,8 @@ void BM_TrainStep(benchmark::State& state) {
 BENCHMARK(BM_TrainStep)
     ->DenseRange(0, 4)
     ->Unit(benchmark::kMillisecond)
-    ->MinTime(3.0);
+    ->MinTime(3.0)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace d2tsc
