@@ -38,6 +38,20 @@ find_package(SUMO REQUIRED CONFIG PATHS /usr/share/sumo/cmake)
 # one (libnlopt-cxx-dev) defines NLopt::nlopt_cxx.
 # LibTorch 1.13 (CPU) from libtorch-dev, for the offline RL learners.
 find_package(Torch REQUIRED CONFIG)
+# Debian's Ceres links ATLAS's libf77blas directly. In a binary that also
+# uses torch it loads before the libblas.so.3 torch needs, and its sgemm_
+# then serves torch: 2.5x slower training steps than OpenBLAS. Such
+# binaries link OpenBLAS (libopenblas0-pthread) first.
+find_file(D2TSC_OPENBLAS libopenblas.so.0
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE} NO_DEFAULT_PATH)
+function(d2tsc_link_openblas_first target)
+  if(D2TSC_OPENBLAS)
+    target_link_libraries(${target} PRIVATE
+      "-Wl,--push-state,--no-as-needed" ${D2TSC_OPENBLAS} "-Wl,--pop-state")
+  else()
+    message(WARNING "libopenblas.so.0 not found: ${target} trains on the default BLAS")
+  endif()
+endfunction()
 find_package(NLopt 2.7 REQUIRED CONFIG NAMES NLopt
              PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx
              NO_DEFAULT_PATH)

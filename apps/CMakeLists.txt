@@ -13,4 +13,5 @@ add_executable(d2tsc
   train_command.cc
   validate_command.cc
 )
+d2tsc_link_openblas_first(d2tsc)
 target_link_libraries(d2tsc PRIVATE d2tsc_estimation d2tsc_fd_calibration d2tsc_rl d2tsc_sumo Boost::program_options)
