@@ -11,6 +11,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "apps/commands.h"
@@ -91,11 +92,20 @@ int EvaluateCommand(const std::vector<std::string>& args) {
           &exit_code))
     return exit_code;
   std::vector<Run> runs;
+  std::set<std::string> names;
   for (int day : days) {
     for (const std::string& p : policies) {
-      const std::string name =
-          "policy_" +
-          std::filesystem::path(p).lexically_normal().filename().string();
+      // policy_<directory name>, without doubling a "policy_" prefix.
+      std::filesystem::path path = std::filesystem::path(p).lexically_normal();
+      if (path.filename().empty()) path = path.parent_path();  // "dir/"
+      std::string dir_name = path.filename().string();
+      if (dir_name.rfind("policy_", 0) == 0) dir_name.erase(0, 7);
+      const std::string name = "policy_" + dir_name;
+      if (day == days.front() && !names.insert(name).second) {
+        std::cerr << "d2tsc evaluate: --policy: two policies are named "
+                  << name << " (after their directories); rename one\n";
+        return 1;
+      }
       runs.push_back({name, "--policy " + p, day,
                       out_dir + "/" + name + "/day" + std::to_string(day)});
     }

@@ -209,4 +209,16 @@ TEST_F(RlEndToEnd, AMissingPolicyIsAClearError) {
   EXPECT_NE(Slurp(log).find("no_such_policy"), std::string::npos) << Slurp(log);
 }
 
+TEST_F(RlEndToEnd, TwoPoliciesWithOneNameAreAnError) {
+  const std::string log = dir_ + "/same_name.log";
+  EXPECT_EQ(RunD2tsc("evaluate --policy " + dir_ + "/sql --policy " + dir_ +
+                         "/other/policy_sql/ --scenario " + dir_ +
+                         "/scenario --days 3 --out " + dir_ + "/same_name",
+                     log),
+            1);
+  EXPECT_NE(Slurp(log).find("two policies are named policy_sql"),
+            std::string::npos)
+      << Slurp(log);
+}
+
 }  // namespace
