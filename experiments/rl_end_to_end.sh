@@ -5,13 +5,13 @@
 # train every learner a few thousand steps, and evaluate each policy in the
 # SUMO closed loop on held-out days next to the fixed and conventional
 # controllers. Results go to OUT (default /tmp/d2tsc_rl); BENCHMARKS.md
-# records a run. About 45 minutes on 2 cores.
+# records a run. About 70 minutes on 2 cores, CQL most of it.
 #
 #   experiments/rl_end_to_end.sh [OUT] [STEPS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-/tmp/d2tsc_rl}
-steps=${2:-5000}
+steps=${2:-10000}
 d2tsc=$PWD/build/apps/d2tsc
 mkdir -p "$out"
 [ -f "$out/scenario/net.net.xml" ] || $d2tsc scenario --out "$out/scenario" > /dev/null
