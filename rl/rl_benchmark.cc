@@ -6,6 +6,7 @@
 #include <random>
 
 #include "rl/offline_learner.h"
+#include "rl/training_process.h"
 
 namespace d2tsc {
 namespace {
@@ -54,4 +55,12 @@ BENCHMARK(BM_TrainStep)
 }  // namespace
 }  // namespace d2tsc
 
-BENCHMARK_MAIN();
+// As in `d2tsc train`.
+int main(int argc, char** argv) {
+  d2tsc::ConfigureTrainingProcess();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
