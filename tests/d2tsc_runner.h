@@ -2,6 +2,7 @@
 #ifndef D2TSC_TESTS_D2TSC_RUNNER_H_
 #define D2TSC_TESTS_D2TSC_RUNNER_H_
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -79,6 +80,28 @@ inline std::vector<std::map<std::string, std::string>> Records(
     for (size_t i = 0; i < header.size() && i < f.size(); ++i)
       row[header[i]] = f[i];
     rows.push_back(row);
+  }
+  return rows;
+}
+
+// Checks that every cycle of a timing.csv from the SUMO scenario is a
+// feasible plan: cycle within [60, 180] s, greens of at least 10 s, and the
+// four greens plus 5 s of yellow and all-red each adding up to the cycle.
+// Returns the rows.
+inline std::vector<std::vector<std::string>> ExpectFeasibleScenarioPlans(
+    const std::string& timing_csv) {
+  const auto rows = Rows(timing_csv);
+  EXPECT_GT(rows.size(), 15u) << timing_csv;
+  for (const auto& r : rows) {
+    const double cycle = std::stod(r[1]);
+    EXPECT_GE(cycle, 60);
+    EXPECT_LE(cycle, 180);
+    double total = 0;
+    for (int p = 3; p < 7; ++p) {
+      EXPECT_GE(std::stod(r[p]), 10);
+      total += std::stod(r[p]) + 5;  // yellow 3 s + all-red 2 s
+    }
+    EXPECT_DOUBLE_EQ(total, cycle);
   }
   return rows;
 }

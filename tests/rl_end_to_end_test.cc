@@ -14,9 +14,9 @@
 
 namespace {
 
+using d2tsc::testing::ExpectFeasibleScenarioPlans;
 using d2tsc::testing::InferInputs;
 using d2tsc::testing::Records;
-using d2tsc::testing::Rows;
 using d2tsc::testing::RunD2tsc;
 using d2tsc::testing::Slurp;
 
@@ -145,19 +145,7 @@ TEST_F(RlEndToEnd, EvaluationTotalsAreTheGroundTruthOfEachRun) {
 }
 
 TEST_F(RlEndToEnd, ThePolicyRunsFeasiblePlans) {
-  const auto rows = Rows(dir_ + "/eval/policy_sql/day3/timing.csv");
-  ASSERT_GT(rows.size(), 15u);
-  for (const auto& r : rows) {
-    const double cycle = std::stod(r[1]);
-    EXPECT_GE(cycle, 60);
-    EXPECT_LE(cycle, 180);
-    double total = 0;
-    for (int p = 3; p < 7; ++p) {
-      EXPECT_GE(std::stod(r[p]), 10);
-      total += std::stod(r[p]) + 5;  // yellow 3 s + all-red 2 s
-    }
-    EXPECT_DOUBLE_EQ(total, cycle);
-  }
+  ExpectFeasibleScenarioPlans(dir_ + "/eval/policy_sql/day3/timing.csv");
 }
 
 // Train-serve skew audit: label the policy's own day and build its dataset;

@@ -15,6 +15,7 @@
 
 namespace {
 
+using d2tsc::testing::ExpectFeasibleScenarioPlans;
 using d2tsc::testing::InferInputs;
 using d2tsc::testing::Rows;
 using d2tsc::testing::RunD2tsc;
@@ -173,19 +174,8 @@ TEST_F(SimulateEndToEnd, SameSeedGivesIdenticalFiles) {
 }
 
 TEST_F(SimulateEndToEnd, PlansRespectMinimumGreensAndCycleBounds) {
-  const auto rows = Rows(dir_ + "/peak/timing.csv");
-  ASSERT_GT(rows.size(), 15u);
-  for (const auto& r : rows) {
-    const double cycle = std::stod(r[1]);
-    EXPECT_GE(cycle, 60);
-    EXPECT_LE(cycle, 180);
-    double total = 0;
-    for (int p = 3; p < 7; ++p) {
-      EXPECT_GE(std::stod(r[p]), 10);
-      total += std::stod(r[p]) + 5;
-    }
-    EXPECT_DOUBLE_EQ(total, cycle);
-  }
+  const auto rows = ExpectFeasibleScenarioPlans(dir_ + "/peak/timing.csv");
+  ASSERT_FALSE(rows.empty());
   // The peak runs the leading-left order.
   EXPECT_EQ(rows.back()[2], "lead");
 }
