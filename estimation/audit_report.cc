@@ -10,6 +10,7 @@
 #include "estimation/estimate_writer.h"
 #include "estimation/input_error.h"
 #include "estimation/intersection.h"
+#include "estimation/output_file.h"
 #include "estimation/queue_model.h"
 #include "estimation/svg_plot.h"
 
@@ -260,8 +261,7 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
   CycleSection(o, r, truth_dir, opt);
   FlaggedSection(o, r, opt.max_flagged_rows);
   for (const std::string& section : opt.extra_sections) o << section;
-  std::ofstream out(path);
-  if (!out) throw InputError(path, 0, "", "", "cannot write file");
+  std::ofstream out = OpenOutputFile(path);
   out << HtmlReportPage("D2TSC audit report", o.str());
 }
 

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "estimation/input_error.h"
+#include "estimation/output_file.h"
 
 namespace d2tsc {
 
@@ -23,8 +24,7 @@ using Columns = std::vector<std::pair<std::string, std::string>>;
 
 std::ofstream Open(const std::string& path, const std::string& header,
                    const Columns& columns) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path, 0, "", "", "cannot write file");
+  std::ofstream out = OpenOutputFile(path);
   out << header;
   for (const auto& [name, doc] : columns)
     out << "# " << name << ": " << doc << "\n";

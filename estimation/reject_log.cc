@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include "estimation/input_error.h"
+#include "estimation/output_file.h"
 
 namespace d2tsc {
 
@@ -57,8 +58,7 @@ std::map<std::string, int> RejectLog::CountByReason() const {
 
 void RejectLog::WriteCsv(const std::string& path,
                          const std::string& header) const {
-  std::ofstream out(path);
-  if (!out) throw InputError(path, 0, "", "", "cannot write file");
+  std::ofstream out = OpenOutputFile(path);
   out << header;
   out << "# one row per input row set aside (or per gap between kept rows)\n"
          "# file: input file; line: its line (for a gap, the row after it);\n"

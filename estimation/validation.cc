@@ -12,6 +12,7 @@
 #include "estimation/estimate_writer.h"
 #include "estimation/input_error.h"
 #include "estimation/intersection.h"
+#include "estimation/output_file.h"
 
 namespace d2tsc {
 
@@ -257,8 +258,7 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
 
 void WriteMetricsCsv(const std::string& path, const std::string& header,
                      const ValidationResult& r) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path, 0, "", "", "cannot write file");
+  std::ofstream out = OpenOutputFile(path);
   out << header
       << "# one row per (scope, group, quantity, estimator); regimes from the "
          "truth:"

@@ -6,6 +6,7 @@
 
 #include "estimation/csv_reader.h"
 #include "estimation/input_error.h"
+#include "estimation/output_file.h"
 #include "estimation/svg_plot.h"
 
 namespace d2tsc {
@@ -79,8 +80,7 @@ std::string Field(std::string s) {
 
 void WriteFdCalibrationCsv(const std::string& path, const std::string& header,
                            const FdCalibrationResult& result) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path, 0, "", "", "cannot write file");
+  std::ofstream out = OpenOutputFile(path);
   out << header
       << "# jam spacing m/veh, starting-wave time s, free speed m/s; sd and "
          "q05/q95 from the bootstrap over cycles (thetas held); capacity = "

@@ -11,6 +11,7 @@
 #include "estimation/csv_reader.h"
 #include "estimation/estimate_writer.h"
 #include "estimation/input_error.h"
+#include "estimation/output_file.h"
 
 namespace d2tsc {
 
@@ -170,8 +171,7 @@ void WriteOfflineDataset(const std::string& dir, const std::string& header,
                          const OfflineDataset& d) {
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/transitions.csv";
-  std::ofstream out(path);
-  if (!out) throw InputError(path, 0, "", "", "cannot write file");
+  std::ofstream out = OpenOutputFile(path);
   out << header
       << "# one row per 5-min decision: state s_*, normalised action a_* "
          "(cycle in [0,1], green shares on the simplex), reward = -(the "

@@ -3,7 +3,7 @@
 #include <fstream>
 
 #include "estimation/estimate_writer.h"
-#include "estimation/input_error.h"
+#include "estimation/output_file.h"
 #include "rl/offline_learner.h"
 #include "rl/plan_action.h"
 #include "rl/state_features.h"
@@ -21,9 +21,7 @@ class PolicyController : public SignalController {
     name_ = std::string("policy:") +
             OfflineAlgorithmName(policy_.config().algorithm);
     if (!decisions_csv.empty()) {
-      log_.open(decisions_csv);
-      if (!log_)
-        throw InputError(decisions_csv, 0, "", "", "cannot write file");
+      log_ = OpenOutputFile(decisions_csv);
       log_ << "# " << name_ << " from " << dir
            << ": state s_* as the policy saw it, its action a_*, and the plan "
               "that runs from the next cycle start\n";
