@@ -19,6 +19,7 @@ d2tsc_add_test(rl_test
   offline_learner_test.cc
   plan_action_test.cc
   offline_dataset_test.cc
+  policy_controller_test.cc
 )
 
 if(D2TSC_BUILD_BENCHMARKS)

@@ -78,6 +78,13 @@ void AppendDay(const Intersection& x, const DetectorLog& log,
     d->action_names = {"cycle"};
     for (int p = 0; p < x.phases_per_cycle(); ++p)
       d->action_names.push_back("green_share_" + std::to_string(p + 1));
+  } else if (StateFeatureNames(x, o.features) != d->state_names ||
+             ActionSize(x) != d->action_size) {
+    // Days of another intersection (or lane set) would misalign the columns.
+    throw InputError(rewards_csv, 0, "", "day " + std::to_string(day),
+                     "this day's intersection has other lanes, phases or "
+                     "phase orders than the first day's; one dataset holds "
+                     "one intersection");
   }
   const std::map<long long, double> rewards = ReadRewards(rewards_csv);
   const int L = static_cast<int>(x.lanes.size());

@@ -54,7 +54,9 @@ struct OfflineDatasetSummary {
 };
 
 // Appends the transitions of one day to `dataset` (whose names and sizes are
-// set on the first call). `rewards_csv` is the rewards.csv of infer.
+// set on the first call). `rewards_csv` is the rewards.csv of infer. Throws
+// InputError when the day's intersection does not give the same state and
+// action columns as the first day's.
 void AppendDay(const Intersection& intersection, const DetectorLog& log,
                const std::string& rewards_csv, int day,
                const OfflineDatasetOptions& options, OfflineDataset* dataset,

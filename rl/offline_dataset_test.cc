@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "estimation/input_error.h"
 #include "estimation/test_files.h"
 
 namespace d2tsc {
@@ -115,6 +116,25 @@ TEST(OfflineDatasetTest, PhasePoolingCanBeSwitchedOff) {
   AppendDay(toy.x, toy.log, toy.rewards_csv, 1, o, &d, &summary);
   EXPECT_EQ(d.state_size, 5);
   EXPECT_FALSE(d.phase_pooling);
+}
+
+TEST(OfflineDatasetTest, ADayOfAnotherIntersectionIsAnError) {
+  const std::string dir = testing::ScratchDir();
+  const Toy toy(dir);
+  OfflineDataset d;
+  OfflineDatasetSummary summary;
+  AppendDay(toy.x, toy.log, toy.rewards_csv, 1, {}, &d, &summary);
+  Intersection other = toy.x;
+  other.lanes[0].id = "A2";  // another lane set: other column names
+  try {
+    AppendDay(other, toy.log, toy.rewards_csv, 2, {}, &d, &summary);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.value(), "day 2");
+    EXPECT_NE(std::string(e.what()).find("one intersection"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(d.size(), 2);  // the first day's transitions only
 }
 
 }  // namespace

@@ -244,6 +244,7 @@ struct OfflineLearner::Impl {
   OfflineLearnerConfig cfg;
   int S = 0, A = 0, Z = 0, N = 0;
   bool ppl = true;
+  std::vector<std::string> state_names;
   Normaliser norm;
   float reward_mean = 0, reward_sd = 1;
   torch::Tensor states, actions, rewards, next_states;
@@ -473,6 +474,7 @@ OfflineLearner::OfflineLearner(const OfflineDataset& d,
   m.A = d.action_size;
   m.Z = d.action_size - 1;
   m.ppl = d.phase_pooling;
+  m.state_names = d.state_names;
   m.norm = {d.state_mean, d.state_sd};
   m.reward_mean = d.reward_mean;
   m.reward_sd = d.reward_sd;
@@ -535,12 +537,11 @@ int OfflineLearner::train_transitions() const { return impl_->N; }
 namespace {
 
 void WriteNormalisation(const std::string& dir, const Normaliser& norm, int S,
-                        int A, bool ppl) {
-  const json j = {{"state_mean", norm.mean},
-                  {"state_sd", norm.sd},
-                  {"state_size", S},
-                  {"action_size", A},
-                  {"phase_pooling", ppl}};
+                        int A, bool ppl,
+                        const std::vector<std::string>& state_names) {
+  const json j = {{"state_names", state_names}, {"state_mean", norm.mean},
+                  {"state_sd", norm.sd},        {"state_size", S},
+                  {"action_size", A},           {"phase_pooling", ppl}};
   std::ofstream(dir + "/normalisation.json") << j.dump(2) << "\n";
 }
 
@@ -560,7 +561,7 @@ void OfflineLearner::Save(const std::string& dir) const {
   Impl& m = *impl_;
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/config.json") << m.cfg.ToJson();
-  WriteNormalisation(dir, m.norm, m.S, m.A, m.ppl);
+  WriteNormalisation(dir, m.norm, m.S, m.A, m.ppl, m.state_names);
   for (auto& [name, net] : m.Networks())
     torch::save(*net, dir + "/" + name + ".pt");
   for (auto& [name, opt] : m.Optimisers())
@@ -616,6 +617,8 @@ struct OfflinePolicy::Impl {
   OfflineLearnerConfig cfg;
   Normaliser norm;
   bool ppl = true;
+  std::vector<std::string> state_names;
+  int action_size = 0;
   torch::nn::Sequential policy{nullptr};
 };
 
@@ -628,11 +631,20 @@ OfflinePolicy::OfflinePolicy(const std::string& dir)
   std::stringstream text;
   text << in.rdbuf();
   impl_->cfg = OfflineLearnerConfig::FromJson(text.str(), config_path);
-  const json n = ReadJson(dir + "/normalisation.json");
-  impl_->norm = {n.at("state_mean").get<std::vector<float>>(),
-                 n.at("state_sd").get<std::vector<float>>()};
-  impl_->ppl = n.at("phase_pooling").get<bool>();
-  const int S = n.at("state_size"), A = n.at("action_size");
+  const std::string norm_path = dir + "/normalisation.json";
+  const json n = ReadJson(norm_path);
+  int S = 0, A = 0;
+  try {
+    impl_->norm = {n.at("state_mean").get<std::vector<float>>(),
+                   n.at("state_sd").get<std::vector<float>>()};
+    impl_->ppl = n.at("phase_pooling").get<bool>();
+    S = n.at("state_size");
+    A = n.at("action_size");
+    impl_->state_names = n.at("state_names").get<std::vector<std::string>>();
+  } catch (const json::exception& e) {
+    throw InputError(norm_path, 0, "", "", e.what());
+  }
+  impl_->action_size = A;
   impl_->policy = Mlp(S, 2 * (A - 1), impl_->cfg.net);
   torch::load(impl_->policy, dir + "/policy.pt");
 }
@@ -647,6 +659,10 @@ std::vector<double> OfflinePolicy::Act(const std::vector<double>& s) const {
                              a.data_ptr<float>() + a.numel());
 }
 bool OfflinePolicy::phase_pooling() const { return impl_->ppl; }
+const std::vector<std::string>& OfflinePolicy::state_names() const {
+  return impl_->state_names;
+}
+int OfflinePolicy::action_size() const { return impl_->action_size; }
 const OfflineLearnerConfig& OfflinePolicy::config() const { return impl_->cfg; }
 
 }  // namespace d2tsc

@@ -121,6 +121,9 @@ class OfflinePolicy {
   ~OfflinePolicy();
   std::vector<double> Act(const std::vector<double>& state) const;
   bool phase_pooling() const;
+  // The dataset's state columns the policy was trained on, in order.
+  const std::vector<std::string>& state_names() const;
+  int action_size() const;
   const OfflineLearnerConfig& config() const;
 
  private:

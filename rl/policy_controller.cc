@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include "estimation/estimate_writer.h"
+#include "estimation/input_error.h"
 #include "estimation/output_file.h"
 #include "rl/offline_learner.h"
 #include "rl/plan_action.h"
@@ -18,6 +19,21 @@ class PolicyController : public SignalController {
                    const std::string& decisions_csv)
       : x_(x), policy_(dir) {
     features_.phase_pooling = policy_.phase_pooling();
+    // A policy of another intersection would read misaligned columns.
+    const std::vector<std::string> names = StateFeatureNames(x_, features_);
+    if (names != policy_.state_names() ||
+        ActionSize(x_) != policy_.action_size()) {
+      size_t k = 0;
+      while (k < names.size() && k < policy_.state_names().size() &&
+             names[k] == policy_.state_names()[k])
+        ++k;
+      throw InputError(
+          dir + "/normalisation.json", 0, "state_names",
+          k < policy_.state_names().size() ? policy_.state_names()[k] : "",
+          "the policy was trained on other state columns than this "
+          "intersection gives (first difference at column " +
+              std::to_string(k + 1) + ")");
+    }
     name_ = std::string("policy:") +
             OfflineAlgorithmName(policy_.config().algorithm);
     if (!decisions_csv.empty()) {
