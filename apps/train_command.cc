@@ -94,11 +94,8 @@ int TrainCommand(const std::vector<std::string>& args) {
     const OfflineDataset d = ReadOfflineDataset(dataset_dir);
     OfflineLearner learner(d, c);
     if (resume && std::filesystem::exists(out_dir + "/trainer_state.json")) {
-      std::ifstream in(out_dir + "/config.json");
-      std::stringstream text;
-      text << in.rdbuf();
-      if (OfflineLearnerConfig::FromJson(text.str(), out_dir + "/config.json")
-              .ToJson() != c.ToJson())
+      if (OfflineLearnerConfig::FromFile(out_dir + "/config.json").ToJson() !=
+          c.ToJson())
         throw InputError(out_dir + "/config.json", 0, "", "",
                          "the checkpoint was trained with other options; "
                          "resume needs the same");

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "estimation/input_error.h"
+#include "estimation/output_file.h"
 #include "rl/losses.h"
 
 namespace d2tsc {
@@ -152,6 +153,14 @@ OfflineLearnerConfig OfflineLearnerConfig::FromJson(const std::string& text,
   }
   c.Validate();
   return c;
+}
+
+OfflineLearnerConfig OfflineLearnerConfig::FromFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "", "", "cannot open");
+  std::stringstream text;
+  text << in.rdbuf();
+  return FromJson(text.str(), path);
 }
 
 namespace {
@@ -542,7 +551,19 @@ void WriteNormalisation(const std::string& dir, const Normaliser& norm, int S,
   const json j = {{"state_names", state_names}, {"state_mean", norm.mean},
                   {"state_sd", norm.sd},        {"state_size", S},
                   {"action_size", A},           {"phase_pooling", ppl}};
-  std::ofstream(dir + "/normalisation.json") << j.dump(2) << "\n";
+  OpenOutputFile(dir + "/normalisation.json") << j.dump(2) << "\n";
+}
+
+// The policy's action for one state: the Gaussian's mean, mapped to a plan.
+std::vector<double> DeterministicAction(torch::nn::Sequential& policy,
+                                        const Normaliser& norm,
+                                        const NetworkConfig& net,
+                                        const std::vector<double>& s) {
+  torch::NoGradGuard g;
+  const torch::Tensor a =
+      ZToAction(PolicyHead(policy, norm.Apply(s), net).first);
+  return std::vector<double>(a.data_ptr<float>(),
+                             a.data_ptr<float>() + a.numel());
 }
 
 json ReadJson(const std::string& path) {
@@ -560,7 +581,7 @@ json ReadJson(const std::string& path) {
 void OfflineLearner::Save(const std::string& dir) const {
   Impl& m = *impl_;
   std::filesystem::create_directories(dir);
-  std::ofstream(dir + "/config.json") << m.cfg.ToJson();
+  OpenOutputFile(dir + "/config.json") << m.cfg.ToJson();
   WriteNormalisation(dir, m.norm, m.S, m.A, m.ppl, m.state_names);
   for (auto& [name, net] : m.Networks())
     torch::save(*net, dir + "/" + name + ".pt");
@@ -569,7 +590,7 @@ void OfflineLearner::Save(const std::string& dir) const {
   std::ostringstream rng;
   rng << m.rng;
   const json state = {{"step", m.step}, {"rng", rng.str()}};
-  std::ofstream(dir + "/trainer_state.json") << state.dump(2) << "\n";
+  OpenOutputFile(dir + "/trainer_state.json") << state.dump(2) << "\n";
 }
 
 void OfflineLearner::Load(const std::string& dir) {
@@ -585,11 +606,7 @@ void OfflineLearner::Load(const std::string& dir) {
 }
 
 std::vector<double> OfflineLearner::Act(const std::vector<double>& s) const {
-  torch::NoGradGuard g;
-  const torch::Tensor a = ZToAction(
-      PolicyHead(impl_->policy, impl_->norm.Apply(s), impl_->cfg.net).first);
-  return std::vector<double>(a.data_ptr<float>(),
-                             a.data_ptr<float>() + a.numel());
+  return DeterministicAction(impl_->policy, impl_->norm, impl_->cfg.net, s);
 }
 
 double OfflineLearner::LogProb(const std::vector<double>& s,
@@ -625,12 +642,7 @@ struct OfflinePolicy::Impl {
 OfflinePolicy::OfflinePolicy(const std::string& dir)
     : impl_(std::make_unique<Impl>()) {
   UseOneMathThread();
-  const std::string config_path = dir + "/config.json";
-  std::ifstream in(config_path);
-  if (!in) throw InputError(config_path, 0, "", "", "cannot open");
-  std::stringstream text;
-  text << in.rdbuf();
-  impl_->cfg = OfflineLearnerConfig::FromJson(text.str(), config_path);
+  impl_->cfg = OfflineLearnerConfig::FromFile(dir + "/config.json");
   const std::string norm_path = dir + "/normalisation.json";
   const json n = ReadJson(norm_path);
   int S = 0, A = 0;
@@ -652,11 +664,7 @@ OfflinePolicy::OfflinePolicy(const std::string& dir)
 OfflinePolicy::~OfflinePolicy() = default;
 
 std::vector<double> OfflinePolicy::Act(const std::vector<double>& s) const {
-  torch::NoGradGuard g;
-  const torch::Tensor a = ZToAction(
-      PolicyHead(impl_->policy, impl_->norm.Apply(s), impl_->cfg.net).first);
-  return std::vector<double>(a.data_ptr<float>(),
-                             a.data_ptr<float>() + a.numel());
+  return DeterministicAction(impl_->policy, impl_->norm, impl_->cfg.net, s);
 }
 bool OfflinePolicy::phase_pooling() const { return impl_->ppl; }
 const std::vector<std::string>& OfflinePolicy::state_names() const {

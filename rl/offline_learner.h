@@ -81,6 +81,8 @@ struct OfflineLearnerConfig {
   std::string ToJson() const;
   static OfflineLearnerConfig FromJson(const std::string& text,
                                        const std::string& source);
+  // A checkpoint's config.json; throws InputError naming the file.
+  static OfflineLearnerConfig FromFile(const std::string& path);
 };
 
 struct TrainStepLosses {
