@@ -54,11 +54,11 @@ void BM_GpLogDensity(benchmark::State& state) {
   std::vector<double> t(n);
   for (int i = 0; i < n; ++i) t[i] = 5.0 * i;
   const GpFactor f(t, GpKernelOptions{});
-  std::vector<double> r(f.padded_size(), 0.0), scratch(f.padded_size());
+  std::vector<double> r(f.padded_size(), 0.0);
   for (int i = 0; i < n; ++i) r[i] = 0.3;
   for (auto _ : state) {
     r[0] += 1e-9;
-    benchmark::DoNotOptimize(f.LogDensity(r.data(), scratch.data()));
+    benchmark::DoNotOptimize(f.LogDensity(r.data()));
   }
 }
 BENCHMARK(BM_GpLogDensity)->Arg(24)->Arg(30)->Arg(36);

@@ -7,6 +7,9 @@
 #include "estimation/input_error.h"
 
 namespace d2tsc {
+namespace {
+constexpr int kBlock = 8;  // doubles per block side: one AVX-512 register
+}  // namespace
 
 void GpKernelOptions::Validate() const {
   if (!(h0 >= 0.0) || !std::isfinite(h0))
@@ -33,11 +36,18 @@ GpFactor::GpFactor(const std::vector<double>& t, const GpKernelOptions& o) {
   double log_det_half = 0.0;
   for (int i = 0; i < n; ++i) log_det_half += std::log(chol_(i, i));
   log_normaliser_ = -log_det_half - 0.5 * n * std::log(2.0 * std::numbers::pi);
-  const Eigen::MatrixXd p = whiten_.transpose() * whiten_;
-  const int padded = (n + 7) / 8 * 8;
-  precision_ = Eigen::MatrixXd::Zero(padded, padded);
-  // Exactly symmetric, so r'K^{-1}r does not depend on summation order.
-  precision_.topLeftCorner(n, n) = 0.5 * (p + p.transpose());
+  padded_ = (n + kBlock - 1) / kBlock * kBlock;
+  const int blocks = padded_ / kBlock;
+  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(padded_, padded_);
+  w.topLeftCorner(n, n) = whiten_;
+  whiten_blocks_.resize(static_cast<Eigen::Index>(blocks) * (blocks + 1) / 2 *
+                        kBlock * kBlock);
+  double* out = whiten_blocks_.data();
+  for (int bi = 0; bi < blocks; ++bi)
+    for (int bj = 0; bj <= bi; ++bj)
+      for (int col = 0; col < kBlock; ++col)
+        for (int row = 0; row < kBlock; ++row)
+          *out++ = w(bi * kBlock + row, bj * kBlock + col);
 }
 
 void GpFactor::Whiten(const double* residual, double* out) const {
@@ -47,12 +57,22 @@ void GpFactor::Whiten(const double* residual, double* out) const {
   w.noalias() = whiten_.triangularView<Eigen::Lower>() * r;
 }
 
-double GpFactor::LogDensity(const double* residual, double* scratch) const {
-  const int n = padded_size();
-  Eigen::Map<const Eigen::VectorXd> r(residual, n);
-  Eigen::Map<Eigen::VectorXd> u(scratch, n);
-  u.noalias() = precision_ * r;
-  return log_normaliser_ - 0.5 * u.dot(r);
+double GpFactor::LogDensity(const double* residual) const {
+  using Block = Eigen::Matrix<double, kBlock, 1>;
+  const int blocks = padded_ / kBlock;
+  const double* a = whiten_blocks_.data();
+  double sq = 0.0;
+  for (int bi = 0; bi < blocks; ++bi) {
+    // Row block bi of L^{-1} r, one broadcast-and-FMA per column.
+    Block acc = Block::Zero();
+    for (int bj = 0; bj <= bi; ++bj) {
+      const double* r = residual + bj * kBlock;
+      for (int col = 0; col < kBlock; ++col, a += kBlock)
+        acc += Eigen::Map<const Block, Eigen::Aligned64>(a) * r[col];
+    }
+    sq += acc.squaredNorm();
+  }
+  return log_normaliser_ - 0.5 * sq;
 }
 
 const GpFactor& GpFactorCache::Get(const std::vector<double>& t) {

@@ -2,11 +2,13 @@
 //   x^n = xi(theta) + e,  e ~ N(0, K),
 //   K_ij = h_0 exp(-((t_i - t_j)/lambda)^2) + eta^2 delta_ij.
 // K depends only on the timestamps, not on theta, so it is factored once per
-// timestamp pattern (GpFactorCache) and each evaluation is one dense
-// matrix-vector product with the precomputed precision K^{-1} (measured
-// faster than a triangular solve or a packed L^{-1} product at n = 24-36,
-// because the full product vectorises without horizontal sums):
-//   log p = -0.5 r' K^{-1} r - sum log L_ii - n/2 log(2 pi),  K = L L'.
+// timestamp pattern (GpFactorCache) and each evaluation is one product with
+// the precomputed L^{-1}, stored as its lower-triangular 8x8 blocks one after
+// another: every block is a run of full vector registers, and the blocks
+// above the diagonal, 40% of a dense product at n = 36, are never touched
+// (measured faster than a dense K^{-1} product, a triangular solve, or a
+// row-packed L^{-1}, which needs horizontal sums):
+//   log p = -0.5 |L^{-1} r|^2 - sum log L_ii - n/2 log(2 pi),  K = L L'.
 #ifndef D2TSC_ESTIMATION_GP_LIKELIHOOD_H_
 #define D2TSC_ESTIMATION_GP_LIKELIHOOD_H_
 
@@ -36,12 +38,12 @@ class GpFactor {
   GpFactor(const std::vector<double>& t, const GpKernelOptions& options);
 
   int size() const { return static_cast<int>(whiten_.rows()); }
-  // size() rounded up to a multiple of 8: the precision matrix is stored
-  // zero-padded so every product runs on full vector registers.
-  int padded_size() const { return static_cast<int>(precision_.rows()); }
-  // log N(residual; 0, K). `residual` and `scratch` must hold padded_size()
-  // doubles, the residual's padding zero.
-  double LogDensity(const double* residual, double* scratch) const;
+  // size() rounded up to a multiple of 8, the block size of the stored
+  // L^{-1}; residuals are passed zero-padded to this length.
+  int padded_size() const { return padded_; }
+  // log N(residual; 0, K). `residual` must hold padded_size() doubles, its
+  // padding zero.
+  double LogDensity(const double* residual) const;
   // Writes L^{-1} residual (whitened residual) into out.
   void Whiten(const double* residual, double* out) const;
   double log_normaliser() const { return log_normaliser_; }
@@ -51,8 +53,11 @@ class GpFactor {
 
  private:
   Eigen::MatrixXd chol_;
-  Eigen::MatrixXd whiten_;     // L^{-1}, lower triangular
-  Eigen::MatrixXd precision_;  // K^{-1}, symmetric, zero-padded
+  Eigen::MatrixXd whiten_;  // L^{-1}, lower triangular
+  // Blocks (I, J), J <= I, of the zero-padded L^{-1}, row block after row
+  // block, each 8x8 column-major; 64-byte aligned.
+  Eigen::VectorXd whiten_blocks_;
+  int padded_ = 0;
   double log_normaliser_ = 0.0;
 };
 

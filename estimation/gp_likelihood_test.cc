@@ -43,12 +43,11 @@ TEST_P(GpLikelihoodTest, MatchesDenseEvaluation) {
   for (const GpKernelOptions& o :
        {GpKernelOptions{}, GpKernelOptions{2.0, 0.5, 20.0}}) {
     const GpFactor f(t, o);
-    std::vector<double> r(f.padded_size(), 0.0), scratch(f.padded_size());
+    std::vector<double> r(f.padded_size(), 0.0);
     Eigen::VectorXd rv(n);
     for (int i = 0; i < n; ++i) rv[i] = r[i] = normal(rng);
     const double want = DenseLogDensity(t, rv, o);
-    EXPECT_NEAR(f.LogDensity(r.data(), scratch.data()), want,
-                1e-9 * std::abs(want));
+    EXPECT_NEAR(f.LogDensity(r.data()), want, 1e-9 * std::abs(want));
     // Whitening gives the same quadratic form.
     std::vector<double> w(n);
     f.Whiten(r.data(), w.data());

@@ -61,8 +61,7 @@ CycleLikelihood::CycleLikelihood(const LaneCycle& cycle, const Lane& lane,
       t_(factor.padded_size(), 0.0),
       y_(factor.padded_size(), 0.0),
       mask_(factor.padded_size(), 0.0),
-      residual_(factor.padded_size(), 0.0),
-      scratch_(factor.padded_size(), 0.0) {
+      residual_(factor.padded_size(), 0.0) {
   for (size_t i = 0; i < cycle.t_s.size(); ++i) {
     t_[i] = cycle.t_s[i];
     y_[i] = cycle.count_veh[i];
@@ -84,7 +83,7 @@ double CycleLikelihood::operator()(const Point3& x) const {
   const double* y = y_.data();
   const double* mask = mask_.data();
   for (int i = 0; i < n; ++i) r[i] = mask[i] * (y[i] - r[i]);  // padding 0
-  return factor_.LogDensity(r, scratch_.data());
+  return factor_.LogDensity(r);
 }
 
 Box ThetaBox(const Lane& lane, const ParameterBounds& b) {

@@ -100,7 +100,7 @@ class CycleLikelihood : public LogDensity {
   // Times, counts and a 0/1 mask padded to the factor's padded size, so the
   // model and residual loops run on whole vector registers.
   std::vector<double> t_, y_, mask_;
-  mutable std::vector<double> residual_, scratch_;
+  mutable std::vector<double> residual_;
 };
 
 Box ThetaBox(const Lane& lane, const ParameterBounds& bounds);

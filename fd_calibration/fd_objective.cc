@@ -32,7 +32,6 @@ FdObjective::FdObjective(const Lane& lane, std::vector<FdCycle> cycles,
   int n = 8;
   for (const FdCycle& c : cycles_) n = std::max(n, c.factor->padded_size());
   residual_.assign(n, 0.0);
-  scratch_.assign(n, 0.0);
 }
 
 FdObjectiveTerms FdObjective::Evaluate(const FundamentalDiagram& fd,
@@ -62,7 +61,7 @@ FdObjectiveTerms FdObjective::Evaluate(const FundamentalDiagram& fd,
       t.count_sse += w * residual_[i] * residual_[i];
     }
     std::fill(residual_.begin() + n, residual_.begin() + padded, 0.0);
-    t.counts -= w * fc.factor->LogDensity(residual_.data(), scratch_.data());
+    t.counts -= w * fc.factor->LogDensity(residual_.data());
     t.count_samples += w * n;
     if (peak >= cap_veh - 0.5) t.cap_cycles += w;
 

@@ -78,8 +78,8 @@ class FdObjective {
   Lane lane_;
   std::vector<FdCycle> cycles_;
   FdObjectiveOptions options_;
-  // Padded residual and scratch buffers, reused by every evaluation.
-  mutable std::vector<double> residual_, scratch_;
+  // Padded residual buffer, reused by every evaluation.
+  mutable std::vector<double> residual_;
 };
 
 }  // namespace d2tsc
