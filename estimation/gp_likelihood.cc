@@ -61,18 +61,22 @@ double GpFactor::LogDensity(const double* residual) const {
   using Block = Eigen::Matrix<double, kBlock, 1>;
   const int blocks = padded_ / kBlock;
   const double* a = whiten_blocks_.data();
-  double sq = 0.0;
+  Block sq = Block::Zero();
   for (int bi = 0; bi < blocks; ++bi) {
-    // Row block bi of L^{-1} r, one broadcast-and-FMA per column.
-    Block acc = Block::Zero();
+    // Row block bi of L^{-1} r, one broadcast-and-FMA per column, spread
+    // over four accumulators: one chain of dependent FMAs would leave the
+    // FMA units waiting on latency.
+    Block acc[4] = {Block::Zero(), Block::Zero(), Block::Zero(),
+                    Block::Zero()};
     for (int bj = 0; bj <= bi; ++bj) {
       const double* r = residual + bj * kBlock;
       for (int col = 0; col < kBlock; ++col, a += kBlock)
-        acc += Eigen::Map<const Block, Eigen::Aligned64>(a) * r[col];
+        acc[col % 4] += Eigen::Map<const Block, Eigen::Aligned64>(a) * r[col];
     }
-    sq += acc.squaredNorm();
+    const Block w = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    sq += w.cwiseProduct(w);
   }
-  return log_normaliser_ - 0.5 * sq;
+  return log_normaliser_ - 0.5 * sq.sum();
 }
 
 const GpFactor& GpFactorCache::Get(const std::vector<double>& t) {
