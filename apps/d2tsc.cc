@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "estimation/process_memory.h"
 
 namespace {
 
@@ -52,6 +53,8 @@ int main(int argc, char** argv) {
     std::fputs(kUsage, stderr);
     return 2;
   }
+  // Every command frees and reallocates per-item buffers in its loops.
+  d2tsc::ConfigureProcessMemory();
   const std::string cmd = argv[1];
   const std::vector<std::string> args(argv + 2, argv + argc);
   if (cmd == "--help" || cmd == "-h" || cmd == "help") {

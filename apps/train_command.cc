@@ -12,7 +12,6 @@
 #include "apps/program_options_util.h"
 #include "estimation/input_error.h"
 #include "rl/offline_learner.h"
-#include "rl/training_process.h"
 
 namespace po = boost::program_options;
 
@@ -89,7 +88,6 @@ int TrainCommand(const std::vector<std::string>& args) {
           },
           &exit_code))
     return exit_code;
-  ConfigureTrainingProcess();
   try {
     const OfflineDataset d = ReadOfflineDataset(dataset_dir);
     OfflineLearner learner(d, c);

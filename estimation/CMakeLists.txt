@@ -10,6 +10,7 @@ add_library(d2tsc_estimation
   lane_cycle_fit.cc
   mcmc_diagnostics.cc
   mh_sampler.cc
+  process_memory.cc
   reject_log.cc
   reward.cc
   reward_inference.cc

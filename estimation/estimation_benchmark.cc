@@ -9,6 +9,7 @@
 #include "estimation/gp_likelihood.h"
 #include "estimation/lane_cycle.h"
 #include "estimation/lane_cycle_fit.h"
+#include "estimation/process_memory.h"
 #include "estimation/queue_model.h"
 #include "estimation/test_cycles.h"
 
@@ -112,6 +113,29 @@ BENCHMARK(BM_LaneCycleChains)
     ->Arg(36)
     ->Unit(benchmark::kMillisecond);
 
+// The summaries and diagnostics alone, of 32 fixed sets of chains (their
+// cost depends on how well the chains mix, through the ESS lags).
+void BM_SummarizeLaneCycle(benchmark::State& state) {
+  const Lane lane;
+  const GpKernelOptions gp;
+  const LaneCycle c = MakeCycle(static_cast<int>(state.range(0)), lane, gp);
+  const GpFactor f(c.t_s, gp);
+  const LaneCycleFitOptions o;
+  std::vector<std::vector<ChainOutput>> sets(32);
+  for (size_t s = 0; s < sets.size(); ++s)
+    for (int k = 0; k < o.sampler.chains; ++k)
+      sets[s].push_back(RunLaneCycleChain(c, lane, f, o, s + 1, k));
+  size_t s = 0;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        SummarizeLaneCycle(c, lane, sets[s++ % sets.size()], o));
+}
+BENCHMARK(BM_SummarizeLaneCycle)
+    ->Arg(24)
+    ->Arg(30)
+    ->Arg(36)
+    ->Unit(benchmark::kMillisecond);
+
 // The smoothed Ceres fit of the same cycle (3 starts).
 void BM_CeresFit(benchmark::State& state) {
   const Lane lane;
@@ -132,4 +156,12 @@ BENCHMARK(BM_CeresFit)
 }  // namespace
 }  // namespace d2tsc
 
-BENCHMARK_MAIN();
+// The allocator settings of the d2tsc executable, which runs this hot path.
+int main(int argc, char** argv) {
+  d2tsc::ConfigureProcessMemory();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -66,8 +66,7 @@ double GpFactor::LogDensity(const double* residual) const {
     // Row block bi of L^{-1} r, one broadcast-and-FMA per column, spread
     // over four accumulators: one chain of dependent FMAs would leave the
     // FMA units waiting on latency.
-    Block acc[4] = {Block::Zero(), Block::Zero(), Block::Zero(),
-                    Block::Zero()};
+    Block acc[4] = {Block::Zero(), Block::Zero(), Block::Zero(), Block::Zero()};
     for (int bj = 0; bj <= bi; ++bj) {
       const double* r = residual + bj * kBlock;
       for (int col = 0; col < kBlock; ++col, a += kBlock)
@@ -76,7 +75,11 @@ double GpFactor::LogDensity(const double* residual) const {
     const Block w = (acc[0] + acc[1]) + (acc[2] + acc[3]);
     sq += w.cwiseProduct(w);
   }
-  return log_normaliser_ - 0.5 * sq.sum();
+  // A scalar sum: Eigen's AVX-512 reduction trips a false GCC 12
+  // -Wuninitialized warning in _mm512_extractf64x4_pd.
+  double total = 0.0;
+  for (int k = 0; k < kBlock; ++k) total += sq[k];
+  return log_normaliser_ - 0.5 * total;
 }
 
 const GpFactor& GpFactorCache::Get(const std::vector<double>& t) {

@@ -152,43 +152,60 @@ LaneCycleEstimate SummarizeLaneCycle(const LaneCycle& cycle, const Lane& lane,
           ? static_cast<int>(total * o.sampler.paper_burn_in_fraction)
           : 0;
   const int n = total - skip;
-  std::vector<double> diag_values(4 * static_cast<size_t>(m) * n);
-  auto slot = [&](int q) {
-    return diag_values.data() + static_cast<size_t>(q) * m * n;
-  };
-  std::vector<double> queue;  // max queue of each summarised draw
-  int over = 0, beyond = 0;   // draws oversaturated / beyond the range
-  if (!o.sampler.paper) queue.resize(static_cast<size_t>(m) * n);
-  for (int c = 0; c < m; ++c)
-    for (int i = 0; i < n; ++i) {
-      const Point3& x = chains[c].draws[skip + i];
+  PosteriorSummary* theta_summary[3] = {&e.v_n, &e.v_s, &e.xi0};
+  std::vector<double> pool_delay;  // delay of every summarised draw
+  int over = 0, beyond = 0;        // draws oversaturated / beyond the range
+  if (!o.sampler.paper) {
+    // The summarised draws are the diagnosed draws. A rejected proposal
+    // repeats the state, so the queue model runs once per run of repeats and
+    // every quantity is summarised from its values per run.
+    auto draw = [&](int k) -> const Point3& {
+      return chains[k / n].draws[skip + k % n];
+    };
+    const DrawRuns runs =
+        DrawRuns::Find(m, n, [&](int k) { return draw(k) == draw(k - 1); });
+    const int R = runs.runs();
+    std::vector<double> values(5 * static_cast<size_t>(R));
+    auto quantity = [&](int q) {
+      return values.data() + static_cast<size_t>(q) * R;
+    };
+    pool_delay.resize(static_cast<size_t>(m) * n);
+    for (int r = 0; r < R; ++r) {
+      const Point3& x = draw(runs.first[r]);
       const QueueDelay qd = ShockwaveQueueDelay({x[0], x[1], x[2]}, cycle.red_s,
                                                 cycle.cycle_s(), lane);
-      const size_t k = static_cast<size_t>(c) * n + i;
-      slot(0)[k] = x[0];
-      slot(1)[k] = x[1];
-      slot(2)[k] = x[2];
-      slot(3)[k] = qd.delay_veh_s;
-      if (!o.sampler.paper) {
-        queue[k] = qd.max_queue_m;
-        over += qd.oversaturated;
-        beyond += qd.max_queue_m > lane.detection_range_m;
-      }
+      for (int d = 0; d < 3; ++d) quantity(d)[r] = x[d];
+      quantity(3)[r] = qd.delay_veh_s;
+      quantity(4)[r] = qd.max_queue_m;
+      std::fill_n(pool_delay.begin() + runs.first[r], runs.length[r],
+                  qd.delay_veh_s);
+      over += qd.oversaturated * runs.length[r];
+      beyond += (qd.max_queue_m > lane.detection_range_m) * runs.length[r];
     }
-  // Summaries: in the default mode the summarised draws are the diagnosed
-  // draws, so one sort per quantity serves both; paper mode summarises the
-  // accepted states after discarding the first share of them.
-  PosteriorSummary* theta_summary[3] = {&e.v_n, &e.v_s, &e.xi0};
-  std::vector<double> pool_delay;
-  if (!o.sampler.paper) {
     for (int q = 0; q < 4; ++q) {
-      const QuantitySummary qs = SummarizeDraws({slot(q), m, n});
+      const QuantitySummary qs = SummarizeRuns(runs, quantity(q));
       e.diagnostics[q] = qs.diagnostics;
       *(q < 3 ? theta_summary[q] : &e.delay_veh_s) = qs.posterior;
     }
+    e.max_queue_m = SummarizeRuns(runs, quantity(4), false).posterior;
     e.draws = m * n;
-    pool_delay.assign(slot(3), slot(3) + static_cast<size_t>(m) * n);
   } else {
+    // Diagnostics run on iteration-indexed draws: those after the burn-in
+    // share of iterations. The summaries are of the accepted states after
+    // discarding the first share of them.
+    std::vector<double> diag_values(4 * static_cast<size_t>(m) * n);
+    auto slot = [&](int q) {
+      return diag_values.data() + static_cast<size_t>(q) * m * n;
+    };
+    for (int c = 0; c < m; ++c)
+      for (int i = 0; i < n; ++i) {
+        const Point3& x = chains[c].draws[skip + i];
+        const QueueDelay qd = ShockwaveQueueDelay(
+            {x[0], x[1], x[2]}, cycle.red_s, cycle.cycle_s(), lane);
+        const size_t k = static_cast<size_t>(c) * n + i;
+        for (int d = 0; d < 3; ++d) slot(d)[k] = x[d];
+        slot(3)[k] = qd.delay_veh_s;
+      }
     for (int q = 0; q < 4; ++q)
       e.diagnostics[q] = n >= 4 ? Diagnose({slot(q), m, n})
                                 : ConvergenceDiagnostics{NAN, NAN, NAN};
@@ -201,7 +218,7 @@ LaneCycleEstimate SummarizeLaneCycle(const LaneCycle& cycle, const Lane& lane,
     }
     if (pool.size() < 4) e.flags |= kFlagFewAccepted;
     e.draws = static_cast<int>(pool.size());
-    std::vector<double> v[3];
+    std::vector<double> v[3], queue;
     for (const Point3& x : pool) {
       const QueueDelay qd = ShockwaveQueueDelay({x[0], x[1], x[2]}, cycle.red_s,
                                                 cycle.cycle_s(), lane);
@@ -214,6 +231,7 @@ LaneCycleEstimate SummarizeLaneCycle(const LaneCycle& cycle, const Lane& lane,
     for (int k = 0; k < 3; ++k) *theta_summary[k] = Summarize(v[k]);
     std::vector<double> d = pool_delay;
     e.delay_veh_s = Summarize(d);
+    e.max_queue_m = Summarize(queue);
   }
   e.rhat_max = 0.0;
   e.ess_min = INFINITY;
@@ -234,7 +252,6 @@ LaneCycleEstimate SummarizeLaneCycle(const LaneCycle& cycle, const Lane& lane,
       pool_size ? static_cast<double>(over) / pool_size : 0.0;
   e.beyond_range_share =
       pool_size ? static_cast<double>(beyond) / pool_size : 0.0;
-  e.max_queue_m = Summarize(queue);
 
   if (e.oversaturated_share > 0.5) e.flags |= kFlagOversaturated;
   if (e.max_queue_m.q50 > lane.detection_range_m) e.flags |= kFlagBeyondRange;

@@ -26,20 +26,55 @@ std::vector<double> Split(const ChainDraws& d, int* chains, int* n) {
   return out;
 }
 
-double Rhat(const std::vector<double>& x, int m, int n) {
-  double mean_all = 0.0, W = 0.0;
-  std::vector<double> means(m);
+// Buffers of the summaries, kept per thread and reused: the batch labeller
+// summarises every lane-cycle, and fresh buffers each time made glibc return
+// and page-fault the memory back (measured up to 5x slower summaries).
+struct Workspace {
+  std::vector<std::pair<double, int>> by_value;
+  std::vector<int> order, split_order, folded;
+  std::vector<size_t> all_cum, split_cum;
+  std::vector<double> z, zf, ilo, ihi, centred, means, vars, run_value;
+};
+Workspace& ThreadWorkspace() {
+  thread_local Workspace w;
+  return w;
+}
+
+// Sum of f(v[i]) in a fixed order: eight interleaved partial sums, which the
+// compiler turns into one vector register without reassociating anything.
+// (An Eigen reduction over a Map peels to the first aligned element, so its
+// rounding would depend on where the allocator put the draws.)
+template <typename F>
+double LaneSum(const double* v, int n, F f) {
+  double acc[8] = {};
+  int i = 0;
+  for (; i + 8 <= n; i += 8)
+    for (int k = 0; k < 8; ++k) acc[k] += f(v[i + k]);
+  for (int k = 0; i < n; ++i, ++k) acc[k] += f(v[i]);
+  return ((acc[0] + acc[1]) + (acc[2] + acc[3])) +
+         ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+}
+
+// Per-chain means and (n - 1)-denominator variances of m chains of n values.
+void ChainMoments(const std::vector<double>& x, int m, int n, double* means,
+                  double* vars) {
   for (int c = 0; c < m; ++c) {
-    const double* v = x.data() + c * n;
-    const double mu = std::accumulate(v, v + n, 0.0) / n;
-    double s = 0.0;
-    for (int i = 0; i < n; ++i) s += (v[i] - mu) * (v[i] - mu);
-    W += s / (n - 1);
+    const double* v = x.data() + static_cast<size_t>(c) * n;
+    const double mu = LaneSum(v, n, [](double a) { return a; }) / n;
     means[c] = mu;
-    mean_all += mu;
+    vars[c] =
+        LaneSum(v, n, [mu](double a) { return (a - mu) * (a - mu); }) / (n - 1);
   }
-  W /= m;
-  mean_all /= m;
+}
+
+double Rhat(const std::vector<double>& x, int m, int n) {
+  std::vector<double>& means = ThreadWorkspace().means;
+  std::vector<double>& vars = ThreadWorkspace().vars;
+  means.resize(m);
+  vars.resize(m);
+  ChainMoments(x, m, n, means.data(), vars.data());
+  const double W = std::accumulate(vars.begin(), vars.end(), 0.0) / m;
+  const double mean_all = std::accumulate(means.begin(), means.end(), 0.0) / m;
   double B = 0.0;
   for (double mu : means) B += (mu - mean_all) * (mu - mean_all);
   B = m > 1 ? B * n / (m - 1) : 0.0;
@@ -49,17 +84,12 @@ double Rhat(const std::vector<double>& x, int m, int n) {
 }
 
 double Ess(const std::vector<double>& x, int m, int n) {
-  std::vector<double> means(m), vars(m);
-  double mean_all = 0.0;
-  for (int c = 0; c < m; ++c) {
-    const double* v = x.data() + c * n;
-    means[c] = std::accumulate(v, v + n, 0.0) / n;
-    double s = 0.0;
-    for (int i = 0; i < n; ++i) s += (v[i] - means[c]) * (v[i] - means[c]);
-    vars[c] = s / (n - 1);
-    mean_all += means[c];
-  }
-  mean_all /= m;
+  std::vector<double>& means = ThreadWorkspace().means;
+  std::vector<double>& vars = ThreadWorkspace().vars;
+  means.resize(m);
+  vars.resize(m);
+  ChainMoments(x, m, n, means.data(), vars.data());
+  const double mean_all = std::accumulate(means.begin(), means.end(), 0.0) / m;
   double W = std::accumulate(vars.begin(), vars.end(), 0.0) / m;
   double B = 0.0;
   for (double mu : means) B += (mu - mean_all) * (mu - mean_all);
@@ -69,7 +99,8 @@ double Ess(const std::vector<double>& x, int m, int n) {
   // Centre each chain once; the autocovariance at lag t is then a dot
   // product of two shifted slices, which Eigen vectorises (a plain loop
   // reduction would not be, without reassociation).
-  std::vector<double> centred(x.size());
+  std::vector<double>& centred = ThreadWorkspace().centred;
+  centred.resize(x.size());
   for (int c = 0; c < m; ++c)
     for (int i = 0; i < n; ++i) centred[c * n + i] = x[c * n + i] - means[c];
   // Mean over chains of the biased autocovariance at lag t.
@@ -188,114 +219,138 @@ ConvergenceDiagnostics Diagnose(const ChainDraws& d) {
 }
 
 QuantitySummary SummarizeDraws(const ChainDraws& d) {
+  const DrawRuns runs = DrawRuns::Find(
+      d.chains, d.per_chain, [&](int k) { return d.data[k] == d.data[k - 1]; });
+  std::vector<double> value(runs.runs());
+  for (int r = 0; r < runs.runs(); ++r) value[r] = d.data[runs.first[r]];
+  return SummarizeRuns(runs, value.data());
+}
+
+QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
+                              bool diagnose) {
   QuantitySummary out;
-  const int n = d.per_chain, m = d.chains;
+  const int n = runs.per_chain, m = runs.chains;
   const size_t all = static_cast<size_t>(n) * m;
-  // Sort (value, flat index) once. MH chains repeat a value on every
-  // rejection, so sort runs of repeats and expand them: a third of the
-  // elements at typical acceptance rates. Runs end at the split-chain
-  // boundaries so each lies within one split chain.
-  const int half_n = n / 2;
-  std::vector<std::pair<double, int>> runs;  // (value, first flat index)
-  std::vector<int> run_length;
-  runs.reserve(all);
-  run_length.reserve(all);
-  for (int c = 0; c < m; ++c)
-    for (int i = 0; i < n; ++i) {
-      const int k = c * n + i;
-      const bool boundary = i == 0 || i == half_n || i == n - half_n;
-      if (!boundary && d.data[k] == d.data[k - 1]) {
-        ++run_length[runs.size() - 1];
-      } else {
-        runs.push_back({d.data[k], static_cast<int>(runs.size())});
-        run_length.push_back(1);
-      }
-    }
-  std::vector<int> run_start(runs.size());
-  for (size_t r = 0, k = 0; r < runs.size(); k += run_length[r], ++r)
-    run_start[r] = static_cast<int>(k);
-  std::sort(runs.begin(), runs.end());
-  std::vector<std::pair<double, int>> sorted;
-  sorted.reserve(all);
-  for (const auto& [value, r] : runs)
-    for (int j = 0; j < run_length[r]; ++j)
-      sorted.push_back({value, run_start[r] + j});
-  std::vector<double> values(all);
+  const int half = n / 2, sm = 2 * m;
+  const size_t S = static_cast<size_t>(sm) * half;
+  // Runs in increasing value, all of them and only those in split chains,
+  // with the number of draws before each.
+  Workspace& w = ThreadWorkspace();
+  std::vector<std::pair<double, int>>& by_value = w.by_value;
+  by_value.resize(runs.runs());
+  for (int r = 0; r < runs.runs(); ++r) by_value[r] = {run_value[r], r};
+  std::sort(by_value.begin(), by_value.end());  // contiguous: no gathers
+  std::vector<int>& order = w.order;
+  order.resize(runs.runs());
+  for (int r = 0; r < runs.runs(); ++r) order[r] = by_value[r].second;
+  std::vector<int>& split_order = w.split_order;
+  std::vector<size_t>&all_cum = w.all_cum, &split_cum = w.split_cum;
+  split_order.clear();
+  all_cum.clear();
+  split_cum.clear();
   double sum = 0.0;
-  for (size_t k = 0; k < all; ++k) {
-    values[k] = sorted[k].first;
-    sum += values[k];
+  for (size_t k_all = 0, k_split = 0; int r : order) {
+    all_cum.push_back(k_all);
+    k_all += runs.length[r];
+    sum += run_value[r] * runs.length[r];
+    if (runs.split_start[r] >= 0) {
+      split_order.push_back(r);
+      split_cum.push_back(k_split);
+      k_split += runs.length[r];
+    }
   }
+  // Interpolated quantile of the sorted draws, from the cumulative counts.
+  auto quantile = [&](const std::vector<int>& sorted,
+                      const std::vector<size_t>& cum, size_t count, double p) {
+    const double h = (count - 1) * p;
+    const size_t lo = static_cast<size_t>(std::floor(h));
+    const size_t hi = std::min(lo + 1, count - 1);
+    auto at = [&](size_t k) {  // k-th smallest draw, 0-based
+      const size_t i =
+          std::upper_bound(cum.begin(), cum.end(), k) - cum.begin() - 1;
+      return run_value[sorted[i]];
+    };
+    const double a = at(lo);
+    return a + (h - lo) * (at(hi) - a);
+  };
   PosteriorSummary& p = out.posterior;
   p.mean = sum / all;
   double ss = 0.0;
-  for (double v : values) ss += (v - p.mean) * (v - p.mean);
+  for (int r = 0; r < runs.runs(); ++r)
+    ss += runs.length[r] * (run_value[r] - p.mean) * (run_value[r] - p.mean);
   p.sd = all > 1 ? std::sqrt(ss / (all - 1)) : 0.0;
-  p.q05 = Quantile(values, 0.05);
-  p.q25 = Quantile(values, 0.25);
-  p.q50 = Quantile(values, 0.5);
-  p.q75 = Quantile(values, 0.75);
-  p.q95 = Quantile(values, 0.95);
-  if (n < 4) {
-    out.diagnostics = {NAN, NAN, NAN};
-    return out;
-  }
-  // Split chains: draw (c, i) goes to split chain 2c (first half) or 2c+1
-  // (second half); the middle draw of an odd-length chain is left out.
-  const int half = n / 2, sm = 2 * m;
-  const size_t S = static_cast<size_t>(sm) * half;
-  auto split_slot = [&](int flat) -> int {
-    const int c = flat / n, i = flat % n;
-    if (i < half) return (2 * c) * half + i;
-    if (i >= n - half) return (2 * c + 1) * half + (i - (n - half));
-    return -1;
-  };
-  std::vector<int> inc_slot;  // split slots in increasing value order
-  std::vector<double> inc_value;
-  inc_slot.reserve(S);
-  inc_value.reserve(S);
-  std::vector<double> raw(S);
-  for (size_t k = 0; k < all; ++k) {
-    const int s = split_slot(sorted[k].second);
-    if (s < 0) continue;
-    inc_slot.push_back(s);
-    inc_value.push_back(sorted[k].first);
-    raw[s] = sorted[k].first;
-  }
+  p.q05 = quantile(order, all_cum, all, 0.05);
+  p.q25 = quantile(order, all_cum, all, 0.25);
+  p.q50 = quantile(order, all_cum, all, 0.5);
+  p.q75 = quantile(order, all_cum, all, 0.75);
+  p.q95 = quantile(order, all_cum, all, 0.95);
+  if (!diagnose) return out;
   ConvergenceDiagnostics& g = out.diagnostics;
-  if (inc_value.front() == inc_value.back()) {
+  if (n < 4 ||
+      run_value[split_order.front()] == run_value[split_order.back()]) {
     g = {NAN, NAN, NAN};
     return out;
   }
-  std::vector<double> z(S), zf(S);
-  ScoreSorted(
-      S, [&](size_t k) { return inc_value[k]; },
-      [&](size_t k) { return inc_slot[k]; }, &z);
-  // Folded values |x - median| in increasing order: merge the values below
-  // the median (walking down) with those above it (walking up).
-  const double med = Quantile(inc_value, 0.5);
-  const size_t mid = std::lower_bound(inc_value.begin(), inc_value.end(), med) -
-                     inc_value.begin();
-  std::vector<size_t> folded_order;
-  folded_order.reserve(S);
-  size_t lo = mid, hi = mid;
-  while (lo > 0 || hi < S) {
-    if (hi >= S || (lo > 0 && med - inc_value[lo - 1] <= inc_value[hi] - med)) {
-      folded_order.push_back(--lo);
+
+  // Normal scores of the average ranks of the split draws, visited in
+  // increasing order of `key`; ties get the score of their average rank, and
+  // each run's score fills its slice of the split-chain layout.
+  const std::vector<double>& table = NormalScores(S);
+  auto score = [&](const std::vector<int>& sorted, auto key,
+                   std::vector<double>* z) {
+    size_t rank0 = 0;  // draws before the current tie group
+    for (size_t i = 0; i < sorted.size();) {
+      size_t j = i, count = runs.length[sorted[i]];
+      const double k0 = key(sorted[i]);
+      while (j + 1 < sorted.size() && key(sorted[j + 1]) == k0)
+        count += runs.length[sorted[++j]];
+      const double value = table[2 * rank0 + count + 1];  // 2 x average rank
+      for (size_t k = i; k <= j; ++k)
+        std::fill_n(z->data() + runs.split_start[sorted[k]],
+                    runs.length[sorted[k]], value);
+      rank0 += count;
+      i = j + 1;
+    }
+  };
+  // Every split slot lies in exactly one run, so the fills below overwrite
+  // whatever an earlier summary left in these buffers.
+  std::vector<double>&z = w.z, &zf = w.zf;
+  z.resize(S);
+  zf.resize(S);
+  score(
+      split_order, [&](int r) { return run_value[r]; }, &z);
+  // Folded values |x - median| in increasing order: merge the runs below the
+  // median (walking down) with those above it (walking up).
+  const double med = quantile(split_order, split_cum, S, 0.5);
+  const size_t mid =
+      std::lower_bound(split_order.begin(), split_order.end(), med,
+                       [&](int r, double v) { return run_value[r] < v; }) -
+      split_order.begin();
+  std::vector<int>& folded = w.folded;
+  folded.clear();
+  for (size_t lo = mid, hi = mid; lo > 0 || hi < split_order.size();) {
+    if (hi >= split_order.size() ||
+        (lo > 0 && med - run_value[split_order[lo - 1]] <=
+                       run_value[split_order[hi]] - med)) {
+      folded.push_back(split_order[--lo]);
     } else {
-      folded_order.push_back(hi++);
+      folded.push_back(split_order[hi++]);
     }
   }
-  ScoreSorted(
-      S, [&](size_t k) { return std::abs(inc_value[folded_order[k]] - med); },
-      [&](size_t k) { return inc_slot[folded_order[k]]; }, &zf);
+  score(
+      folded, [&](int r) { return std::abs(run_value[r] - med); }, &zf);
   g.rhat = std::max(Rhat(z, sm, half), Rhat(zf, sm, half));
   g.ess_bulk = Ess(z, sm, half);
-  const double q05 = Quantile(inc_value, 0.05), q95 = Quantile(inc_value, 0.95);
-  std::vector<double> ilo(S), ihi(S);
-  for (size_t k = 0; k < S; ++k) {
-    ilo[k] = raw[k] <= q05 ? 1.0 : 0.0;
-    ihi[k] = raw[k] <= q95 ? 1.0 : 0.0;
+  const double q05 = quantile(split_order, split_cum, S, 0.05);
+  const double q95 = quantile(split_order, split_cum, S, 0.95);
+  std::vector<double>&ilo = w.ilo, &ihi = w.ihi;
+  ilo.resize(S);
+  ihi.resize(S);
+  for (int r : split_order) {
+    std::fill_n(ilo.data() + runs.split_start[r], runs.length[r],
+                run_value[r] <= q05 ? 1.0 : 0.0);
+    std::fill_n(ihi.data() + runs.split_start[r], runs.length[r],
+                run_value[r] <= q95 ? 1.0 : 0.0);
   }
   g.ess_tail = std::min(Ess(ilo, sm, half), Ess(ihi, sm, half));
   return out;

@@ -73,9 +73,13 @@ TEST(McmcDiagnosticsTest, ConstantDrawsAreUndefinedNotConverged) {
 }
 
 TEST(McmcDiagnosticsTest, SummarizeDrawsMatchesSeparateFunctions) {
-  for (int n : {500, 501}) {
+  for (int n : {500, 501, 7}) {
     std::vector<double> x = Ar1(4, n, 0.6, 6 + n, 0.3);
-    for (double& v : x) v = std::round(v * 4) / 4;  // ties, as MH repeats give
+    for (double& v : x) v = std::round(v * 4) / 4;  // ties across chains
+    // Runs of repeats, as MH rejections give, some across the split points.
+    std::mt19937_64 rng(n);
+    for (size_t k = 1; k < x.size(); ++k)
+      if (k % n != 0 && rng() % 3 != 0) x[k] = x[k - 1];
     const QuantitySummary s = SummarizeDraws({x.data(), 4, n});
     const ConvergenceDiagnostics d = Diagnose({x.data(), 4, n});
     std::vector<double> copy = x;
@@ -84,7 +88,9 @@ TEST(McmcDiagnosticsTest, SummarizeDrawsMatchesSeparateFunctions) {
     EXPECT_DOUBLE_EQ(s.diagnostics.ess_bulk, d.ess_bulk);
     EXPECT_DOUBLE_EQ(s.diagnostics.ess_tail, d.ess_tail);
     EXPECT_DOUBLE_EQ(s.posterior.q05, p.q05);
+    EXPECT_DOUBLE_EQ(s.posterior.q25, p.q25);
     EXPECT_DOUBLE_EQ(s.posterior.q50, p.q50);
+    EXPECT_DOUBLE_EQ(s.posterior.q75, p.q75);
     EXPECT_DOUBLE_EQ(s.posterior.q95, p.q95);
     EXPECT_NEAR(s.posterior.mean, p.mean, 1e-12);
     EXPECT_NEAR(s.posterior.sd, p.sd, 1e-12);

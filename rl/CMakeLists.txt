@@ -7,7 +7,6 @@ add_library(d2tsc_rl
   plan_action.cc
   policy_controller.cc
   state_features.cc
-  training_process.cc
 )
 target_include_directories(d2tsc_rl PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2tsc_rl

@@ -5,8 +5,8 @@
 
 #include <random>
 
+#include "estimation/process_memory.h"
 #include "rl/offline_learner.h"
-#include "rl/training_process.h"
 
 namespace d2tsc {
 namespace {
@@ -57,7 +57,7 @@ BENCHMARK(BM_TrainStep)
 
 // As in `d2tsc train`.
 int main(int argc, char** argv) {
-  d2tsc::ConfigureTrainingProcess();
+  d2tsc::ConfigureProcessMemory();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
