@@ -25,6 +25,7 @@ int InferCommand(const std::vector<std::string>& args) {
   DetectorInputs in;
   std::string out_dir;
   std::string method = "mh";
+  std::string ceres_solver = "tiny";
   po::options_description io = in.InputOptions();
   io.add_options()(
       "out", po::value(&out_dir)->required(),
@@ -65,6 +66,9 @@ int InferCommand(const std::vector<std::string>& args) {
       "smoothing-width",
       po::value(&o.ceres.smoothing_width)->default_value(0.1),
       "Ceres fit: width of the smooth min/max/clamp, veh or s")(
+      "ceres-solver", po::value(&ceres_solver)->default_value("tiny"),
+      "Ceres fit: tiny (ceres::TinySolver, bounds by a sin transform, fast) "
+      "or full (ceres::Solve with box bounds)")(
       "ceres-starts", po::value(&o.ceres.starts)->default_value(3),
       "Ceres fit: starting points (1-3, light to heavy demand)")(
       "min-samples", po::value(&o.fit.min_samples)->default_value(6),
@@ -103,6 +107,7 @@ int InferCommand(const std::vector<std::string>& args) {
             else
               throw OptionError(
                   "method", "must be mh, ceres or both (got '" + method + "')");
+            o.ceres.solver = ParseCeresSolver(ceres_solver);
             o.Validate();
             in.log.Validate();
           },

@@ -4,6 +4,14 @@
 // automatic derivatives of the SmoothQueueModel and bounds on theta. The
 // constraint v_n < v_s is kept by fitting (v_n, d = v_s - v_n, xi_0) with
 // d > 0. A few starts guard against the local minima of the kinked model.
+// Two Ceres solvers:
+//  - tiny (default): ceres::TinySolver, Ceres' Levenberg-Marquardt for
+//    small dense problems, with no per-iteration allocation or problem
+//    set-up. It has no bounds, so each parameter is fitted through Minuit's
+//    transform p = lo + (hi - lo) (sin u + 1) / 2, which keeps it in
+//    [lo, hi] and is smooth, with no scale to tune.
+//  - full: ceres::Solve with box bounds on the parameters (DENSE_QR), whose
+//    set-up costs more than the whole tiny fit.
 #ifndef D2TSC_ESTIMATION_CERES_FIT_H_
 #define D2TSC_ESTIMATION_CERES_FIT_H_
 
@@ -17,21 +25,34 @@
 
 namespace d2tsc {
 
+enum class CeresSolver { kTiny, kFull };
+// "tiny" / "full"; ParseCeresSolver throws OptionError("ceres_solver") on
+// anything else.
+const char* CeresSolverName(CeresSolver solver);
+CeresSolver ParseCeresSolver(const std::string& name);
+
 struct CeresFitOptions {
   // Smoothing width w of every min/max/clamp (veh or s); smaller is closer
   // to the exact model but rougher for the optimiser.
   double smoothing_width = 0.1;
+  // Which Ceres solver minimises the cost (see above).
+  CeresSolver solver = CeresSolver::kTiny;
   int max_iterations = 50;  // per start
-  int starts = 3;           // starting points, from low to high demand
-  void Validate() const;    // throws OptionError naming the field
+  // Tiny solver: stop when a step changes the negative log-likelihood by
+  // less than half this (TinySolver's absolute function tolerance).
+  double function_tolerance = 1e-5;
+  int starts = 3;         // starting points, from low to high demand
+  void Validate() const;  // throws OptionError naming the field
 };
 
 struct CeresFitResult {
   Theta theta;
-  double cost = 0.0;        // 0.5 |whitened residual|^2 at the optimum
-  bool usable = false;      // Ceres reported a usable solution
-  std::string termination;  // Ceres termination type of the best start
-  int iterations = 0;       // iterations of the best start
+  double cost = 0.0;    // 0.5 |whitened residual|^2 at the optimum
+  bool usable = false;  // Ceres reported a usable solution
+  // Termination of the best start: ceres::Solve's termination type, or
+  // TinySolver's status.
+  std::string termination;
+  int iterations = 0;  // iterations of the best start
 };
 
 CeresFitResult FitLaneCycleCeres(const LaneCycle& cycle, const Lane& lane,

@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "estimation/input_error.h"
 #include "estimation/test_cycles.h"
 
 namespace d2tsc {
@@ -51,6 +52,63 @@ TEST(CeresFitTest, StaysInsideTheBounds) {
   EXPECT_LE(r.theta.v_n, b.v_n_max_veh_s);
   EXPECT_GT(r.theta.v_s, r.theta.v_n);
   EXPECT_LE(r.theta.xi0, lane.capacity_veh() + 1e-9);
+}
+
+// The tiny solver (sin-transformed bounds) and ceres::Solve (box bounds)
+// minimise the same cost: on noisy model cycles they mostly reach the same
+// optimum, and where the kinked model sends them to different local optima
+// the tiny solver's is never much worse. (Measured: 17 of 20 agree within
+// 0.01; tiny is worse by 0.011 and 0.053 in two, better by 0.22 in one.)
+TEST(CeresFitTest, TinyAndFullSolversAgree) {
+  const Lane lane;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal;
+  int agree = 0;
+  for (int k = 0; k < 20; ++k) {
+    LaneCycle c;
+    c.red_s = 50 + 5 * (k % 7);
+    c.green_s = 30 + 5 * (k % 5);
+    c.flow_complete = true;
+    const Theta truth{0.05 + 0.01 * k, 0.45 + 0.005 * k, 0.2 * k};
+    c.cycle_flow_veh = DischargedFlow(truth, c.red_s, c.green_s);
+    testing::SampleModelCounts(lane, truth, &c);
+    for (double& y : c.count_veh) y += 0.7 * normal(rng);
+    const GpFactor f(c.t_s, GpKernelOptions{});
+    CeresFitOptions tiny, full;
+    full.solver = CeresSolver::kFull;
+    const CeresFitResult a = FitLaneCycleCeres(c, lane, f, {}, tiny);
+    const CeresFitResult b = FitLaneCycleCeres(c, lane, f, {}, full);
+    ASSERT_TRUE(a.usable && b.usable) << k;
+    // The cost is a negative log-likelihood: 0.1 is a likelihood ratio of
+    // 1.1, below what the data can tell apart.
+    EXPECT_LE(a.cost, b.cost + 0.1) << k;
+    if (std::abs(a.cost - b.cost) < 0.01) {
+      ++agree;
+      EXPECT_NEAR(a.theta.v_n, b.theta.v_n, 0.02) << k;
+      EXPECT_NEAR(a.theta.xi0, b.theta.xi0, 0.5) << k;
+    }
+  }
+  EXPECT_GE(agree, 15);
+}
+
+TEST(CeresFitTest, SolverNamesParseAndBadNamesNameTheField) {
+  EXPECT_EQ(ParseCeresSolver("tiny"), CeresSolver::kTiny);
+  EXPECT_EQ(ParseCeresSolver("full"), CeresSolver::kFull);
+  EXPECT_STREQ(CeresSolverName(CeresSolver::kFull), "full");
+  try {
+    ParseCeresSolver("fast");
+    FAIL() << "no error";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "ceres_solver");
+  }
+  CeresFitOptions o;
+  o.function_tolerance = 0;
+  try {
+    o.Validate();
+    FAIL() << "no error";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "function_tolerance");
+  }
 }
 
 }  // namespace

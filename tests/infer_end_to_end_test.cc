@@ -195,9 +195,20 @@ TEST(InferMethods, CeresAndBothRunAndReportTheOptimum) {
                  dir + "/" + m + ".log"),
         0)
         << Slurp(dir + "/" + m + ".log");
+    // The tiny solver's statuses of a converged fit.
     const std::string lc = Slurp(dir + "/" + m + "/lane_cycles.csv");
-    EXPECT_NE(lc.find("CONVERGENCE"), std::string::npos) << m;
+    EXPECT_TRUE(lc.find("COST_CHANGE_TOO_SMALL") != std::string::npos ||
+                lc.find("GRADIENT_TOO_SMALL") != std::string::npos)
+        << m;
   }
+  // ceres::Solve reports its own termination types.
+  ASSERT_EQ(RunD2tsc("infer " + in + " --method ceres --ceres-solver full " +
+                         "--out " + dir + "/full",
+                     dir + "/full.log"),
+            0)
+      << Slurp(dir + "/full.log");
+  EXPECT_NE(Slurp(dir + "/full/lane_cycles.csv").find("CONVERGENCE"),
+            std::string::npos);
   // In ceres mode the point estimate is the optimum; in both mode the MH
   // mean sits near it on model-generated data for most lane-cycles.
   const std::string both = Slurp(dir + "/both.log");
