@@ -69,8 +69,10 @@ int InferCommand(const std::vector<std::string>& args) {
       "ceres-solver", po::value(&ceres_solver)->default_value("tiny"),
       "Ceres fit: tiny (ceres::TinySolver, bounds by a sin transform, fast) "
       "or full (ceres::Solve with box bounds)")(
-      "ceres-starts", po::value(&o.ceres.starts)->default_value(3),
-      "Ceres fit: starting points (1-3, light to heavy demand)")(
+      "ceres-starts", po::value(&o.ceres.starts)->default_value(1),
+      "Ceres fit: starting points (1-3, light to heavy demand; the lowest cost "
+      "wins, which measured less accurate than the light start alone; "
+      "--method both defaults to 3)")(
       "min-samples", po::value(&o.fit.min_samples)->default_value(6),
       "lane-cycles with fewer 5-s samples are not fitted");
   po::options_description checks("Flags and validation");
@@ -108,6 +110,9 @@ int InferCommand(const std::vector<std::string>& args) {
               throw OptionError(
                   "method", "must be mh, ceres or both (got '" + method + "')");
             o.ceres.solver = ParseCeresSolver(ceres_solver);
+            // Chains start at, and are compared with, the best optimum.
+            if (o.method == FitMethod::kBoth && vm["ceres-starts"].defaulted())
+              o.ceres.starts = 3;
             o.Validate();
             in.log.Validate();
           },

@@ -3,7 +3,9 @@
 // 0.5 |L^{-1} (x^n - xi(theta))|^2 + const, minimised by Ceres with
 // automatic derivatives of the SmoothQueueModel and bounds on theta. The
 // constraint v_n < v_s is kept by fitting (v_n, d = v_s - v_n, xi_0) with
-// d > 0. A few starts guard against the local minima of the kinked model.
+// d > 0. The kinked model has local minima; more starts find lower costs,
+// which on the measured days are worse estimates (the heavy-demand start
+// explains the counts with a long queue the data do not show).
 // Two Ceres solvers:
 //  - tiny (default): ceres::TinySolver, Ceres' Levenberg-Marquardt for
 //    small dense problems, with no per-iteration allocation or problem
@@ -41,7 +43,10 @@ struct CeresFitOptions {
   // Tiny solver: stop when a step changes the negative log-likelihood by
   // less than half this (TinySolver's absolute function tolerance).
   double function_tolerance = 1e-5;
-  int starts = 3;         // starting points, from low to high demand
+  // Starting points, from light to heavy demand. One is the default: the
+  // lowest cost of three starts is a worse estimate on model-generated and
+  // SUMO days alike (ACCURACY.md), and one start is 3x faster.
+  int starts = 1;
   void Validate() const;  // throws OptionError naming the field
 };
 

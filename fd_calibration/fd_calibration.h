@@ -30,7 +30,10 @@ struct FdCalibrationOptions {
   FdObjectiveOptions objective;
   GpKernelOptions gp;       // as in the infer run
   LaneCycleFitOptions fit;  // theta bounds and min_samples
-  CeresFitOptions ceres;    // the per-cycle theta refit
+  // The per-cycle theta refit. Three starts: the calibration maximises a
+  // likelihood over the fundamental diagram, so each refit wants the lowest
+  // cost it can find, not the better point estimate of one start.
+  CeresFitOptions ceres{.starts = 3};
   // Physical bounds of the search.
   double jam_spacing_min_m = 5.5;  // a short car bumper to bumper
   double jam_spacing_max_m = 12.0;
