@@ -11,6 +11,7 @@
 #include "apps/commands.h"
 #include "apps/program_options_util.h"
 #include "estimation/input_error.h"
+#include "estimation/output_file.h"
 #include "rl/offline_learner.h"
 
 namespace po = boost::program_options;
@@ -101,8 +102,8 @@ int TrainCommand(const std::vector<std::string>& args) {
     }
     std::filesystem::create_directories(out_dir);
     const bool append = learner.step() > 0;
-    std::ofstream log(out_dir + "/train_log.csv",
-                      append ? std::ios::app : std::ios::trunc);
+    std::ofstream log = OpenOutputFile(
+        out_dir + "/train_log.csv", append ? std::ios::app : std::ios::trunc);
     if (!append)
       log << ProvenanceHeader("train", EffectiveOptions(vm, {"help"}))
           << "step,value_loss,q_loss,policy_loss,steps_per_s\n";

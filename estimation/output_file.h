@@ -10,8 +10,12 @@
 
 namespace d2tsc {
 
-inline std::ofstream OpenOutputFile(const std::string& path) {
-  std::ofstream out(path);
+// `mode`: std::ios::trunc (a new file) or std::ios::app (append, as a
+// resumed training run does to its log).
+inline std::ofstream OpenOutputFile(const std::string& path,
+                                    std::ios::openmode mode = std::ios::out |
+                                                              std::ios::trunc) {
+  std::ofstream out(path, mode | std::ios::out);
   if (!out) throw InputError(path, 0, "", "", "cannot write file");
   return out;
 }
