@@ -41,6 +41,9 @@ d2tsc_add_test(estimation_test
 )
 
 if(D2TSC_BUILD_BENCHMARKS)
+  # The shared main of the benchmark executables (allocator settings).
+  add_library(d2tsc_benchmark_main OBJECT benchmark_main.cc)
+  target_link_libraries(d2tsc_benchmark_main PRIVATE d2tsc_estimation benchmark::benchmark)
   add_executable(estimation_benchmark estimation_benchmark.cc)
-  target_link_libraries(estimation_benchmark PRIVATE d2tsc_estimation benchmark::benchmark)
+  target_link_libraries(estimation_benchmark PRIVATE d2tsc_estimation benchmark::benchmark d2tsc_benchmark_main)
 endif()

@@ -9,7 +9,6 @@
 #include "estimation/gp_likelihood.h"
 #include "estimation/lane_cycle.h"
 #include "estimation/lane_cycle_fit.h"
-#include "estimation/process_memory.h"
 #include "estimation/queue_model.h"
 #include "estimation/test_cycles.h"
 
@@ -155,13 +154,3 @@ BENCHMARK(BM_CeresFit)
 
 }  // namespace
 }  // namespace d2tsc
-
-// The allocator settings of the d2tsc executable, which runs this hot path.
-int main(int argc, char** argv) {
-  d2tsc::ConfigureProcessMemory();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

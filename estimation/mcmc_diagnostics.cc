@@ -67,7 +67,14 @@ void ChainMoments(const std::vector<double>& x, int m, int n, double* means,
   }
 }
 
-double Rhat(const std::vector<double>& x, int m, int n) {
+// Within-chain variance W, between-chain variance B and the pooled
+// estimate var+ = (n - 1)/n W + B/n of m chains of n values; the chain means
+// are left in the thread's workspace.
+struct ChainVariances {
+  double W, B, var_plus;
+  const std::vector<double>* means;
+};
+ChainVariances Variances(const std::vector<double>& x, int m, int n) {
   std::vector<double>& means = ThreadWorkspace().means;
   std::vector<double>& vars = ThreadWorkspace().vars;
   means.resize(m);
@@ -78,23 +85,18 @@ double Rhat(const std::vector<double>& x, int m, int n) {
   double B = 0.0;
   for (double mu : means) B += (mu - mean_all) * (mu - mean_all);
   B = m > 1 ? B * n / (m - 1) : 0.0;
+  return {W, B, (n - 1.0) / n * W + B / n, &means};
+}
+
+double Rhat(const std::vector<double>& x, int m, int n) {
+  const auto [W, B, var_plus, means] = Variances(x, m, n);
   if (!(W > 0.0)) return B > 0.0 ? INFINITY : NAN;
-  const double var_plus = (n - 1.0) / n * W + B / n;
   return std::sqrt(var_plus / W);
 }
 
 double Ess(const std::vector<double>& x, int m, int n) {
-  std::vector<double>& means = ThreadWorkspace().means;
-  std::vector<double>& vars = ThreadWorkspace().vars;
-  means.resize(m);
-  vars.resize(m);
-  ChainMoments(x, m, n, means.data(), vars.data());
-  const double mean_all = std::accumulate(means.begin(), means.end(), 0.0) / m;
-  double W = std::accumulate(vars.begin(), vars.end(), 0.0) / m;
-  double B = 0.0;
-  for (double mu : means) B += (mu - mean_all) * (mu - mean_all);
-  B = m > 1 ? B * n / (m - 1) : 0.0;
-  const double var_plus = (n - 1.0) / n * W + B / n;
+  const auto [W, B, var_plus, chain_means] = Variances(x, m, n);
+  const std::vector<double>& means = *chain_means;
   if (!(W > 0.0) || !(var_plus > 0.0)) return NAN;
   // Centre each chain once; the autocovariance at lag t is then a dot
   // product of two shifted slices, which Eigen vectorises (a plain loop

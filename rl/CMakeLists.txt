@@ -23,5 +23,5 @@ d2tsc_add_test(rl_test
 
 if(D2TSC_BUILD_BENCHMARKS)
   add_executable(rl_benchmark rl_benchmark.cc)
-  target_link_libraries(rl_benchmark PRIVATE d2tsc_rl benchmark::benchmark)
+  target_link_libraries(rl_benchmark PRIVATE d2tsc_rl benchmark::benchmark d2tsc_benchmark_main)
 endif()

@@ -5,7 +5,6 @@
 
 #include <random>
 
-#include "estimation/process_memory.h"
 #include "rl/offline_learner.h"
 
 namespace d2tsc {
@@ -54,13 +53,3 @@ BENCHMARK(BM_TrainStep)
 
 }  // namespace
 }  // namespace d2tsc
-
-// As in `d2tsc train`.
-int main(int argc, char** argv) {
-  d2tsc::ConfigureProcessMemory();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
