@@ -149,8 +149,6 @@ CeresFitResult FitLaneCycleCeres(const LaneCycle& cycle, const Lane& lane,
     const TinyAutoDiff function(residual);
     TinySolver solver;
     solver.options.max_num_iterations = o.max_iterations;
-    // TinySolver's tolerance is on the absolute change of 2 x cost, a
-    // log-likelihood: 1e-5 is far below any difference the data can tell.
     solver.options.function_tolerance = o.function_tolerance;
     for (int k = 0; k < o.starts; ++k) {
       Eigen::Vector3d u;

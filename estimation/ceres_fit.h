@@ -41,8 +41,12 @@ struct CeresFitOptions {
   CeresSolver solver = CeresSolver::kTiny;
   int max_iterations = 50;  // per start
   // Tiny solver: stop when a step changes the negative log-likelihood by
-  // less than half this (TinySolver's absolute function tolerance).
-  double function_tolerance = 1e-5;
+  // less than half this (TinySolver's absolute function tolerance). Near
+  // the smoothed kinks its steps shrink to gains of 1e-4 per iteration,
+  // far below what the data can tell apart: 1e-3 stops there (30 samples:
+  // 15 iterations instead of 47, 0.08 above the optimum) with the same
+  // accuracy on the measured days (ACCURACY.md).
+  double function_tolerance = 1e-3;
   // Starting points, from light to heavy demand. One is the default: the
   // lowest cost of three starts is a worse estimate on model-generated and
   // SUMO days alike (ACCURACY.md), and one start is 3x faster.

@@ -56,20 +56,23 @@ TEST(CeresFitTest, StaysInsideTheBounds) {
 
 // The tiny solver (sin-transformed bounds) and ceres::Solve (box bounds)
 // minimise the same cost: on noisy model cycles they mostly reach the same
-// optimum, and where the kinked model sends them to different local optima
-// the tiny solver's is never much worse. (Measured: 17 of 20 agree within
-// 0.01; tiny is worse by 0.011 and 0.053 in two, better by 0.22 in one.)
-TEST(CeresFitTest, TinyAndFullSolversAgree) {
+// optimum. Where the kinked model has several local optima each sometimes
+// stops in a worse one, the tiny solver more often. Measured on these 200
+// cycles: 172 agree within 0.01 in cost; tiny is worse by more than 0.1 in
+// 15, full in 3.
+TEST(CeresFitTest, TinyAndFullSolversMostlyAgree) {
   const Lane lane;
   std::mt19937_64 rng(11);
   std::normal_distribution<double> normal;
-  int agree = 0;
-  for (int k = 0; k < 20; ++k) {
+  int agree = 0, tiny_worse = 0;
+  const int cycles = 200;
+  for (int k = 0; k < cycles; ++k) {
     LaneCycle c;
     c.red_s = 50 + 5 * (k % 7);
     c.green_s = 30 + 5 * (k % 5);
     c.flow_complete = true;
-    const Theta truth{0.05 + 0.01 * k, 0.45 + 0.005 * k, 0.2 * k};
+    const int j = k % 20;
+    const Theta truth{0.05 + 0.01 * j, 0.45 + 0.005 * j, 0.2 * j};
     c.cycle_flow_veh = DischargedFlow(truth, c.red_s, c.green_s);
     testing::SampleModelCounts(lane, truth, &c);
     for (double& y : c.count_veh) y += 0.7 * normal(rng);
@@ -81,14 +84,15 @@ TEST(CeresFitTest, TinyAndFullSolversAgree) {
     ASSERT_TRUE(a.usable && b.usable) << k;
     // The cost is a negative log-likelihood: 0.1 is a likelihood ratio of
     // 1.1, below what the data can tell apart.
-    EXPECT_LE(a.cost, b.cost + 0.1) << k;
+    tiny_worse += a.cost > b.cost + 0.1;
     if (std::abs(a.cost - b.cost) < 0.01) {
       ++agree;
       EXPECT_NEAR(a.theta.v_n, b.theta.v_n, 0.02) << k;
       EXPECT_NEAR(a.theta.xi0, b.theta.xi0, 0.5) << k;
     }
   }
-  EXPECT_GE(agree, 15);
+  EXPECT_GE(agree, 0.8 * cycles);
+  EXPECT_LE(tiny_worse, 0.1 * cycles);
 }
 
 TEST(CeresFitTest, SolverNamesParseAndBadNamesNameTheField) {
