@@ -135,7 +135,8 @@ BENCHMARK(BM_SummarizeLaneCycle)
     ->Arg(36)
     ->Unit(benchmark::kMillisecond);
 
-// The smoothed Ceres fit of the same cycle (3 starts).
+// The smoothed Ceres fit of the same cycle, default options (the tiny
+// solver from one start).
 void BM_CeresFit(benchmark::State& state) {
   const Lane lane;
   const GpKernelOptions gp;

@@ -33,7 +33,7 @@ struct Workspace {
   std::vector<std::pair<double, int>> by_value;
   std::vector<int> order, split_order, folded;
   std::vector<size_t> all_cum, split_cum;
-  std::vector<double> z, zf, ilo, ihi, centred, means, vars, run_value;
+  std::vector<double> z, zf, ilo, ihi, centred, means, vars;
 };
 Workspace& ThreadWorkspace() {
   thread_local Workspace w;
