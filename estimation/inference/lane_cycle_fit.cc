@@ -192,7 +192,8 @@ void FinishEstimate(const LaneCycle& cycle, const Lane& lane,
 LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
                                   const std::vector<ChainOutput>& chains,
                                   const LaneCycleFitOptions& o,
-                                  const DrawQuantityFn& quantities) {
+                                  const DrawQuantityFn& quantities,
+                                  bool carries_residual) {
   LaneCycleEstimate e;
   if (!StartEstimate(cycle, chains, o, &e)) return e;
   // The summarised draws are the diagnosed draws. A rejected proposal
@@ -233,8 +234,10 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
     *(q < 3 ? theta_summary[q] : &e.delay_veh_s) = qs.posterior;
   }
   e.max_queue_m = SummarizeRuns(runs, quantity(4), false).posterior;
-  e.end_residual_veh = SummarizeRuns(runs, quantity(5), false).posterior;
-  e.departures_veh = SummarizeRuns(runs, quantity(6), false).posterior;
+  if (carries_residual) {
+    e.end_residual_veh = SummarizeRuns(runs, quantity(5), false).posterior;
+    e.departures_veh = SummarizeRuns(runs, quantity(6), false).posterior;
+  }
   e.cleared_share = static_cast<double>(cleared) / (static_cast<double>(m) * n);
   e.draws = m * n;
   FinishEstimate(cycle, lane, pool_delay, over, beyond, o, &e);
@@ -245,12 +248,15 @@ LaneCycleEstimate SummarizeLaneCycle(const LaneCycle& cycle, const Lane& lane,
                                      const std::vector<ChainOutput>& chains,
                                      const LaneCycleFitOptions& o) {
   if (!o.sampler.paper)
-    return SummarizeChains(cycle, lane, chains, o, [&](const Point3& x) {
-      const QueueDelay qd = ShockwaveQueueDelay({x[0], x[1], x[2]}, cycle.red_s,
-                                                cycle.cycle_s(), lane);
-      return DrawQuantities{qd.max_queue_m, qd.delay_veh_s, 0.0, 0.0,
-                            qd.oversaturated};
-    });
+    return SummarizeChains(
+        cycle, lane, chains, o,
+        [&](const Point3& x) {
+          const QueueDelay qd = ShockwaveQueueDelay(
+              {x[0], x[1], x[2]}, cycle.red_s, cycle.cycle_s(), lane);
+          return DrawQuantities{qd.max_queue_m, qd.delay_veh_s, 0.0, 0.0,
+                                qd.oversaturated};
+        },
+        false);
   LaneCycleEstimate e;
   if (!StartEstimate(cycle, chains, o, &e)) return e;
   // Diagnostics run on iteration-indexed draws: those after the burn-in

@@ -153,11 +153,14 @@ using DrawQuantityFn = std::function<DrawQuantities(const Point3&)>;
 
 // Posterior summaries and diagnostics of every kept draw of MH chains (not
 // the paper's sampler), with queue and delay from `quantities`: the model
-// runs once per run of repeated states.
+// runs once per run of repeated states. `carries_residual`: the model
+// gives a residual queue and departures worth summarising (the Newell
+// model's; the paper's gives none).
 LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
                                   const std::vector<ChainOutput>& chains,
                                   const LaneCycleFitOptions& options,
-                                  const DrawQuantityFn& quantities);
+                                  const DrawQuantityFn& quantities,
+                                  bool carries_residual);
 
 // Precheck, all chains in turn, and summary.
 LaneCycleEstimate FitLaneCycle(const LaneCycle& cycle, const Lane& lane,

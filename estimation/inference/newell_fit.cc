@@ -249,7 +249,7 @@ LaneCycleEstimate FitOne(const LaneCycle& c, const Lane& lane,
       newell_lane, geometry, priors.correct_to_counts ? &c : nullptr, factor);
   auto quantities = [&](const Point3& x) { return realised(x); };
   if (factor == nullptr)
-    return SummarizeChains(c, lane, {}, options, quantities);
+    return SummarizeChains(c, lane, {}, options, quantities, true);
   const NewellCycleDensity target(c, lane, *factor, priors, box, carried);
   CeresFitResult map;
   if (method.ceres || (method.mh && method.laplace))
@@ -285,7 +285,8 @@ LaneCycleEstimate FitOne(const LaneCycle& c, const Lane& lane,
           box.lower[d], box.upper[d]);
     (*chains)[ch] = RunChain(target, box, options.sampler, seed, &init);
   }
-  LaneCycleEstimate e = SummarizeChains(c, lane, *chains, options, quantities);
+  LaneCycleEstimate e =
+      SummarizeChains(c, lane, *chains, options, quantities, true);
   if (method.ceres && e.status == FitStatus::kOk) AttachCeresFit(map, &e);
   return e;
 }
