@@ -37,7 +37,10 @@ int ValidateCommand(const std::vector<std::string>& args) {
       "mape-min-queue", po::value(&o.mape_min_queue_m)->default_value(20.0),
       "MAPE of max queue over true queues of at least this, m")(
       "mape-min-delay", po::value(&o.mape_min_delay_veh_s)->default_value(60.0),
-      "MAPE of delay over true delays of at least this, veh s");
+      "MAPE of delay over true delays of at least this, veh s")(
+      "truth-queue", po::value(&o.truth_queue)->default_value("max_queue_m"),
+      "truth column of the max queue: max_queue_m (the contiguous queue) or "
+      "max_halted_m (the farthest halted vehicle, the old definition)");
   po::variables_map vm;
   int exit_code = 0;
   if (!ParseCommandLine(

@@ -13,7 +13,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-/tmp/d2tsc_accuracy}
 d2tsc=$PWD/build/apps/d2tsc
-mkdir -p "$out"
+mkdir -p "$out/train" "$out/test"
 [ -f "$out/scenario/net.net.xml" ] ||
   $d2tsc scenario --out "$out/scenario" > /dev/null
 
@@ -64,5 +64,10 @@ for model in newell paper; do
     echo "== $set, --model $model"
     $d2tsc validate $args --out "$out/validation_${set}_$model" |
       tee "$out/validation_${set}_$model.txt"
+    # The same against the old truth definition (the farthest halted
+    # vehicle), to see what the definition changes.
+    $d2tsc validate $args --truth-queue max_halted_m \
+      --out "$out/validation_${set}_${model}_halted" \
+      > "$out/validation_${set}_${model}_halted.txt"
   done
 done

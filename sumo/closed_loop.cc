@@ -14,6 +14,8 @@
 #include "estimation/io/estimate_writer.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/intersection.h"
+#include "sumo/lane_cycle_truth.h"
+#include "sumo/lane_observer.h"
 #include "sumo/scenario.h"
 
 namespace d2tsc {
@@ -43,25 +45,6 @@ int PhaseOrderAt(const Intersection& x, double t_s) {
   const auto lead = x.PhaseOrderIndex("lead");
   return peak && lead ? *lead : 0;
 }
-
-// Ground truth accumulated over one lane-cycle.
-struct TruthCycle {
-  double start_s = -1.0;       // < 0: no lane-cycle open yet
-  double start_queue_m = 0.0;  // queue at the lane-cycle's first second
-  int start_vehicles = 0;      // vehicles on the lane then
-  double max_queue_m = 0.0;
-  double delay_veh_s = 0.0;
-  int served = 0;
-  bool cleared = false;      // the queue was empty at some second of the green
-  bool at_lane_end = false;  // the queue reached the lane's upstream end
-};
-
-// Per vehicle: read once (the speed factor) or kept between seconds (the
-// queue state).
-struct VehicleMemo {
-  double speed_factor = 1.0;
-  VehicleQueueState queue;
-};
 
 }  // namespace
 
@@ -115,10 +98,12 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
 
   const int L = static_cast<int>(x.lanes.size());
   std::unordered_map<std::string, int> lane_of_sumo;
-  std::vector<double> lane_length(L);
+  std::vector<LaneObserver> observers;
+  std::vector<std::string> approach_edge(L);
   for (int l = 0; l < L; ++l) {
     lane_of_sumo[layout.lanes[l].sumo_lane] = l;
-    lane_length[l] = libsumo::Lane::getLength(layout.lanes[l].sumo_lane);
+    observers.emplace_back(l, layout.lanes[l].sumo_lane, o.detection_range_m);
+    approach_edge[l] = libsumo::Lane::getEdgeID(layout.lanes[l].sumo_lane);
   }
   // Signal states per phase: each controlled link is green in the phase
   // that serves its incoming lane.
@@ -183,37 +168,7 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
     for (size_t i = 0; i < h.size(); ++i) timing << (i ? "," : "") << h[i];
     timing << "\n";
   }
-  truth
-      << prov
-      << "# ground truth per lane-cycle (start of the lane's red to the "
-         "start of its next red)\n"
-      << "# max_queue_m: largest queue length on the whole lane, sampled "
-         "each second. The queue is a chain from the stop line of vehicles "
-         "in the queue state (entered below "
-      << o.queue_truth.halt_speed_m_s << " m/s, left above "
-      << o.queue_truth.release_speed_m_s << " m/s), each within "
-      << o.queue_truth.max_gap_m
-      << " m (net gap) of the member ahead or of the stop line; a member "
-         "stays one while it keeps the queue state, so a discharging queue "
-         "keeps its standing tail. Length = stop line to the rear of the "
-         "farthest member. A vehicle stopped away from the chain is not "
-         "queued\n"
-      << "# start_queue_m: the queue at the lane-cycle's first second (the "
-         "residual queue carried from the previous cycle); start_vehicles: "
-         "vehicles on the lane then\n"
-      << "# delay_veh_s: sum over vehicles on the lane of (1 - v / v_free) "
-         "dt, v_free = lane"
-         " speed limit x the vehicle's speed factor (SUMO's timeLoss)\n"
-      << "# served_veh: vehicles that crossed the stop line during the "
-         "lane-cycle\n"
-      << "# cleared: 1 if at some second of the green the lane had no "
-         "queue; 0 = the queue outlasted the green (oversaturated)\n"
-      << "# at_lane_end: 1 if the queue reached within "
-      << o.queue_truth.max_gap_m
-      << " m of the lane's upstream end, where SUMO holds arriving vehicles "
-         "outside the network: max_queue_m is then a lower bound\n"
-      << "lane,cycle_start_s,red_s,green_s,max_queue_m,delay_veh_s,served_veh,"
-         "cleared,start_queue_m,at_lane_end,start_vehicles\n";
+  WriteLaneCycleTruthHeader(truth, prov, o.queue_truth);
   truth_int
       << prov
       << "# per interval, signalized lanes: total delay (veh s), vehicles "
@@ -232,28 +187,17 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
   std::vector<double> red_start_next(L, INFINITY),
       green_start_next(L, INFINITY);
   std::vector<double> lane_red(L, 0.0);  // red of the open lane-cycle
-  std::vector<TruthCycle> open(L);
+  std::vector<LaneCycleTruth> open(L);
   // Interval accumulators.
   std::vector<double> flow_acc(L, 0.0), count_sum(L, 0.0), count_max(L, 0.0);
   int count_samples = 0;
   double int_delay = 0.0, int_served = 0.0;
   std::vector<double> int_queue(L, 0.0);
   std::unordered_map<std::string, int> on_lane, on_lane_next;
-  std::vector<double> lane_count(L), lane_queue(L, 0.0), lane_delay(L);
-  std::vector<int> lane_vehicles_count(L, 0);
+  std::vector<LaneSecond> lane_now(L);
+  ObservedVehicles vehicles;
+  PendingInsertions pending_insertions;
   std::string state;
-  // Per vehicle, two calls a second (position, speed); the speed factor is
-  // read once per vehicle, and v_free = min(lane limit x speed factor, the
-  // type's max speed), which is SUMO's allowed speed on these lanes. (A
-  // context subscription on the junction measured 1.7x slower: its results
-  // are allocated per vehicle and variable.)
-  const double vehicle_length = libsumo::VehicleType::getLength("car");
-  const double vehicle_max_speed = libsumo::VehicleType::getMaxSpeed("car");
-  std::vector<double> lane_speed(L);
-  for (int l = 0; l < L; ++l)
-    lane_speed[l] = libsumo::Lane::getMaxSpeed(layout.lanes[l].sumo_lane);
-  std::unordered_map<std::string, VehicleMemo> memo;
-  std::vector<LaneVehicle> lane_vehicles;
 
   for (long t = static_cast<long>(o.begin_hours * 3600);
        t < static_cast<long>(end_s); ++t) {
@@ -325,22 +269,16 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
     // 3. Lane-cycle boundaries: a lane's red starts when its green ends.
     for (int l = 0; l < L; ++l) {
       if (!x.lanes[l].signalized || now < red_start_next[l]) continue;
-      TruthCycle& c = open[l];
+      LaneCycleTruth& c = open[l];
       if (c.start_s >= 0) {
-        truth << x.lanes[l].id << ',' << FormatNumber(c.start_s) << ','
-              << FormatNumber(lane_red[l]) << ','
-              << FormatNumber(red_start_next[l] - c.start_s - lane_red[l])
-              << ',' << FormatNumber(c.max_queue_m) << ','
-              << FormatNumber(c.delay_veh_s) << ',' << c.served << ','
-              << (c.cleared ? 1 : 0) << ',' << FormatNumber(c.start_queue_m)
-              << ',' << (c.at_lane_end ? 1 : 0) << ',' << c.start_vehicles
-              << '\n';
+        WriteLaneCycleTruthRow(truth, x.lanes[l].id, lane_red[l],
+                               red_start_next[l] - c.start_s - lane_red[l], c);
         ++summary.lane_cycles;
       }
-      c = TruthCycle{};
+      c = LaneCycleTruth{};
       c.start_s = red_start_next[l];
-      c.start_queue_m = lane_queue[l];  // the last second's queue
-      c.start_vehicles = lane_vehicles_count[l];
+      c.start_queue_m = lane_now[l].queue.length_m;  // the last second's
+      c.start_vehicles = lane_now[l].vehicles;
       red_start_next[l] = INFINITY;  // set again when the next cycle starts
     }
     for (int l = 0; l < L; ++l)
@@ -351,49 +289,26 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
     // 4. Vehicle states on the incoming lanes.
     on_lane_next.clear();
     const bool sample = (t + 1) % 5 == 0;
-    std::fill(lane_count.begin(), lane_count.end(), 0.0);
-    std::fill(lane_delay.begin(), lane_delay.end(), 0.0);
+    pending_insertions.Update();
     for (int l = 0; l < L; ++l) {
-      const double vmax = lane_speed[l];
-      lane_vehicles.clear();
-      for (const std::string& v :
-           libsumo::Lane::getLastStepVehicleIDs(layout.lanes[l].sumo_lane)) {
-        const double pos = libsumo::Vehicle::getLanePosition(v);
-        const double speed = libsumo::Vehicle::getSpeed(v);
-        auto m = memo.find(v);
-        if (m == memo.end()) {
-          m = memo.emplace(v, VehicleMemo{}).first;
-          m->second.speed_factor = libsumo::Vehicle::getSpeedFactor(v);
-        }
-        on_lane_next[v] = l;
-        if (pos >= lane_length[l] - o.detection_range_m) lane_count[l] += 1;
-        lane_vehicles.push_back(
-            {lane_length[l] - pos, vehicle_length, speed, &m->second.queue});
-        const double vfree =
-            std::min(vmax * m->second.speed_factor, vehicle_max_speed);
-        if (vfree > 0) lane_delay[l] += std::max(0.0, 1.0 - speed / vfree);
-      }
-      lane_queue[l] =
-          MeasureLaneQueue(l, &lane_vehicles, o.queue_truth).length_m;
-      lane_vehicles_count[l] = static_cast<int>(lane_vehicles.size());
-    }
-    for (int l = 0; l < L; ++l) {
+      lane_now[l] =
+          observers[l].Observe(o.queue_truth, &vehicles, &on_lane_next);
+      const LaneSecond& s = lane_now[l];
       if (sample) {
-        counts << t + 1 << ',' << x.lanes[l].id << ',' << lane_count[l] << '\n';
-        count_sum[l] += lane_count[l];
-        count_max[l] = std::max(count_max[l], lane_count[l]);
+        counts << t + 1 << ',' << x.lanes[l].id << ',' << s.count_in_range
+               << '\n';
+        count_sum[l] += s.count_in_range;
+        count_max[l] = std::max(count_max[l], s.count_in_range);
       }
       if (x.lanes[l].signalized) {
-        open[l].max_queue_m = std::max(open[l].max_queue_m, lane_queue[l]);
-        if (lane_queue[l] >= lane_length[l] - o.queue_truth.max_gap_m)
-          open[l].at_lane_end = true;
-        if (lane_queue[l] == 0.0 && open[l].start_s >= 0 && lane_red[l] > 0 &&
-            now >= open[l].start_s + lane_red[l])
-          open[l].cleared = true;
-        open[l].delay_veh_s += lane_delay[l];
-        int_delay += lane_delay[l];
-        summary.total_delay_veh_s += lane_delay[l];
-        int_queue[l] = std::max(int_queue[l], lane_queue[l]);
+        LaneCycleTruth& c = open[l];
+        c.AddSecond(
+            s, pending_insertions.OnEdge(approach_edge[l]),
+            c.start_s >= 0 && lane_red[l] > 0 && now >= c.start_s + lane_red[l],
+            observers[l].length_m(), o.queue_truth.max_gap_m);
+        int_delay += s.delay_veh_s;
+        summary.total_delay_veh_s += s.delay_veh_s;
+        int_queue[l] = std::max(int_queue[l], s.queue.length_m);
       }
     }
     count_samples += sample;
@@ -401,13 +316,14 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
     // are disabled, and no route ends on an incoming edge).
     for (const auto& [v, l] : on_lane)
       if (!on_lane_next.count(v)) {
-        memo.erase(v);
+        auto it = vehicles.find(v);
         flow_acc[l] += 1;
         ++summary.crossed;
         if (x.lanes[l].signalized) {
-          ++open[l].served;
+          open[l].AddServed(it->second);
           int_served += 1;
         }
+        vehicles.erase(it);
       }
     std::swap(on_lane, on_lane_next);
 

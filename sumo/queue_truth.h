@@ -18,9 +18,17 @@
 //    queue is the stopped tail that the starting wave has not reached yet, and
 //    the queue ends when its last member moves off.
 //  - Queue length = distance from the stop line to the rear of the farthest
-//    member. A vehicle stopped far from any queue (one SUMO inserts at
-//    speed 0 at the lane's upstream end, one waiting to change lanes in an
-//    empty stretch) is not a queue.
+//    member. A vehicle stopped far from any queue (one waiting to change
+//    lanes in an empty stretch) is not a queue.
+//  - Excluded, neither joining nor breaking the chain: a vehicle that has
+//    not moved since SUMO inserted it (inserted at speed 0, it would start a
+//    "queue" wherever the insertion happens) and a vehicle halted at a
+//    scheduled stop (parked, a bus at its stop). Teleporting vehicles are on
+//    no lane; only vehicles on the lane itself (its approach from the
+//    upstream node) are seen.
+//  - The old definition, the rear of the farthest vehicle below
+//    `halt_speed_m_s` anywhere on the lane, is kept as `farthest_halted_m`
+//    so the difference stays visible.
 #ifndef D2TSC_SUMO_QUEUE_TRUTH_H_
 #define D2TSC_SUMO_QUEUE_TRUTH_H_
 
@@ -45,6 +53,7 @@ struct QueueTruthOptions {
 // What the tracker keeps of one vehicle between seconds.
 struct VehicleQueueState {
   bool halted = false;  // in the queue state (hysteresis)
+  bool moved = false;   // has been faster than halt_speed_m_s since insertion
   int member_of = -1;   // lane whose queue it was a member of, -1 = none
 };
 
@@ -54,11 +63,15 @@ struct LaneVehicle {
   double length_m = 5.0;
   double speed_m_s = 0.0;
   VehicleQueueState* state = nullptr;  // persists between seconds
+  bool at_scheduled_stop = false;      // parked, or a bus at its stop
 };
 
 struct LaneQueue {
   double length_m = 0.0;  // stop line to the rear of the farthest member
   int vehicles = 0;       // members
+  // The old, literal definition: the rear of the farthest vehicle below
+  // halt_speed_m_s on the lane, excluded or not, chained or not, m.
+  double farthest_halted_m = 0.0;
 };
 
 // Updates every vehicle's state and measures the queue of `lane`. Reorders

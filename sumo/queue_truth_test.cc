@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <deque>
+#include <map>
 
 #include "estimation/io/input_error.h"
 
@@ -12,10 +13,12 @@ namespace {
 // A lane whose vehicles keep their tracker state between seconds.
 class TestLane {
  public:
-  // Adds a vehicle (front distance from the stop line, speed); returns its
+  // Adds a vehicle (front distance from the stop line, speed) that arrived
+  // moving, unless `moved` is false (just inserted at speed 0); returns its
   // index for later moves.
-  int Add(double front_m, double speed_m_s) {
+  int Add(double front_m, double speed_m_s, bool moved = true) {
     states_.emplace_back();
+    states_.back().moved = moved;
     front_.push_back(front_m);
     speed_.push_back(speed_m_s);
     return static_cast<int>(front_.size()) - 1;
@@ -24,10 +27,12 @@ class TestLane {
     front_[i] = front_m;
     speed_[i] = speed_m_s;
   }
+  void SetParked(int i, bool parked) { parked_[i] = parked; }
   LaneQueue Measure(int lane = 0) {
     std::vector<LaneVehicle> v;
     for (size_t i = 0; i < front_.size(); ++i)
-      v.push_back({front_[i], 5.0, speed_[i], &states_[i]});
+      v.push_back({front_[i], 5.0, speed_[i], &states_[i],
+                   parked_.count(i) > 0 && parked_[i]});
     return MeasureLaneQueue(lane, &v, options_);
   }
   const VehicleQueueState& state(int i) const { return states_[i]; }
@@ -36,6 +41,7 @@ class TestLane {
   QueueTruthOptions options_;
   std::deque<VehicleQueueState> states_;
   std::vector<double> front_, speed_;
+  std::map<int, bool> parked_;
 };
 
 TEST(QueueTruthTest, JamFromTheStopLineIsMeasuredToTheLastRear) {
@@ -51,14 +57,51 @@ TEST(QueueTruthTest, JamFromTheStopLineIsMeasuredToTheLastRear) {
 
 TEST(QueueTruthTest, VehicleStoppedFarFromAnyQueueIsNotAQueue) {
   TestLane lane;
-  lane.Add(480.0, 0.0);  // inserted at speed 0 at the lane's upstream end
+  lane.Add(480.0, 0.0);  // stopped at the lane's upstream end
   EXPECT_DOUBLE_EQ(lane.Measure().length_m, 0.0);
+  EXPECT_DOUBLE_EQ(lane.Measure().farthest_halted_m, 485.0);
   TestLane behind;
   behind.Add(0.5, 0.0);
   behind.Add(40.0, 0.0);  // 34.5 m behind the first rear: chain broken
   const LaneQueue q = behind.Measure();
   EXPECT_DOUBLE_EQ(q.length_m, 5.5);
   EXPECT_EQ(q.vehicles, 1);
+}
+
+TEST(QueueTruthTest, InsertedAtSpeedZeroCountsOnlyOnceItHasMoved) {
+  TestLane lane;
+  lane.Add(0.5, 0.0);
+  const int inserted = lane.Add(8.0, 0.0, /*moved=*/false);
+  lane.Add(15.5, 0.0);  // chains past the inserted vehicle (10 m gap)
+  LaneQueue q = lane.Measure();
+  EXPECT_DOUBLE_EQ(q.length_m, 20.5);
+  EXPECT_EQ(q.vehicles, 2);
+  // Alone, just behind the stop line, it is no queue; the old definition
+  // reads one.
+  TestLane alone;
+  alone.Add(0.5, 0.0, /*moved=*/false);
+  q = alone.Measure();
+  EXPECT_DOUBLE_EQ(q.length_m, 0.0);
+  EXPECT_DOUBLE_EQ(q.farthest_halted_m, 5.5);
+  // Once it has moved and stopped again it is an ordinary vehicle.
+  lane.Set(inserted, 8.0, 2.0);
+  lane.Measure();
+  lane.Set(inserted, 8.0, 0.0);
+  EXPECT_EQ(lane.Measure().vehicles, 3);
+}
+
+TEST(QueueTruthTest, ParkedVehiclesNeitherJoinNorBreakTheChain) {
+  TestLane lane;
+  lane.Add(0.5, 0.0);
+  const int bus = lane.Add(8.0, 0.0);
+  lane.Add(15.5, 0.0);
+  lane.SetParked(bus, true);
+  EXPECT_EQ(lane.Measure().vehicles, 2);
+  EXPECT_DOUBLE_EQ(lane.Measure().length_m, 20.5);
+  TestLane far;
+  const int parked = far.Add(300.0, 0.0);
+  far.SetParked(parked, true);
+  EXPECT_DOUBLE_EQ(far.Measure().length_m, 0.0);
 }
 
 TEST(QueueTruthTest, MovingVehiclesNeitherJoinNorBreakTheChain) {

@@ -23,6 +23,10 @@ void ValidationOptions::Validate() const {
     throw OptionError("mape_min_delay_veh_s", "must be positive");
   if (!(mape_min_interval_delay_veh_s > 0))
     throw OptionError("mape_min_interval_delay_veh_s", "must be positive");
+  if (truth_queue != "max_queue_m" && truth_queue != "max_halted_m")
+    throw OptionError(
+        "truth_queue",
+        "must be max_queue_m or max_halted_m, not '" + truth_queue + "'");
 }
 
 namespace {
@@ -95,14 +99,19 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
     struct Truth {
       double queue, delay;
       bool cleared, lane_end;
+      double other_queue;  // NaN when the file has one definition
     };
     std::map<std::string, Truth> truth;
     {
       CsvReader csv(truth_dir + "/truth_lane_cycles.csv");
       const int lane = csv.ColumnIndex("lane"),
                 start = csv.ColumnIndex("cycle_start_s"),
-                q = csv.ColumnIndex("max_queue_m"),
+                q = csv.ColumnIndex(o.truth_queue),
                 d = csv.ColumnIndex("delay_veh_s");
+      const char* other_name =
+          o.truth_queue == "max_queue_m" ? "max_halted_m" : "max_queue_m";
+      const int other =
+          csv.HasColumn(other_name) ? csv.ColumnIndex(other_name) : -1;
       const int cleared =
           csv.HasColumn("cleared") ? csv.ColumnIndex("cleared") : -1;
       const int lane_end =
@@ -111,7 +120,8 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
         truth[Key(csv.Text(lane), csv.Number(start))] = {
             csv.Number(q), csv.Number(d),
             cleared < 0 || csv.Number(cleared) != 0.0,
-            lane_end >= 0 && csv.Number(lane_end) != 0.0};
+            lane_end >= 0 && csv.Number(lane_end) != 0.0,
+            other >= 0 ? csv.Number(other) : NAN};
     }
     // Counts for the naive estimator.
     std::map<std::string, std::vector<std::pair<double, double>>> counts;
@@ -168,10 +178,15 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
       const double range = lane ? x.lanes[*lane].detection_range_m : 150.0;
       const double spacing = lane ? x.lanes[*lane].fd.jam_spacing_m : 7.5;
       j.label = runs[day].label;
-      j.regime = t->second.lane_end       ? "lane_end"
-                 : !t->second.cleared     ? "oversaturated"
-                 : j.true_queue_m > range ? "beyond_range"
-                                          : "undersaturated";
+      auto regime = [&](double queue_m) {
+        return t->second.lane_end   ? "lane_end"
+               : !t->second.cleared ? "oversaturated"
+               : queue_m > range    ? "beyond_range"
+                                    : "undersaturated";
+      };
+      j.regime = regime(j.true_queue_m);
+      if (!std::isnan(t->second.other_queue))
+        j.other_regime = regime(t->second.other_queue);
       j.queue_m = csv.Number(cq[0]);
       j.queue_q05 = csv.NumberOrNan(cq[1]);
       j.queue_q25 = csv.NumberOrNan(cq[2]);
@@ -230,6 +245,13 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
       r.estimates_fitted ? static_cast<double>(rhat) / r.estimates_fitted : NAN;
   r.share_ess_flagged =
       r.estimates_fitted ? static_cast<double>(ess) / r.estimates_fitted : NAN;
+  {
+    std::map<std::string, int> changes;
+    for (const JoinedLaneCycle& j : r.lane_cycles)
+      if (!j.other_regime.empty() && j.other_regime != j.regime)
+        ++changes[j.regime + " -> " + j.other_regime];
+    r.regime_changes.assign(changes.begin(), changes.end());
+  }
   // Metrics by scope and group.
   using Select = std::function<bool(const JoinedLaneCycle&)>;
   std::vector<std::tuple<std::string, std::string, Select>> groups = {
@@ -361,6 +383,16 @@ std::string MetricsTable(const ValidationResult& r) {
                 r.estimates_fitted, r.estimates_unmatched,
                 100 * r.share_rhat_flagged, 100 * r.share_ess_flagged);
   s << line;
+  if (!r.regime_changes.empty()) {
+    int changed = 0;
+    for (const auto& [what, n] : r.regime_changes) changed += n;
+    s << "regime under the other truth queue definition: " << changed << " of "
+      << r.lane_cycles.size() << " lane-cycles change (";
+    for (size_t i = 0; i < r.regime_changes.size(); ++i)
+      s << (i ? ", " : "") << r.regime_changes[i].first << ' '
+        << r.regime_changes[i].second;
+    s << ")\n";
+  }
   return s.str();
 }
 

@@ -6,6 +6,7 @@
 #define D2TSC_ESTIMATION_VALIDATION_VALIDATION_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace d2tsc {
@@ -28,6 +29,10 @@ struct ValidationOptions {
   // MAPE of the 5-min total delay only over intervals whose true total is
   // at least this, veh s (an empty night interval has almost none).
   double mape_min_interval_delay_veh_s = 1.0;
+  // The truth column taken as the true max queue: max_queue_m (the
+  // contiguous queue) or max_halted_m (the old farthest-halted-vehicle
+  // definition, to see what the definition changes).
+  std::string truth_queue = "max_queue_m";
   void Validate() const;  // throws OptionError naming the field
 };
 
@@ -41,6 +46,9 @@ struct JoinedLaneCycle {
   // undersaturated | beyond_range | oversaturated | lane_end (the queue
   // reached the lane's upstream end: its true length is a lower bound)
   std::string regime;
+  // The regime under the other queue definition of the truth file (empty
+  // when it has only one).
+  std::string other_regime;
   std::string flags;
   double true_queue_m = 0.0, true_delay_veh_s = 0.0;
   // Model: mean and 5/25/75/95% bounds.
@@ -89,6 +97,9 @@ struct ValidationResult {
   int estimates_fitted = 0;     // ok lane-cycles in the estimates
   int estimates_unmatched = 0;  // of which without a truth row
   double share_rhat_flagged = 0.0, share_ess_flagged = 0.0;
+  // Lane-cycles whose regime differs under the other queue definition, as
+  // "regime -> other regime" with counts (empty when the truth has one).
+  std::vector<std::pair<std::string, int>> regime_changes;
 };
 
 // Max-queue metrics leave out lane_end lane-cycles except in their own
