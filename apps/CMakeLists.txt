@@ -3,6 +3,7 @@ add_executable(d2tsc
   d2tsc.cc
   dataset_command.cc
   evaluate_command.cc
+  exit_codes.cc
   detector_inputs.cc
   infer_command.cc
   program_options_util.cc

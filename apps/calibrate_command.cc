@@ -95,7 +95,7 @@ int CalibrateCommand(const std::vector<std::string>& args) {
           },
           &exit_code))
     return exit_code;
-  try {
+  {
     const std::string header =
         ProvenanceHeader("calibrate", EffectiveOptions(vm, {"help"}));
     const LoadedDetectorData d = LoadDetectorData(in);
@@ -121,9 +121,6 @@ int CalibrateCommand(const std::vector<std::string>& args) {
               << d.cycles.size();
     if (!estimates.empty()) std::cout << " (" << matched << " from estimates)";
     std::cout << "; " << r.summary.ToString() << "; out " << out_dir << "\n";
-  } catch (const InputError& e) {
-    std::cerr << "d2tsc calibrate: " << e.what() << "\n";
-    return 1;
   }
   return 0;
 }

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/exit_codes.h"
 #include "estimation/inference/process_memory.h"
 
 namespace {
@@ -44,19 +45,26 @@ const char kUsage[] =
     "controllers in\n"
     "             the SUMO closed loop, total delay and queue per day\n"
     "\n"
-    "Run 'd2tsc <command> --help' for the options of a command.\n";
+    "Run 'd2tsc <command> --help' for the options of a command.\n"
+    "\n"
+    "exit codes: 0 done; 64 bad usage; 65 bad input data; 66 input cannot be\n"
+    "opened; 70 internal error; 71 system failure; 73 output cannot be\n"
+    "created; 74 output write failed; 1 some work failed (evaluate)\n";
 
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::fputs(kUsage, stderr);
-    return 2;
+    return d2tsc::kExitUsage;
   }
   // Every command frees and reallocates per-item buffers in its loops.
   d2tsc::ConfigureProcessMemory();
   const std::string cmd = argv[1];
   const std::vector<std::string> args(argv + 2, argv + argc);
+  auto Guarded = [&](int (*command)(const std::vector<std::string>&)) {
+    return d2tsc::RunCommandGuarded(cmd, [&] { return command(args); });
+  };
   if (cmd == "--help" || cmd == "-h" || cmd == "help") {
     std::fputs(kUsage, stdout);
     return 0;
@@ -65,17 +73,17 @@ int main(int argc, char** argv) {
     std::printf("d2tsc %s\n", D2TSC_VERSION);
     return 0;
   }
-  if (cmd == "infer") return d2tsc::InferCommand(args);
-  if (cmd == "calibrate") return d2tsc::CalibrateCommand(args);
-  if (cmd == "dataset") return d2tsc::DatasetCommand(args);
-  if (cmd == "train") return d2tsc::TrainCommand(args);
-  if (cmd == "evaluate") return d2tsc::EvaluateCommand(args);
-  if (cmd == "synth") return d2tsc::SynthCommand(args);
-  if (cmd == "scenario") return d2tsc::ScenarioCommand(args);
-  if (cmd == "simulate") return d2tsc::SimulateCommand(args);
-  if (cmd == "validate") return d2tsc::ValidateCommand(args);
-  if (cmd == "report") return d2tsc::ReportCommand(args);
+  if (cmd == "infer") return Guarded(d2tsc::InferCommand);
+  if (cmd == "calibrate") return Guarded(d2tsc::CalibrateCommand);
+  if (cmd == "dataset") return Guarded(d2tsc::DatasetCommand);
+  if (cmd == "train") return Guarded(d2tsc::TrainCommand);
+  if (cmd == "evaluate") return Guarded(d2tsc::EvaluateCommand);
+  if (cmd == "synth") return Guarded(d2tsc::SynthCommand);
+  if (cmd == "scenario") return Guarded(d2tsc::ScenarioCommand);
+  if (cmd == "simulate") return Guarded(d2tsc::SimulateCommand);
+  if (cmd == "validate") return Guarded(d2tsc::ValidateCommand);
+  if (cmd == "report") return Guarded(d2tsc::ReportCommand);
   std::fprintf(stderr, "d2tsc: unknown command '%s'\n\n%s", cmd.c_str(),
                kUsage);
-  return 2;
+  return d2tsc::kExitUsage;
 }

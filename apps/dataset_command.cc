@@ -55,7 +55,7 @@ int DatasetCommand(const std::vector<std::string>& args) {
           },
           &exit_code))
     return exit_code;
-  try {
+  {
     OfflineDataset d;
     OfflineDatasetSummary summary;
     for (size_t i = 0; i < data.size(); ++i) {
@@ -80,9 +80,6 @@ int DatasetCommand(const std::vector<std::string>& args) {
               << summary.ToString() << "; state " << d.state_size
               << " features, action " << d.action_size << "; out " << out_dir
               << "\n";
-  } catch (const InputError& e) {
-    std::cerr << "d2tsc dataset: " << e.what() << "\n";
-    return 1;
   }
   return 0;
 }

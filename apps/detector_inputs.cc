@@ -41,7 +41,11 @@ po::options_description DetectorInputs::CheckOptions() {
       "reject flows above this rate, veh/s per lane")(
       "timing-tolerance",
       po::value(&log.timing_tolerance_s)->default_value(0.5),
-      "tolerance for greens adding up to the cycle and cycle continuity, s");
+      "tolerance for greens adding up to the cycle and cycle continuity, s")(
+      "max-rejected-share",
+      po::value(&log.max_rejected_share)->default_value(0.5),
+      "stop (exit 65) when a file has a larger share of its rows rejected: "
+      "most rows rejected is an export mistake");
   return checks;
 }
 
@@ -69,6 +73,12 @@ LoadedDetectorData LoadDetectorData(const DetectorInputs& in) {
   d.cycles = BuildLaneCycles(d.intersection, d.log, in.log.timing_tolerance_s,
                              &d.lane_cycle_summary);
   return d;
+}
+
+std::vector<std::string> DetectorInputs::Paths() const {
+  std::vector<std::string> p = {intersection, counts, flows, timing};
+  if (!fd.empty()) p.push_back(fd);
+  return p;
 }
 
 }  // namespace d2tsc

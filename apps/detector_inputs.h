@@ -27,6 +27,8 @@ struct DetectorInputs {
   boost::program_options::options_description InputOptions();
   // The row checks (count capacity factor, max flow, timing tolerance).
   boost::program_options::options_description CheckOptions();
+  // The files given (for run.json).
+  std::vector<std::string> Paths() const;
 };
 
 // What Load read.

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "apps/commands.h"
+#include "apps/exit_codes.h"
 #include "apps/program_options_util.h"
 #include "estimation/inference/parallel_for.h"
 #include "estimation/io/csv_reader.h"
@@ -104,7 +105,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
       if (day == days.front() && !names.insert(name).second) {
         std::cerr << "d2tsc evaluate: --policy: two policies are named " << name
                   << " (after their directories); rename one\n";
-        return 1;
+        return kExitUsage;
       }
       runs.push_back({name, "--policy " + p, day,
                       out_dir + "/" + name + "/day" + std::to_string(day)});
@@ -127,7 +128,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
     const int status = std::system(cmd.str().c_str());
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   });
-  try {
+  {
     int failed = 0;
     for (Run& r : runs) {
       if (r.exit_code != 0) {
@@ -186,9 +187,6 @@ int EvaluateCommand(const std::vector<std::string>& args) {
                 << ds << std::setw(14) << qm << std::setw(12) << qs << "\n";
     }
     if (failed > 0) return 1;
-  } catch (const InputError& e) {
-    std::cerr << "d2tsc evaluate: " << e.what() << "\n";
-    return 1;
   }
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "apps/commands.h"
+#include "estimation/io/run_record.h"
 #include "apps/detector_inputs.h"
 #include "apps/program_options_util.h"
 #include "apps/progress_bar.h"
@@ -28,12 +29,17 @@ int InferCommand(const std::vector<std::string>& args) {
   std::string model_name = "newell";
   std::string kernel = "auto";
   bool fixed_kernel = false;
+  bool allow_empty = false;
   std::string ceres_solver = "tiny";
   po::options_description io = in.InputOptions();
   io.add_options()(
       "out", po::value(&out_dir)->required(),
       "output directory (created): lane_cycles.csv, rewards.csv, rejects.csv, "
-      "gp_kernels.csv (newell model)");
+      "gp_kernels.csv (newell model), and run.json last, when all are "
+      "complete; a rerun replaces an earlier run's files")(
+      "allow-empty", po::bool_switch(&allow_empty),
+      "write the outputs even when no lane-cycle could be fitted (by "
+      "default that is a data error, exit 65)");
   po::options_description sampler("Sampler");
   sampler.add_options()("chains",
                         po::value(&o.fit.sampler.chains)->default_value(4),
@@ -155,9 +161,15 @@ int InferCommand(const std::vector<std::string>& args) {
           &exit_code))
     return exit_code;
 
-  try {
-    const std::string header =
-        ProvenanceHeader("infer", EffectiveOptions(vm, {"help"}));
+  {
+    const std::vector<std::string> effective = EffectiveOptions(vm, {"help"});
+    const std::string header = ProvenanceHeader("infer", effective);
+    // An unusable --out stops the run before the fit, and a rerun first
+    // removes the earlier run's results.
+    RunRecord run("infer", out_dir, effective,
+                  {"lane_cycles.csv", "rewards.csv", "gp_kernels.csv",
+                   "rejects.csv"});
+    for (const std::string& p : in.Paths()) run.AddInput(p);
     const LoadedDetectorData d = LoadDetectorData(in);
     const Intersection& x = d.intersection;
     const std::vector<LaneCycle>& cycles = d.cycles;
@@ -165,21 +177,26 @@ int InferCommand(const std::vector<std::string>& args) {
     const RewardInferenceResult r = InferRewards(
         x, cycles, o, [&](int done, int total) { bar.Update(done, total); });
     bar.Finish();
-    std::filesystem::create_directories(out_dir);
+    // The rejects first: they explain a run that then stops for want of
+    // fitted lane-cycles.
+    d.rejects.WriteCsv(out_dir + "/rejects.csv", header);
+    if (r.summary.fitted == 0 && !allow_empty)
+      throw InputError(in.counts, 0, "", "",
+                       "no lane-cycle could be fitted (" + d.RowsLine() +
+                           "; " + r.summary.ToString() +
+                           "); see " + out_dir +
+                           "/rejects.csv, or pass --allow-empty");
     WriteLaneCyclesCsv(out_dir + "/lane_cycles.csv", header, x, cycles,
                        r.estimates, o.model == QueueModelKind::kNewell);
     WriteRewardsCsv(out_dir + "/rewards.csv", header, r.rewards);
     if (!r.kernels.empty())
       WriteGpKernelsCsv(out_dir + "/gp_kernels.csv", header, x, r.kernels);
-    d.rejects.WriteCsv(out_dir + "/rejects.csv", header);
+    run.Finish();
     std::cerr << d.read.ToString();
     std::cout << "d2tsc infer: " << d.RowsLine() << "; " << r.summary.ToString()
               << "; flow splits by time share "
               << d.lane_cycle_summary.fallback_intervals << "; out " << out_dir
               << "\n";
-  } catch (const InputError& e) {
-    std::cerr << "d2tsc infer: " << e.what() << "\n";
-    return 1;
   }
   return 0;
 }

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "apps/commands.h"
+#include "apps/exit_codes.h"
 
 namespace d2tsc {
 
@@ -50,7 +51,7 @@ bool ParseCommandLine(const std::string& command,
   } catch (const std::exception& e) {
     std::cerr << "d2tsc " << command << ": " << e.what() << "\n\n"
               << all << "\n";
-    *exit_code = 2;
+    *exit_code = kExitUsage;
     return false;
   }
   return true;

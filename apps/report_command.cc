@@ -50,7 +50,7 @@ int ReportCommand(const std::vector<std::string>& args) {
   if (!ParseCommandLine(
           "report", all, args, &vm, [&] { o.Validate(); }, &exit_code))
     return exit_code;
-  try {
+  {
     const ValidationResult r = ValidateEstimates(estimates, truth, v);
     if (!calibration.empty())
       o.extra_sections.push_back(FdCalibrationSection(
@@ -60,9 +60,6 @@ int ReportCommand(const std::vector<std::string>& args) {
       std::filesystem::create_directories(p.parent_path());
     WriteAuditReport(out, r, truth, o);
     std::cout << "d2tsc report: " << out << "\n";
-  } catch (const InputError& e) {
-    std::cerr << "d2tsc report: " << e.what() << "\n";
-    return 1;
   }
   return 0;
 }

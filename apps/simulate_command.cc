@@ -4,6 +4,8 @@
 #include <iostream>
 
 #include "apps/commands.h"
+#include "apps/exit_codes.h"
+#include <libsumo/libsumo.h>
 #include "apps/program_options_util.h"
 #include "estimation/io/input_error.h"
 #include "rl/policy_controller.h"
@@ -36,9 +38,9 @@ int ScenarioCommand(const std::vector<std::string>& args) {
     return exit_code;
   try {
     BuildScenario(o, out_dir);
-  } catch (const std::exception& e) {
+  } catch (const std::runtime_error& e) {  // netconvert failed
     std::cerr << "d2tsc scenario: " << e.what() << "\n";
-    return 1;
+    return kExitOsError;
   }
   std::cout << "d2tsc scenario: " << out_dir << "/net.net.xml, " << out_dir
             << "/intersection.json\n";
@@ -105,9 +107,9 @@ int SimulateCommand(const std::vector<std::string>& args) {
               << ", total delay " << s.total_delay_veh_s
               << " veh s, total queue " << s.total_queue_m << " m, "
               << s.seconds << " s -> " << out_dir << "\n";
-  } catch (const std::exception& e) {
-    std::cerr << "d2tsc simulate: " << e.what() << "\n";
-    return 1;
+  } catch (const libsumo::TraCIException& e) {
+    std::cerr << "d2tsc simulate: SUMO: " << e.what() << "\n";
+    return kExitDataError;
   }
   return 0;
 }

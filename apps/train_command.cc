@@ -89,7 +89,7 @@ int TrainCommand(const std::vector<std::string>& args) {
           },
           &exit_code))
     return exit_code;
-  try {
+  {
     const OfflineDataset d = ReadOfflineDataset(dataset_dir);
     OfflineLearner learner(d, c);
     if (resume && std::filesystem::exists(out_dir + "/trainer_state.json")) {
@@ -153,12 +153,6 @@ int TrainCommand(const std::vector<std::string>& args) {
               << learner.step() - first << " steps in " << seconds << " s ("
               << (learner.step() - first) / std::max(seconds, 1e-9)
               << " steps/s); checkpoint " << out_dir << "\n";
-  } catch (const InputError& e) {
-    std::cerr << "d2tsc train: " << e.what() << "\n";
-    return 1;
-  } catch (const OptionError& e) {
-    std::cerr << "d2tsc train: " << e.what() << "\n";
-    return 2;
   }
   return 0;
 }

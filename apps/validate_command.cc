@@ -59,7 +59,7 @@ int ValidateCommand(const std::vector<std::string>& args) {
           },
           &exit_code))
     return exit_code;
-  try {
+  {
     if (estimates.size() != truth.size())
       throw InputError("--estimates/--truth", 0, "", "",
                        "give one --truth directory per --estimates directory");
@@ -76,9 +76,6 @@ int ValidateCommand(const std::vector<std::string>& args) {
         out_dir + "/metrics.csv",
         ProvenanceHeader("validate", EffectiveOptions(vm, {"help"})), r);
     std::cout << MetricsTable(r);
-  } catch (const InputError& e) {
-    std::cerr << "d2tsc validate: " << e.what() << "\n";
-    return 1;
   }
   return 0;
 }

@@ -10,9 +10,12 @@ add_library(d2tsc_estimation
   io/csv_reader.cc
   io/detector_log.cc
   io/estimate_writer.cc
+  io/export_checks.cc
   io/input_error.cc
   io/intersection.cc
+  io/output_file.cc
   io/reject_log.cc
+  io/run_record.cc
   cycles/lane_cycle.cc
   model/gp_likelihood.cc
   model/shockwave.cc

@@ -80,7 +80,8 @@ std::string Field(std::string s) {
 
 void WriteFdCalibrationCsv(const std::string& path, const std::string& header,
                            const FdCalibrationResult& result) {
-  std::ofstream out = OpenOutputFile(path);
+  OutputFile file(path);
+  std::ostream& out = file.stream();
   out << header
       << "# jam spacing m/veh, starting-wave time s, free speed m/s; sd and "
          "q05/q95 from the bootstrap over cycles (thetas held); capacity = "
@@ -105,6 +106,7 @@ void WriteFdCalibrationCsv(const std::string& path, const std::string& header,
         << r.ceres_failures << "," << r.nlopt_failures << "," << Field(r.note)
         << "\n";
   }
+  file.Commit();
 }
 
 std::vector<LaneFdCalibration> ReadFdCalibrationCsv(const std::string& path) {

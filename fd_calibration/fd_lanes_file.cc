@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "estimation/io/input_error.h"
+#include "estimation/io/output_file.h"
 
 namespace d2tsc {
 
@@ -27,9 +28,9 @@ void WriteFdLanesJson(const std::string& path, const std::string& provenance,
                      {"calibrated", calibrated}});
   }
   const json doc = {{"provenance", provenance}, {"lanes", lanes}};
-  std::ofstream out(path);
+  OutputFile out(path);
   out << doc.dump(2) << "\n";
-  if (!out) throw InputError(path, 0, "", "", "cannot write");
+  out.Commit();
 }
 
 int ApplyFdLanesJson(const std::string& path, Intersection* x) {

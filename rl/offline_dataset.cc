@@ -178,7 +178,8 @@ void WriteOfflineDataset(const std::string& dir, const std::string& header,
                          const OfflineDataset& d) {
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/transitions.csv";
-  std::ofstream out = OpenOutputFile(path);
+  OutputFile file(path);
+  std::ostream& out = file.stream();
   out << header
       << "# one row per 5-min decision: state s_*, normalised action a_* "
          "(cycle in [0,1], green shares on the simplex), reward = -(the "
@@ -207,6 +208,7 @@ void WriteOfflineDataset(const std::string& dir, const std::string& header,
       {"state_sd", d.state_sd},           {"reward_mean", d.reward_mean},
       {"reward_sd", d.reward_sd},         {"transitions", d.size()}};
   std::ofstream(dir + "/dataset.json") << meta.dump(2) << "\n";
+  file.Commit();
 }
 
 OfflineDataset ReadOfflineDataset(const std::string& dir) {

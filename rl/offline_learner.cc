@@ -551,7 +551,11 @@ void WriteNormalisation(const std::string& dir, const Normaliser& norm, int S,
   const json j = {{"state_names", state_names}, {"state_mean", norm.mean},
                   {"state_sd", norm.sd},        {"state_size", S},
                   {"action_size", A},           {"phase_pooling", ppl}};
-  OpenOutputFile(dir + "/normalisation.json") << j.dump(2) << "\n";
+  {
+    OutputFile f(dir + "/normalisation.json");
+    f << j.dump(2) << "\n";
+    f.Commit();
+  }
 }
 
 // The policy's action for one state: the Gaussian's mean, mapped to a plan.
@@ -581,7 +585,11 @@ json ReadJson(const std::string& path) {
 void OfflineLearner::Save(const std::string& dir) const {
   Impl& m = *impl_;
   std::filesystem::create_directories(dir);
-  OpenOutputFile(dir + "/config.json") << m.cfg.ToJson();
+  {
+    OutputFile f(dir + "/config.json");
+    f << m.cfg.ToJson();
+    f.Commit();
+  }
   WriteNormalisation(dir, m.norm, m.S, m.A, m.ppl, m.state_names);
   for (auto& [name, net] : m.Networks())
     torch::save(*net, dir + "/" + name + ".pt");
@@ -590,7 +598,11 @@ void OfflineLearner::Save(const std::string& dir) const {
   std::ostringstream rng;
   rng << m.rng;
   const json state = {{"step", m.step}, {"rng", rng.str()}};
-  OpenOutputFile(dir + "/trainer_state.json") << state.dump(2) << "\n";
+  {
+    OutputFile f(dir + "/trainer_state.json");
+    f << state.dump(2) << "\n";
+    f.Commit();
+  }
 }
 
 void OfflineLearner::Load(const std::string& dir) {

@@ -84,7 +84,7 @@ TEST(CalibrateEndToEnd, RecoversSumoJamSpacingAndFeedsInfer) {
   EXPECT_EQ(RunD2tsc("infer " + InferInputs(d + "/day") + " --fd " + d +
                          "/bad.json --out " + d + "/est2",
                      d + "/bad.log"),
-            1);
+            65);  // data error
   EXPECT_NE(Slurp(d + "/bad.log").find("/lanes/0/id"), std::string::npos)
       << Slurp(d + "/bad.log");
 }

@@ -195,7 +195,7 @@ TEST_F(InferEndToEnd, BadRowsAreRejectedAndStructuralErrorsStop) {
   std::ofstream(bad + "/counts.csv", std::ios::app) << "oops,N_L,1\n";
   EXPECT_EQ(RunD2tsc("infer " + InferInputs(bad) + " --out " + bad + "/out2",
                      bad + "/run2.log"),
-            1);
+            65);  // data error
   const std::string err = Slurp(bad + "/run2.log");
   EXPECT_NE(err.find("counts.csv:"), std::string::npos) << err;
   EXPECT_NE(err.find("column time_s"), std::string::npos) << err;
@@ -213,7 +213,7 @@ TEST_F(InferEndToEnd, HelpExplainsOptionsWithUnitsAndDefaults) {
   EXPECT_EQ(RunD2tsc("infer --chains 0 --intersection a --counts b --flows c "
                      "--timing d --out e",
                      dir_ + "/bad_opt.log"),
-            2);
+            64);  // usage
   EXPECT_NE(Slurp(dir_ + "/bad_opt.log").find("chains"), std::string::npos);
 }
 
@@ -267,7 +267,7 @@ TEST(InferMethods, CeresAndBothRunAndReportTheOptimum) {
   EXPECT_LT(disagree, rows / 2);
   EXPECT_EQ(RunD2tsc("infer " + in + " --method nuts --out " + dir + "/x",
                      dir + "/x.log"),
-            2);
+            64);  // usage
 }
 
 }  // namespace

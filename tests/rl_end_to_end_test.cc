@@ -193,7 +193,7 @@ TEST_F(RlEndToEnd, AMissingPolicyIsAClearError) {
                          "/scenario --day 3 --hours 0.1 --policy " + dir_ +
                          "/no_such_policy --out " + dir_ + "/missing",
                      log),
-            1);
+            66);  // an input that cannot be opened
   EXPECT_NE(Slurp(log).find("no_such_policy"), std::string::npos) << Slurp(log);
 }
 
@@ -203,7 +203,7 @@ TEST_F(RlEndToEnd, TwoPoliciesWithOneNameAreAnError) {
                          "/other/policy_sql/ --scenario " + dir_ +
                          "/scenario --days 3 --out " + dir_ + "/same_name",
                      log),
-            1);
+            64);  // usage
   EXPECT_NE(Slurp(log).find("two policies are named policy_sql"),
             std::string::npos)
       << Slurp(log);

@@ -37,14 +37,92 @@ bool Skippable(const std::string& line) {
 
 CsvReader::CsvReader(const std::string& path) : path_(path), in_(path) {
   if (!in_) throw InputError(path, 0, "", "", "cannot open file");
+  if (!ReadRecord())
+    throw InputError(path, line_, "", "", "file has no header line");
+  header_line_ = record_line_;
+  for (std::string_view f : fields_) header_.emplace_back(f);
+}
+
+bool CsvReader::ReadRecord() {
   while (std::getline(in_, buffer_)) {
     ++line_;
+    if (line_ == 1 && buffer_.rfind("\xEF\xBB\xBF", 0) == 0)
+      buffer_.erase(0, 3);  // a UTF-8 byte-order mark
     if (!buffer_.empty() && buffer_.back() == '\r') buffer_.pop_back();
     if (Skippable(buffer_)) continue;
-    for (std::string_view f : Split(buffer_)) header_.emplace_back(f);
-    return;
+    record_line_ = line_;
+    if (buffer_.find('"') == std::string::npos)
+      fields_ = Split(buffer_);
+    else
+      SplitQuoted();
+    return true;
   }
-  throw InputError(path, line_, "", "", "file has no header line");
+  return false;
+}
+
+void CsvReader::SplitQuoted() {
+  // Offsets into unquoted_ first, views after: unquoted_ may reallocate.
+  std::vector<std::pair<size_t, size_t>> spans;
+  unquoted_.clear();
+  size_t i = 0;
+  while (true) {
+    while (i < buffer_.size() && (buffer_[i] == ' ' || buffer_[i] == '\t'))
+      ++i;
+    const size_t begin = unquoted_.size();
+    if (i < buffer_.size() && buffer_[i] == '"') {
+      ++i;
+      while (true) {
+        if (i == buffer_.size()) {
+          // The quoted field goes on over a line break.
+          std::string next;
+          if (!std::getline(in_, next))
+            throw InputError(path_, record_line_, "", "",
+                             "unterminated quoted field (a '\"' opened on "
+                             "this line is never closed)");
+          ++line_;
+          if (!next.empty() && next.back() == '\r') next.pop_back();
+          unquoted_ += '\n';
+          buffer_ += '\n';
+          buffer_ += next;
+          ++i;
+          continue;
+        }
+        if (buffer_[i] == '"') {
+          if (i + 1 < buffer_.size() && buffer_[i + 1] == '"') {
+            unquoted_ += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        unquoted_ += buffer_[i++];
+      }
+      spans.push_back({begin, unquoted_.size() - begin});
+      while (i < buffer_.size() && buffer_[i] != ',') {
+        if (buffer_[i] != ' ' && buffer_[i] != '\t')
+          throw InputError(path_, record_line_, "", buffer_.substr(i, 20),
+                           "text after a closing quote; a '\"' inside a "
+                           "quoted field is written '\"\"'");
+        ++i;
+      }
+    } else {
+      const size_t comma = buffer_.find(',', i);
+      std::string_view f(buffer_.data() + i,
+                         (comma == std::string::npos ? buffer_.size() : comma) -
+                             i);
+      while (!f.empty() && (f.back() == ' ' || f.back() == '\t'))
+        f.remove_suffix(1);
+      unquoted_.append(f);
+      spans.push_back({begin, f.size()});
+      i = comma == std::string::npos ? buffer_.size() : comma;
+    }
+    if (i >= buffer_.size()) break;
+    ++i;  // the comma
+  }
+  fields_.clear();
+  for (const auto& [b, n] : spans)
+    fields_.emplace_back(unquoted_.data() + b, n);
 }
 
 void CsvReader::RequireHeader(const std::vector<std::string>& expected) const {
@@ -53,7 +131,7 @@ void CsvReader::RequireHeader(const std::vector<std::string>& expected) const {
     const std::string want = i < expected.size() ? expected[i] : "";
     if (got != want)
       throw InputError(
-          path_, line_, std::to_string(i + 1), got,
+          path_, header_line_, std::to_string(i + 1), got,
           "header must be '" +
               [&] {
                 std::string s;
@@ -75,22 +153,17 @@ bool CsvReader::HasColumn(const std::string& name) const {
 int CsvReader::ColumnIndex(const std::string& name) const {
   for (size_t i = 0; i < header_.size(); ++i)
     if (header_[i] == name) return static_cast<int>(i);
-  throw InputError(path_, 1, name, "", "missing column '" + name + "'");
+  throw InputError(path_, header_line_, name, "",
+                   "missing column '" + name + "' in the header");
 }
 
 bool CsvReader::Next() {
-  while (std::getline(in_, buffer_)) {
-    ++line_;
-    if (!buffer_.empty() && buffer_.back() == '\r') buffer_.pop_back();
-    if (Skippable(buffer_)) continue;
-    fields_ = Split(buffer_);
-    if (fields_.size() != header_.size())
-      throw InputError(path_, line_, "", buffer_,
-                       "expected " + std::to_string(header_.size()) +
-                           " fields, found " + std::to_string(fields_.size()));
-    return true;
-  }
-  return false;
+  if (!ReadRecord()) return false;
+  if (fields_.size() != header_.size())
+    throw InputError(path_, record_line_, "", buffer_,
+                     "expected " + std::to_string(header_.size()) +
+                         " fields, found " + std::to_string(fields_.size()));
+  return true;
 }
 
 double CsvReader::Number(int i) const {
@@ -99,7 +172,7 @@ double CsvReader::Number(int i) const {
   const char* end = f.data() + f.size();
   auto [ptr, ec] = std::from_chars(f.data(), end, v);
   if (f.empty() || ec != std::errc() || ptr != end || !std::isfinite(v))
-    throw InputError(path_, line_, header_[i], std::string(f),
+    throw InputError(path_, record_line_, header_[i], std::string(f),
                      "expected a finite number");
   return v;
 }

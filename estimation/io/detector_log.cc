@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "estimation/io/csv_reader.h"
+#include "estimation/io/export_checks.h"
 #include "estimation/io/input_error.h"
 
 namespace d2tsc {
@@ -33,6 +34,8 @@ void DetectorLogOptions::Validate() const {
   if (!(timing_tolerance_s >= 0.0))
     throw OptionError("timing_tolerance_s", "must be non-negative");
   if (!(gap_factor > 1.0)) throw OptionError("gap_factor", "must exceed 1");
+  if (!(max_rejected_share >= 0.0 && max_rejected_share <= 1.0))
+    throw OptionError("max_rejected_share", "must be in [0, 1]");
 }
 
 std::string DetectorLogSummary::ToString() const {
@@ -214,6 +217,18 @@ void ReadTiming(const Intersection& x, const std::string& path,
           at + "cycle=" + Num(c.cycle_s) + " min green=" + Num(min_green));
       continue;
     }
+    const TimingLimits& lim = x.limits;
+    if (c.cycle_s > lim.max_cycle_s + o.timing_tolerance_s ||
+        c.cycle_s < lim.min_cycle_s - o.timing_tolerance_s ||
+        min_green < lim.min_green_s - o.timing_tolerance_s) {
+      rejects->Add(path, c.line, RejectReason::kOutsideTimingLimits,
+                   at + "cycle=" + Num(c.cycle_s) + " min green=" +
+                       Num(min_green) + " outside intersection.json's limits "
+                       "(cycle " + Num(lim.min_cycle_s) + "-" +
+                       Num(lim.max_cycle_s) + " s, green >= " +
+                       Num(lim.min_green_s) + " s)");
+      continue;
+    }
     if (std::abs(total - c.cycle_s) > o.timing_tolerance_s) {
       rejects->Add(path, c.line, RejectReason::kGreensDoNotAddUp,
                    at + "greens+yellows+all-reds=" + Num(total) +
@@ -264,6 +279,8 @@ DetectorLog ReadDetectorLog(const Intersection& intersection,
   ReadTiming(intersection, timing_path, options, &log, rejects,
              &summary->timing);
   summary->gaps = rejects->gaps() - gaps_before;
+  if (options.check_export)
+    CheckDetectorExport(intersection, log, *summary, *rejects, options);
   return log;
 }
 

@@ -61,6 +61,12 @@ struct DetectorLogOptions {
   // A step between kept count samples above gap_factor * count_interval_s is
   // recorded as a gap.
   double gap_factor = 1.5;
+  // A file with a larger share of its rows rejected stops the run
+  // (estimation/io/export_checks.h): most rows rejected is an export
+  // mistake, not noise.
+  double max_rejected_share = 0.5;
+  // Run the export checks (estimation/io/export_checks.h) after reading.
+  bool check_export = true;
 
   // Throws OptionError naming the first invalid field.
   void Validate() const;

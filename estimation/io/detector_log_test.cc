@@ -23,8 +23,10 @@ class DetectorLogTest : public ::testing::Test {
   DetectorLog Read(const std::string& counts, const std::string& flows,
                    const std::string& timing) {
     summary_ = {};
-    return ReadDetectorLog(x_, counts, flows, timing, DetectorLogOptions{},
-                           &rejects_, &summary_);
+    // Row checks only: these files are mostly bad rows on purpose.
+    DetectorLogOptions o;
+    o.check_export = false;
+    return ReadDetectorLog(x_, counts, flows, timing, o, &rejects_, &summary_);
   }
   std::string dir_, flows_, timing_;
   Intersection x_;

@@ -22,9 +22,9 @@ namespace {
 
 using Columns = std::vector<std::pair<std::string, std::string>>;
 
-std::ofstream Open(const std::string& path, const std::string& header,
-                   const Columns& columns) {
-  std::ofstream out = OpenOutputFile(path);
+OutputFile Open(const std::string& path, const std::string& header,
+                const Columns& columns) {
+  OutputFile out(path);
   out << header;
   for (const auto& [name, doc] : columns)
     out << "# " << name << ": " << doc << "\n";
@@ -117,7 +117,8 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
   cols.push_back(
       {"ceres_termination", "Ceres termination type of the best start"});
   cols.push_back({"ceres_iterations", "Ceres iterations of the best start"});
-  std::ofstream out = Open(path, header, cols);
+  OutputFile file = Open(path, header, cols);
+  std::ostream& out = file.stream();
   for (size_t i = 0; i < cycles.size(); ++i) {
     const LaneCycle& c = cycles[i];
     const LaneCycleEstimate& e = estimates[i];
@@ -150,6 +151,7 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
         << (e.has_ceres ? e.ceres_termination : "") << ','
         << (e.has_ceres ? e.ceres_iterations : 0) << '\n';
   }
+  file.Commit();
 }
 
 void WriteGpKernelsCsv(const std::string& path, const std::string& header,
@@ -167,7 +169,8 @@ void WriteGpKernelsCsv(const std::string& path, const std::string& header,
       {"lane_cycles", "residual vectors used"},
       {"note", "why not learned, or how the search ended"},
   };
-  std::ofstream out = Open(path, header, cols);
+  OutputFile file = Open(path, header, cols);
+  std::ostream& out = file.stream();
   for (const LaneKernel& k : kernels) {
     const GpKernelOptions& g = k.fit.kernel;
     out << x.lanes[k.lane].id << ','
@@ -178,6 +181,7 @@ void WriteGpKernelsCsv(const std::string& path, const std::string& header,
         << FormatNumber(k.fit.start_log_likelihood) << ','
         << k.fit.residual_sets << ',' << k.fit.note << '\n';
   }
+  file.Commit();
 }
 
 void WriteRewardsCsv(const std::string& path, const std::string& header,
@@ -195,7 +199,8 @@ void WriteRewardsCsv(const std::string& path, const std::string& header,
   AddSummaryColumns(&cols, "reward_flow_weighted",
                     "the paper's reward sum(d x^f)/sum(x^f), veh s");
   AddSummaryColumns(&cols, "delay_per_vehicle_s", "sum(d)/sum(x^f), s/veh");
-  std::ofstream out = Open(path, header, cols);
+  OutputFile file = Open(path, header, cols);
+  std::ostream& out = file.stream();
   for (const IntervalReward& r : rewards) {
     out << FormatNumber(r.interval_start_s) << ',' << r.lane_cycles << ','
         << r.fitted << ',' << r.flagged << ',' << FormatNumber(r.flow_veh);
@@ -204,6 +209,7 @@ void WriteRewardsCsv(const std::string& path, const std::string& header,
     PutSummary(out, r.delay_per_vehicle_s);
     out << '\n';
   }
+  file.Commit();
 }
 
 }  // namespace d2tsc

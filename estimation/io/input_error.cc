@@ -1,7 +1,29 @@
 #include "estimation/io/input_error.h"
 
+#include <cstdio>
+
 namespace d2tsc {
 namespace {
+
+// The offending value as the user can read it: control bytes escaped, and
+// cut to a readable length (a whole 8 MiB field is no help).
+std::string Printable(const std::string& v) {
+  constexpr size_t kMax = 80;
+  std::string out;
+  for (size_t i = 0; i < v.size() && i < kMax; ++i) {
+    const unsigned char c = static_cast<unsigned char>(v[i]);
+    if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (v.size() > kMax)
+    out += "... (" + std::to_string(v.size()) + " bytes in all)";
+  return out;
+}
 
 std::string Format(const std::string& file, int line, const std::string& column,
                    const std::string& value, const std::string& message) {
@@ -9,7 +31,8 @@ std::string Format(const std::string& file, int line, const std::string& column,
   if (line > 0) out.append(":").append(std::to_string(line));
   if (!column.empty()) out.append(": column ").append(column);
   out.append(": ").append(message);
-  if (!value.empty()) out.append(" (value '").append(value).append("')");
+  if (!value.empty())
+    out.append(" (value '").append(Printable(value)).append("')");
   return out;
 }
 

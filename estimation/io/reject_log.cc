@@ -27,6 +27,8 @@ const char* RejectReasonName(RejectReason reason) {
       return "greens_do_not_add_up";
     case RejectReason::kNonPositiveDuration:
       return "non_positive_duration";
+    case RejectReason::kOutsideTimingLimits:
+      return "outside_timing_limits";
     case RejectReason::kOverlap:
       return "overlap";
     case RejectReason::kGap:
@@ -58,7 +60,8 @@ std::map<std::string, int> RejectLog::CountByReason() const {
 
 void RejectLog::WriteCsv(const std::string& path,
                          const std::string& header) const {
-  std::ofstream out = OpenOutputFile(path);
+  OutputFile file(path);
+  std::ostream& out = file.stream();
   out << header;
   out << "# one row per input row set aside (or per gap between kept rows)\n"
          "# file: input file; line: its line (for a gap, the row after it);\n"
@@ -71,6 +74,7 @@ void RejectLog::WriteCsv(const std::string& path,
     out << r.file << ',' << r.line << ',' << RejectReasonName(r.reason) << ','
         << detail << '\n';
   }
+  file.Commit();
 }
 
 }  // namespace d2tsc

@@ -20,6 +20,7 @@ enum class RejectReason {
   kUnsortedTime,         // timestamp earlier than the lane's previous row
   kGreensDoNotAddUp,     // sum of greens + yellows + all-reds != cycle
   kNonPositiveDuration,  // zero or negative cycle or green
+  kOutsideTimingLimits,  // cycle or green outside intersection.json's limits
   kOverlap,              // cycle or interval starts before the previous ended
   kGap,                  // missing samples/intervals/cycles between rows
 };

@@ -275,8 +275,10 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
   CycleSection(o, r, truth_dir, opt);
   FlaggedSection(o, r, opt.max_flagged_rows);
   for (const std::string& section : opt.extra_sections) o << section;
-  std::ofstream out = OpenOutputFile(path);
+  OutputFile file(path);
+  std::ostream& out = file.stream();
   out << HtmlReportPage("D2TSC audit report", o.str());
+  file.Commit();
 }
 
 std::string HtmlReportPage(const std::string& title, const std::string& body) {

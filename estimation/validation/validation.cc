@@ -331,7 +331,8 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
 
 void WriteMetricsCsv(const std::string& path, const std::string& header,
                      const ValidationResult& r) {
-  std::ofstream out = OpenOutputFile(path);
+  OutputFile file(path);
+  std::ostream& out = file.stream();
   out << header
       << "# one row per (scope, group, quantity, estimator); regimes from the "
          "truth: lane_end = the queue reached the lane's upstream end (its "
@@ -354,6 +355,7 @@ void WriteMetricsCsv(const std::string& path, const std::string& header,
         << m.m.mape_n << ',' << FormatNumber(m.m.mape) << ','
         << FormatNumber(m.m.cover50) << ',' << FormatNumber(m.m.cover90)
         << '\n';
+  file.Commit();
 }
 
 std::string MetricsTable(const ValidationResult& r) {

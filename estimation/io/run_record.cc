@@ -1,0 +1,110 @@
+#include "estimation/io/run_record.h"
+
+#include <boost/crc.hpp>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <utility>
+
+#include "estimation/io/input_error.h"
+#include "estimation/io/output_file.h"
+
+namespace d2tsc {
+namespace {
+
+std::string Iso8601(std::chrono::system_clock::time_point t) {
+  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
+  std::tm tm{};
+  gmtime_r(&tt, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string Hex(std::uint32_t v) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%08x", v);
+  return buf;
+}
+
+}  // namespace
+
+FileDigest DigestFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "", "", "cannot open file");
+  boost::crc_32_type crc;
+  FileDigest d;
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    const std::streamsize n = in.gcount();
+    if (n <= 0) break;
+    crc.process_bytes(buf, static_cast<std::size_t>(n));
+    d.bytes += static_cast<std::uintmax_t>(n);
+    for (std::streamsize i = 0; i < n; ++i) d.lines += buf[i] == '\n';
+  }
+  if (in.bad()) throw InputError(path, 0, "", "", "read failed");
+  d.crc32 = crc.checksum();
+  return d;
+}
+
+RunRecord::RunRecord(std::string command, std::string out_dir,
+                     std::vector<std::string> options,
+                     std::vector<std::string> outputs)
+    : command_(std::move(command)),
+      out_dir_(std::move(out_dir)),
+      options_(std::move(options)),
+      outputs_(std::move(outputs)),
+      started_(std::chrono::system_clock::now()) {
+  PrepareOutputDirectory(out_dir_);
+  std::vector<std::string> stale = outputs_;
+  stale.push_back(kFileName);
+  for (const std::string& name : stale)
+    for (const std::string& p :
+         {out_dir_ + "/" + name, PartialPath(out_dir_ + "/" + name)}) {
+      std::error_code ec;
+      std::filesystem::remove(p, ec);
+      if (ec) throw OutputError(p, "cannot remove the earlier run's file: " +
+                                       ec.message());
+    }
+}
+
+void RunRecord::AddInput(const std::string& path) { inputs_.push_back(path); }
+
+void RunRecord::Finish() {
+  nlohmann::json j;
+  j["command"] = command_;
+  j["version"] = D2TSC_VERSION;
+  j["options"] = options_;
+  j["started"] = Iso8601(started_);
+  const auto now = std::chrono::system_clock::now();
+  j["finished"] = Iso8601(now);
+  j["seconds"] = std::chrono::duration<double>(now - started_).count();
+  j["inputs"] = nlohmann::json::array();
+  for (const std::string& p : inputs_) {
+    const FileDigest d = DigestFile(p);
+    j["inputs"].push_back(
+        {{"path", p}, {"bytes", d.bytes}, {"crc32", Hex(d.crc32)}});
+  }
+  j["outputs"] = nlohmann::json::array();
+  for (const std::string& name : outputs_) {
+    const std::string p = out_dir_ + "/" + name;
+    if (!std::filesystem::exists(p)) {
+      j["outputs"].push_back({{"file", name}, {"written", false}});
+      continue;
+    }
+    const FileDigest d = DigestFile(p);
+    j["outputs"].push_back({{"file", name},
+                            {"written", true},
+                            {"bytes", d.bytes},
+                            {"lines", d.lines},
+                            {"crc32", Hex(d.crc32)}});
+  }
+  OutputFile out(out_dir_ + "/" + kFileName);
+  out << j.dump(2) << "\n";
+  out.Commit();
+}
+
+}  // namespace d2tsc
