@@ -8,6 +8,8 @@
 #include "apps/detector_inputs.h"
 #include "apps/program_options_util.h"
 #include "estimation/io/input_error.h"
+#include "estimation/io/output_file.h"
+#include "estimation/io/run_record.h"
 #include "estimation/report/audit_report.h"
 #include "fd_calibration/calibration_report.h"
 #include "fd_calibration/estimated_thetas.h"
@@ -96,8 +98,13 @@ int CalibrateCommand(const std::vector<std::string>& args) {
           &exit_code))
     return exit_code;
   {
-    const std::string header =
-        ProvenanceHeader("calibrate", EffectiveOptions(vm, {"help"}));
+    const std::vector<std::string> effective = EffectiveOptions(vm, {"help"});
+    const std::string header = ProvenanceHeader("calibrate", effective);
+    RunRecord run("calibrate", out_dir, effective,
+                  {"fd_lanes.json", "fd_calibration.csv", "rejects.csv",
+                   "calibration.html"});
+    for (const std::string& p : in.Paths()) run.AddInput(p);
+    if (!estimates.empty()) run.AddInput(estimates + "/lane_cycles.csv");
     const LoadedDetectorData d = LoadDetectorData(in);
     std::vector<std::optional<Theta>> start;
     int matched = 0;
@@ -106,16 +113,17 @@ int CalibrateCommand(const std::vector<std::string>& args) {
                                   d.intersection, d.cycles, &matched);
     const FdCalibrationResult r = CalibrateFundamentalDiagrams(
         d.intersection, d.cycles, o, estimates.empty() ? nullptr : &start);
-    std::filesystem::create_directories(out_dir);
     WriteFdLanesJson(out_dir + "/fd_lanes.json", header, r);
     WriteFdCalibrationCsv(out_dir + "/fd_calibration.csv", header, r);
     d.rejects.WriteCsv(out_dir + "/rejects.csv", header);
     {
-      std::ofstream html(out_dir + "/calibration.html");
+      OutputFile html(out_dir + "/calibration.html");
       html << HtmlReportPage("D2TSC FD calibration",
                              "<h1>D2TSC fundamental-diagram calibration</h1>" +
                                  FdCalibrationSection(r.lanes));
+      html.Commit();
     }
+    run.Finish();
     std::cerr << d.read.ToString();
     std::cout << "d2tsc calibrate: " << d.RowsLine() << "; lane-cycles "
               << d.cycles.size();

@@ -19,9 +19,9 @@ int RunCommandGuarded(const std::string& name,
     return kExitUsage;
   } catch (const InputError& e) {
     std::cerr << prefix << e.what() << "\n";
-    const bool unopened = e.line() == 0 &&
-                          std::string(e.what()).find("cannot open") !=
-                              std::string::npos;
+    const bool unopened =
+        e.line() == 0 &&
+        std::string(e.what()).find("cannot open") != std::string::npos;
     return unopened ? kExitNoInput : kExitDataError;
   } catch (const OutputError& e) {
     std::cerr << prefix << e.what() << "\n";

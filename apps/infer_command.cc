@@ -6,7 +6,6 @@
 #include <sstream>
 
 #include "apps/commands.h"
-#include "estimation/io/run_record.h"
 #include "apps/detector_inputs.h"
 #include "apps/program_options_util.h"
 #include "apps/progress_bar.h"
@@ -16,6 +15,7 @@
 #include "estimation/io/estimate_writer.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/intersection.h"
+#include "estimation/io/run_record.h"
 
 namespace po = boost::program_options;
 
@@ -166,9 +166,9 @@ int InferCommand(const std::vector<std::string>& args) {
     const std::string header = ProvenanceHeader("infer", effective);
     // An unusable --out stops the run before the fit, and a rerun first
     // removes the earlier run's results.
-    RunRecord run("infer", out_dir, effective,
-                  {"lane_cycles.csv", "rewards.csv", "gp_kernels.csv",
-                   "rejects.csv"});
+    RunRecord run(
+        "infer", out_dir, effective,
+        {"lane_cycles.csv", "rewards.csv", "gp_kernels.csv", "rejects.csv"});
     for (const std::string& p : in.Paths()) run.AddInput(p);
     const LoadedDetectorData d = LoadDetectorData(in);
     const Intersection& x = d.intersection;
@@ -182,9 +182,8 @@ int InferCommand(const std::vector<std::string>& args) {
     d.rejects.WriteCsv(out_dir + "/rejects.csv", header);
     if (r.summary.fitted == 0 && !allow_empty)
       throw InputError(in.counts, 0, "", "",
-                       "no lane-cycle could be fitted (" + d.RowsLine() +
-                           "; " + r.summary.ToString() +
-                           "); see " + out_dir +
+                       "no lane-cycle could be fitted (" + d.RowsLine() + "; " +
+                           r.summary.ToString() + "); see " + out_dir +
                            "/rejects.csv, or pass --allow-empty");
     WriteLaneCyclesCsv(out_dir + "/lane_cycles.csv", header, x, cycles,
                        r.estimates, o.model == QueueModelKind::kNewell);

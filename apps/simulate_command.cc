@@ -1,13 +1,15 @@
 // d2tsc scenario and d2tsc simulate: the SUMO bridge on the command line.
+#include <libsumo/libsumo.h>
+
 #include <boost/program_options.hpp>
 #include <filesystem>
 #include <iostream>
 
 #include "apps/commands.h"
 #include "apps/exit_codes.h"
-#include <libsumo/libsumo.h>
 #include "apps/program_options_util.h"
 #include "estimation/io/input_error.h"
+#include "estimation/io/run_record.h"
 #include "rl/policy_controller.h"
 #include "sumo/closed_loop.h"
 #include "sumo/scenario.h"
@@ -90,9 +92,16 @@ int SimulateCommand(const std::vector<std::string>& args) {
           "simulate", all, args, &vm, [&] { o.Validate(); }, &exit_code))
     return exit_code;
   try {
+    const std::vector<std::string> effective = EffectiveOptions(vm, {"help"});
+    RunRecord run(
+        "simulate", out_dir, effective,
+        {"routes.rou.xml", "intersection.json", "counts.csv", "flows.csv",
+         "timing.csv", "truth_lane_cycles.csv", "truth_intervals.csv",
+         "fixed_plan.add.xml", "policy_decisions.csv"});
+    run.AddInput(scenario + "/net.net.xml");
+    run.AddInput(scenario + "/intersection.json");
     std::unique_ptr<SignalController> learned;
     if (!policy.empty()) {
-      std::filesystem::create_directories(out_dir);
       learned = MakePolicyController(
           policy, ReadIntersection(scenario + "/intersection.json"),
           out_dir + "/policy_decisions.csv");
@@ -100,6 +109,7 @@ int SimulateCommand(const std::vector<std::string>& args) {
     const std::string name = learned ? learned->name() : o.controller;
     const ClosedLoopSummary s =
         RunClosedLoop(scenario, out_dir, o, std::move(learned));
+    run.Finish();
     std::cout << "d2tsc simulate: day " << o.day << " " << name << ": departed "
               << s.departed << ", crossed " << s.crossed
               << ", on approaches at end " << s.on_approach_at_end

@@ -6,6 +6,7 @@
 #include "apps/commands.h"
 #include "apps/program_options_util.h"
 #include "estimation/io/input_error.h"
+#include "estimation/io/run_record.h"
 #include "estimation/validation/validation.h"
 
 namespace po = boost::program_options;
@@ -66,15 +67,19 @@ int ValidateCommand(const std::vector<std::string>& args) {
     if (!labels.empty() && labels.size() != estimates.size())
       throw InputError("--label", 0, "", "",
                        "give one --label per --estimates directory, or none");
+    const std::vector<std::string> effective = EffectiveOptions(vm, {"help"});
+    RunRecord run("validate", out_dir, effective, {"metrics.csv"});
     std::vector<ValidationRun> runs;
-    for (size_t i = 0; i < estimates.size(); ++i)
+    for (size_t i = 0; i < estimates.size(); ++i) {
       runs.push_back(
           {estimates[i], truth[i], labels.empty() ? std::string() : labels[i]});
+      run.AddInput(estimates[i] + "/lane_cycles.csv");
+      run.AddInput(truth[i] + "/truth_lane_cycles.csv");
+    }
     const ValidationResult r = ValidateEstimates(runs, o);
-    std::filesystem::create_directories(out_dir);
-    WriteMetricsCsv(
-        out_dir + "/metrics.csv",
-        ProvenanceHeader("validate", EffectiveOptions(vm, {"help"})), r);
+    WriteMetricsCsv(out_dir + "/metrics.csv",
+                    ProvenanceHeader("validate", effective), r);
+    run.Finish();
     std::cout << MetricsTable(r);
   }
   return 0;

@@ -41,6 +41,7 @@ target_link_libraries(d2tsc_estimation
 
 set(D2TSC_TEST_LIBS d2tsc_estimation)
 d2tsc_add_test(estimation_test
+  io/csv_reader_test.cc
   io/detector_log_test.cc
   io/intersection_test.cc
   cycles/lane_cycle_test.cc

@@ -14,6 +14,7 @@
 #include "estimation/io/estimate_writer.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/intersection.h"
+#include "estimation/io/output_file.h"
 #include "sumo/lane_cycle_truth.h"
 #include "sumo/lane_observer.h"
 #include "sumo/scenario.h"
@@ -144,10 +145,14 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
     }
     add << "  </tlLogic>\n</additional>\n";
   }
-  std::ofstream counts(out_dir + "/counts.csv"), flows(out_dir + "/flows.csv"),
-      timing(out_dir + "/timing.csv"),
-      truth(out_dir + "/truth_lane_cycles.csv"),
-      truth_int(out_dir + "/truth_intervals.csv");
+  // Written whole or not at all: a killed simulation leaves .partial names.
+  OutputFile counts_file(out_dir + "/counts.csv"),
+      flows_file(out_dir + "/flows.csv"), timing_file(out_dir + "/timing.csv"),
+      truth_file(out_dir + "/truth_lane_cycles.csv"),
+      truth_int_file(out_dir + "/truth_intervals.csv");
+  std::ostream &counts = counts_file.stream(), &flows = flows_file.stream(),
+               &timing = timing_file.stream(), &truth = truth_file.stream(),
+               &truth_int = truth_int_file.stream();
   const std::string prov = "# d2tsc " + std::string(D2TSC_VERSION) +
                            " simulate: day " + std::to_string(o.day) +
                            ", seed " + std::to_string(o.seed) +
@@ -363,6 +368,9 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
   }
   summary.on_approach_at_end = static_cast<long>(on_lane.size());
   libsumo::Simulation::close();
+  for (OutputFile* f :
+       {&counts_file, &flows_file, &timing_file, &truth_file, &truth_int_file})
+    f->Commit();
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0)
           .count();

@@ -66,8 +66,7 @@ void CsvReader::SplitQuoted() {
   unquoted_.clear();
   size_t i = 0;
   while (true) {
-    while (i < buffer_.size() && (buffer_[i] == ' ' || buffer_[i] == '\t'))
-      ++i;
+    while (i < buffer_.size() && (buffer_[i] == ' ' || buffer_[i] == '\t')) ++i;
     const size_t begin = unquoted_.size();
     if (i < buffer_.size() && buffer_[i] == '"') {
       ++i;
@@ -108,9 +107,9 @@ void CsvReader::SplitQuoted() {
       }
     } else {
       const size_t comma = buffer_.find(',', i);
-      std::string_view f(buffer_.data() + i,
-                         (comma == std::string::npos ? buffer_.size() : comma) -
-                             i);
+      std::string_view f(
+          buffer_.data() + i,
+          (comma == std::string::npos ? buffer_.size() : comma) - i);
       while (!f.empty() && (f.back() == ' ' || f.back() == '\t'))
         f.remove_suffix(1);
       unquoted_.append(f);

@@ -222,11 +222,12 @@ void ReadTiming(const Intersection& x, const std::string& path,
         c.cycle_s < lim.min_cycle_s - o.timing_tolerance_s ||
         min_green < lim.min_green_s - o.timing_tolerance_s) {
       rejects->Add(path, c.line, RejectReason::kOutsideTimingLimits,
-                   at + "cycle=" + Num(c.cycle_s) + " min green=" +
-                       Num(min_green) + " outside intersection.json's limits "
-                       "(cycle " + Num(lim.min_cycle_s) + "-" +
-                       Num(lim.max_cycle_s) + " s, green >= " +
-                       Num(lim.min_green_s) + " s)");
+                   at + "cycle=" + Num(c.cycle_s) +
+                       " min green=" + Num(min_green) +
+                       " outside intersection.json's limits "
+                       "(cycle " +
+                       Num(lim.min_cycle_s) + "-" + Num(lim.max_cycle_s) +
+                       " s, green >= " + Num(lim.min_green_s) + " s)");
       continue;
     }
     if (std::abs(total - c.cycle_s) > o.timing_tolerance_s) {

@@ -71,8 +71,7 @@ double MedianStep(const std::vector<std::vector<double>>& times) {
 
 void CheckStep(const std::string& file, const char* what, double step,
                double expected, const char* field) {
-  if (std::isnan(step) || std::abs(step - expected) <= 0.25 * expected)
-    return;
+  if (std::isnan(step) || std::abs(step - expected) <= 0.25 * expected) return;
   std::string hint;
   if (std::abs(step / expected - 1000.0) < 250.0)
     hint = ": timestamps in milliseconds? The files use seconds";
@@ -85,8 +84,7 @@ void CheckStep(const std::string& file, const char* what, double step,
 }  // namespace
 
 void CheckDetectorExport(const Intersection& x, const DetectorLog& log,
-                         const DetectorLogSummary& s,
-                         const RejectLog& rejects,
+                         const DetectorLogSummary& s, const RejectLog& rejects,
                          const DetectorLogOptions& o) {
   for (const FileReadSummary* f : {&s.counts, &s.flows, &s.timing})
     CheckRows(*f, rejects, o);
@@ -94,7 +92,8 @@ void CheckDetectorExport(const Intersection& x, const DetectorLog& log,
   for (const auto& c : log.counts) count_times.push_back(c.time_s);
   for (const auto& f : log.flows) {
     flow_times.emplace_back();
-    for (const auto& interval : f) flow_times.back().push_back(interval.start_s);
+    for (const auto& interval : f)
+      flow_times.back().push_back(interval.start_s);
   }
   CheckStep(s.counts.file, "count samples", MedianStep(count_times),
             x.count_interval_s, "count_interval_s");
@@ -104,8 +103,10 @@ void CheckDetectorExport(const Intersection& x, const DetectorLog& log,
   for (size_t l = 0; l < x.lanes.size(); ++l) {
     const bool counts = !log.counts[l].time_s.empty();
     const bool flows = !log.flows[l].empty();
-    if (counts && !flows) no_flows += (no_flows.empty() ? "" : " ") + x.lanes[l].id;
-    if (flows && !counts) no_counts += (no_counts.empty() ? "" : " ") + x.lanes[l].id;
+    if (counts && !flows)
+      no_flows += (no_flows.empty() ? "" : " ") + x.lanes[l].id;
+    if (flows && !counts)
+      no_counts += (no_counts.empty() ? "" : " ") + x.lanes[l].id;
   }
   if (!no_flows.empty())
     throw InputError(s.flows.file, 0, "lane", no_flows,

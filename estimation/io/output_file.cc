@@ -24,10 +24,10 @@ OutputFile::OutputFile(std::string path)
   errno = 0;
   out_.open(partial_, std::ios::out | std::ios::trunc | std::ios::binary);
   if (!out_)
-    throw OutputError(path_,
-                      "cannot create file" +
-                          (errno ? std::string(": ") + Reason(errno) : ""),
-                      true);
+    throw OutputError(
+        path_,
+        "cannot create file" + (errno ? std::string(": ") + Reason(errno) : ""),
+        true);
 }
 
 OutputFile::OutputFile(OutputFile&& o) noexcept
@@ -54,9 +54,9 @@ void OutputFile::Commit() {
   if (!wrote || out_.fail()) {
     std::remove(partial_.c_str());
     committed_ = true;
-    throw OutputError(path_, "write failed" + (write_errno
-                                                   ? ": " + Reason(write_errno)
-                                                   : std::string()));
+    throw OutputError(
+        path_, "write failed" +
+                   (write_errno ? ": " + Reason(write_errno) : std::string()));
   }
   // The data on disk before the name: a crash after the rename cannot leave
   // a complete-looking name over missing blocks.
@@ -75,8 +75,7 @@ void OutputFile::Commit() {
   committed_ = true;
 }
 
-std::ofstream OpenOutputFile(const std::string& path,
-                             std::ios::openmode mode) {
+std::ofstream OpenOutputFile(const std::string& path, std::ios::openmode mode) {
   errno = 0;
   std::ofstream out(path, mode | std::ios::out);
   if (!out)
@@ -91,7 +90,8 @@ void PrepareOutputDirectory(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw OutputError(dir, "cannot create directory: " + ec.message(), true);
+  if (ec)
+    throw OutputError(dir, "cannot create directory: " + ec.message(), true);
   if (!fs::is_directory(dir, ec))
     throw OutputError(dir, "is not a directory", true);
   const std::string probe = dir + "/.d2tsc_write_probe";

@@ -21,7 +21,9 @@ class OutputError : public std::runtime_error {
   // `create`: the path could not be created at all (not a failed write).
   OutputError(const std::string& path, const std::string& reason,
               bool create = false)
-      : std::runtime_error(path + ": " + reason), path_(path), create_(create) {}
+      : std::runtime_error(path + ": " + reason),
+        path_(path),
+        create_(create) {}
   const std::string& path() const { return path_; }
   bool create() const { return create_; }
 

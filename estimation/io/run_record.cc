@@ -66,8 +66,9 @@ RunRecord::RunRecord(std::string command, std::string out_dir,
          {out_dir_ + "/" + name, PartialPath(out_dir_ + "/" + name)}) {
       std::error_code ec;
       std::filesystem::remove(p, ec);
-      if (ec) throw OutputError(p, "cannot remove the earlier run's file: " +
-                                       ec.message());
+      if (ec)
+        throw OutputError(
+            p, "cannot remove the earlier run's file: " + ec.message());
     }
 }
 

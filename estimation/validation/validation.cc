@@ -116,12 +116,25 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
           csv.HasColumn("cleared") ? csv.ColumnIndex("cleared") : -1;
       const int lane_end =
           csv.HasColumn("at_lane_end") ? csv.ColumnIndex("at_lane_end") : -1;
-      while (csv.Next())
-        truth[Key(csv.Text(lane), csv.Number(start))] = {
-            csv.Number(q), csv.Number(d),
-            cleared < 0 || csv.Number(cleared) != 0.0,
-            lane_end >= 0 && csv.Number(lane_end) != 0.0,
-            other >= 0 ? csv.Number(other) : NAN};
+      std::map<std::string, int> line_of;
+      while (csv.Next()) {
+        const std::string key = Key(csv.Text(lane), csv.Number(start));
+        const auto [seen, fresh] = line_of.emplace(key, csv.line());
+        if (!fresh)
+          throw InputError(csv.path(), csv.line(), "cycle_start_s",
+                           csv.Text(start),
+                           "a second truth row for lane " + csv.Text(lane) +
+                               " and this cycle (the first is on line " +
+                               std::to_string(seen->second) + ")");
+        for (int c : {q, d})
+          if (csv.Number(c) < 0)
+            throw InputError(csv.path(), csv.line(), csv.header()[c],
+                             csv.Text(c), "a truth cannot be negative");
+        truth[key] = {csv.Number(q), csv.Number(d),
+                      cleared < 0 || csv.Number(cleared) != 0.0,
+                      lane_end >= 0 && csv.Number(lane_end) != 0.0,
+                      other >= 0 ? csv.Number(other) : NAN};
+      }
     }
     // Counts for the naive estimator.
     std::map<std::string, std::vector<std::pair<double, double>>> counts;
