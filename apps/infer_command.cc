@@ -16,6 +16,7 @@
 #include "estimation/io/input_error.h"
 #include "estimation/io/intersection.h"
 #include "estimation/io/run_record.h"
+#include "estimation/uncertainty/predictive_intervals.h"
 
 namespace po = boost::program_options;
 
@@ -30,6 +31,7 @@ int InferCommand(const std::vector<std::string>& args) {
   std::string kernel = "auto";
   bool fixed_kernel = false;
   bool allow_empty = false;
+  std::string interval_calibration = "default";
   std::string ceres_solver = "tiny";
   po::options_description io = in.InputOptions();
   io.add_options()(
@@ -37,6 +39,12 @@ int InferCommand(const std::vector<std::string>& args) {
       "output directory (created): lane_cycles.csv, rewards.csv, rejects.csv, "
       "gp_kernels.csv (newell model), and run.json last, when all are "
       "complete; a rerun replaces an earlier run's files")(
+      "interval-calibration",
+      po::value(&interval_calibration)->default_value("default"),
+      "predictive intervals with the model's error (the *_p05 ... *_p95 "
+      "columns): default (fitted on the simulated training days of "
+      "ACCURACY.md, Newell model), none, or a JSON file from d2tsc validate "
+      "--fit-intervals")(
       "allow-empty", po::bool_switch(&allow_empty),
       "write the outputs even when no lane-cycle could be fitted (by "
       "default that is a data error, exit 65)");
@@ -174,9 +182,20 @@ int InferCommand(const std::vector<std::string>& args) {
     const Intersection& x = d.intersection;
     const std::vector<LaneCycle>& cycles = d.cycles;
     ProgressBar bar("infer", "lane-cycles");
-    const RewardInferenceResult r = InferRewards(
+    // The default calibration was fitted on the Newell model's errors.
+    const IntervalCalibration calibration =
+        interval_calibration == "none" || (interval_calibration == "default" &&
+                                           o.model != QueueModelKind::kNewell)
+            ? IntervalCalibration::None()
+        : interval_calibration == "default"
+            ? IntervalCalibration::Default()
+            : IntervalCalibration::ReadJson(interval_calibration);
+    if (interval_calibration != "none" && interval_calibration != "default")
+      run.AddInput(interval_calibration);
+    RewardInferenceResult r = InferRewards(
         x, cycles, o, [&](int done, int total) { bar.Update(done, total); });
     bar.Finish();
+    AttachPredictiveIntervals(calibration, &r.estimates, &r.rewards);
     // The rejects first: they explain a run that then stops for want of
     // fitted lane-cycles.
     d.rejects.WriteCsv(out_dir + "/rejects.csv", header);

@@ -7,6 +7,7 @@
 #include "apps/program_options_util.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/run_record.h"
+#include "estimation/uncertainty/calibration_fit.h"
 #include "estimation/validation/validation.h"
 
 namespace po = boost::program_options;
@@ -17,7 +18,7 @@ int ValidateCommand(const std::vector<std::string>& args) {
   ValidationOptions o;
   std::vector<std::string> estimates, truth, labels;
   std::string point = "auto";
-  std::string out_dir;
+  std::string out_dir, fit_intervals;
   po::options_description all(
       "d2tsc validate: join lane-cycle estimates with ground truth and report\n"
       "max-queue and delay errors overall, per lane and per regime, next to a\n"
@@ -39,6 +40,11 @@ int ValidateCommand(const std::vector<std::string>& args) {
       "MAPE of max queue over true queues of at least this, m")(
       "mape-min-delay", po::value(&o.mape_min_delay_veh_s)->default_value(60.0),
       "MAPE of delay over true delays of at least this, veh s")(
+      "fit-intervals", po::value(&fit_intervals),
+      "also fit the interval calibration (the model's error per quantity "
+      "and class) on these days and write it to this JSON file, for infer "
+      "--interval-calibration; fit it on training days, never on the days "
+      "you report")(
       "truth-queue", po::value(&o.truth_queue)->default_value("max_queue_m"),
       "truth column of the max queue: max_queue_m (the contiguous queue) or "
       "max_halted_m (the farthest halted vehicle, the old definition)");
@@ -68,6 +74,11 @@ int ValidateCommand(const std::vector<std::string>& args) {
       throw InputError("--label", 0, "", "",
                        "give one --label per --estimates directory, or none");
     const std::vector<std::string> effective = EffectiveOptions(vm, {"help"});
+    if (!fit_intervals.empty() &&
+        o.point != PointEstimate::kMedianQueueMeanDelay)
+      throw OptionError("point",
+                        "--fit-intervals needs --point auto (the "
+                        "points the predictive intervals centre on)");
     RunRecord run("validate", out_dir, effective, {"metrics.csv"});
     std::vector<ValidationRun> runs;
     for (size_t i = 0; i < estimates.size(); ++i) {
@@ -79,6 +90,16 @@ int ValidateCommand(const std::vector<std::string>& args) {
     const ValidationResult r = ValidateEstimates(runs, o);
     WriteMetricsCsv(out_dir + "/metrics.csv",
                     ProvenanceHeader("validate", effective), r);
+    if (!fit_intervals.empty()) {
+      const IntervalCalibration cal =
+          FitIntervalCalibration(r, IntervalCalibrationOptions{});
+      cal.WriteJson(fit_intervals, ProvenanceHeader("validate", effective));
+      for (const DiscrepancyClass& c : cal.classes())
+        std::cerr << "interval calibration: " << c.quantity << " " << c.name
+                  << ": n " << c.n << ", floor " << c.floor << ", slope "
+                  << c.slope << ", z05 " << c.z[1] << ", z95 " << c.z[7]
+                  << "\n";
+    }
     run.Finish();
     std::cout << MetricsTable(r);
   }

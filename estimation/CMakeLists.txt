@@ -4,6 +4,8 @@
 #   model/      queuing models, GP likelihood, shockwave queue and delay
 #   inference/  samplers, diagnostics, the Ceres fit, the batch labeller
 #   rewards/    rewards per flow interval
+#   uncertainty/ predictive intervals with the model's error, calibrated
+#               offline on simulated days
 #   validation/ ground-truth comparison and model-generated days
 #   report/     the HTML audit report
 add_library(d2tsc_estimation
@@ -29,6 +31,10 @@ add_library(d2tsc_estimation
   inference/process_memory.cc
   inference/reward_inference.cc
   rewards/reward.cc
+  uncertainty/calibration_fit.cc
+  uncertainty/interval_calibration.cc
+  uncertainty/interval_calibration_default.cc
+  uncertainty/predictive_intervals.cc
   validation/synthetic_data.cc
   validation/validation.cc
   report/audit_report.cc
@@ -42,6 +48,7 @@ target_link_libraries(d2tsc_estimation
 set(D2TSC_TEST_LIBS d2tsc_estimation)
 d2tsc_add_test(estimation_test
   io/csv_reader_test.cc
+  uncertainty/interval_calibration_test.cc
   io/detector_log_test.cc
   io/intersection_test.cc
   cycles/lane_cycle_test.cc

@@ -14,6 +14,7 @@
 
 #include "estimation/cycles/lane_cycle.h"
 #include "estimation/inference/mcmc_diagnostics.h"
+#include "estimation/uncertainty/interval_calibration.h"
 #include "estimation/inference/mh_sampler.h"
 #include "estimation/io/intersection.h"
 #include "estimation/model/gp_likelihood.h"
@@ -82,6 +83,9 @@ struct LaneCycleEstimate {
   PosteriorSummary departures_veh;  // D(T_c), the model's cycle flow
   double cleared_share = 1.0;
   unsigned flags = 0;
+  // Predictive quantiles with the model's error (estimation/uncertainty),
+  // beside the posterior summaries; invalid without a calibration.
+  PredictiveQuantiles max_queue_predictive, delay_predictive;
   std::vector<double> delay_draws;  // reward_draws thinned draws
   // The smoothed Ceres fit, when the method ran it.
   bool has_ceres = false;

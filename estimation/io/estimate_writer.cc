@@ -45,6 +45,23 @@ void AddSummaryColumns(Columns* c, const std::string& name,
   c->push_back({name + "_q95", "95% posterior quantile of " + what});
 }
 
+const char* const kLevelNames[] = {"p025", "p05", "p10", "p25", "p50",
+                                   "p75",  "p90", "p95", "p975"};
+
+void AddPredictiveColumns(Columns* c, const std::string& name,
+                          const std::string& what) {
+  for (size_t i = 0; i < kPredictiveLevels.size(); ++i)
+    c->push_back({name + "_" + kLevelNames[i],
+                  FormatNumber(100 * kPredictiveLevels[i]) +
+                      "% predictive quantile of " + what +
+                      " with the model's error (interval calibration); nan "
+                      "without one"});
+}
+
+void PutPredictive(std::ostream& out, const PredictiveQuantiles& p) {
+  for (double q : p.q) out << ',' << FormatNumber(p.valid ? q : NAN);
+}
+
 void PutSummary(std::ostream& out, const PosteriorSummary& s) {
   out << ',' << FormatNumber(s.mean) << ',' << FormatNumber(s.sd) << ','
       << FormatNumber(s.q05) << ',' << FormatNumber(s.q25) << ','
@@ -117,6 +134,8 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
   cols.push_back(
       {"ceres_termination", "Ceres termination type of the best start"});
   cols.push_back({"ceres_iterations", "Ceres iterations of the best start"});
+  AddPredictiveColumns(&cols, "max_queue_m", "the max queue, m");
+  AddPredictiveColumns(&cols, "delay_veh_s", "the lane-cycle's delay, veh s");
   OutputFile file = Open(path, header, cols);
   std::ostream& out = file.stream();
   for (size_t i = 0; i < cycles.size(); ++i) {
@@ -149,7 +168,10 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
         << FormatNumber(e.has_ceres ? e.ceres_theta.xi0 : NAN) << ','
         << FormatNumber(e.has_ceres ? e.ceres_cost : NAN) << ','
         << (e.has_ceres ? e.ceres_termination : "") << ','
-        << (e.has_ceres ? e.ceres_iterations : 0) << '\n';
+        << (e.has_ceres ? e.ceres_iterations : 0);
+    PutPredictive(out, e.max_queue_predictive);
+    PutPredictive(out, e.delay_predictive);
+    out << '\n';
   }
   file.Commit();
 }
@@ -199,6 +221,11 @@ void WriteRewardsCsv(const std::string& path, const std::string& header,
   AddSummaryColumns(&cols, "reward_flow_weighted",
                     "the paper's reward sum(d x^f)/sum(x^f), veh s");
   AddSummaryColumns(&cols, "delay_per_vehicle_s", "sum(d)/sum(x^f), s/veh");
+  AddPredictiveColumns(&cols, "total_delay_veh_s", "the total delay, veh s");
+  AddPredictiveColumns(&cols, "reward_flow_weighted",
+                       "the reward (the total's relative error), veh s");
+  AddPredictiveColumns(&cols, "delay_per_vehicle_s",
+                       "the delay per vehicle, s/veh");
   OutputFile file = Open(path, header, cols);
   std::ostream& out = file.stream();
   for (const IntervalReward& r : rewards) {
@@ -207,6 +234,9 @@ void WriteRewardsCsv(const std::string& path, const std::string& header,
     PutSummary(out, r.total_delay_veh_s);
     PutSummary(out, r.reward_flow_weighted);
     PutSummary(out, r.delay_per_vehicle_s);
+    PutPredictive(out, r.total_delay_predictive);
+    PutPredictive(out, r.reward_predictive);
+    PutPredictive(out, r.delay_per_vehicle_predictive);
     out << '\n';
   }
   file.Commit();

@@ -24,6 +24,7 @@ std::vector<IntervalReward> ComputeRewards(
       if (e.status != FitStatus::kOk) continue;
       ++r.fitted;
       r.flagged += e.flags != 0;
+      r.any_oversaturated |= (e.flags & kFlagOversaturated) != 0;
       r.flow_veh += cycles[i].cycle_flow_veh;
       total += e.delay_veh_s.mean;
       weighted += e.delay_veh_s.mean * cycles[i].cycle_flow_veh;

@@ -24,6 +24,10 @@ struct IntervalReward {
   PosteriorSummary total_delay_veh_s;
   PosteriorSummary reward_flow_weighted;  // the paper's r_t
   PosteriorSummary delay_per_vehicle_s;
+  // Predictive quantiles with the model's error (estimation/uncertainty).
+  PredictiveQuantiles total_delay_predictive, reward_predictive,
+      delay_per_vehicle_predictive;
+  bool any_oversaturated = false;  // a fitted lane-cycle flagged so
 };
 
 std::vector<IntervalReward> ComputeRewards(

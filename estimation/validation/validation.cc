@@ -1,6 +1,7 @@
 #include "estimation/validation/validation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -38,20 +39,45 @@ std::string Key(const std::string& lane, double start_s) {
 
 struct Pair {
   double est, truth, lo50, hi50, lo90, hi90;
+  PredictiveQuantiles pred;
 };
+
+// The predictive CDF at `t`, interpolated between the quantiles; a truth
+// tied with several (queues clamped at 0) gets the middle of their levels.
+double PredictiveCdf(const PredictiveQuantiles& p, double t) {
+  const auto& L = kPredictiveLevels;
+  const size_t n = L.size();
+  if (t < p.q[0]) return L[0] / 2;
+  if (t > p.q[n - 1]) return (1.0 + L[n - 1]) / 2;
+  size_t first = n, last = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (p.q[i] == t) {
+      first = std::min(first, i);
+      last = i;
+    }
+  if (first < n) return (L[first] + L[last]) / 2;
+  for (size_t i = 0; i + 1 < n; ++i)
+    if (p.q[i] < t && t < p.q[i + 1])
+      return L[i] + (t - p.q[i]) / (p.q[i + 1] - p.q[i]) * (L[i + 1] - L[i]);
+  return 0.5;
+}
 
 ErrorMetrics Measure(const std::vector<Pair>& v, double mape_min,
                      bool intervals) {
   ErrorMetrics m;
   m.n = static_cast<int>(v.size());
   if (v.empty()) {
-    m.mae = m.bias = m.r2 = m.mape = m.cover50 = m.cover90 = NAN;
+    m.mae = m.bias = m.r2 = m.mape = m.cover50 = m.cover80 = m.cover90 =
+        m.cover95 = m.posterior_cover50 = m.posterior_cover90 = NAN;
     return m;
   }
   double mean_t = 0.0;
   for (const Pair& p : v) mean_t += p.truth / v.size();
   double ss_res = 0.0, ss_tot = 0.0, ape = 0.0;
   int c50 = 0, c90 = 0;
+  bool predictive = intervals;
+  int pc[4] = {0, 0, 0, 0};  // 50, 80, 90, 95
+  std::vector<double> pit(10, 0.0);
   for (const Pair& p : v) {
     const double e = p.est - p.truth;
     m.mae += std::abs(e) / v.size();
@@ -66,11 +92,33 @@ ErrorMetrics Measure(const std::vector<Pair>& v, double mape_min,
     if (std::isnan(p.lo90) || std::isnan(p.hi90)) intervals = false;
     c50 += p.lo50 <= p.truth && p.truth <= p.hi50;
     c90 += p.lo90 <= p.truth && p.truth <= p.hi90;
+    if (!p.pred.valid) {
+      predictive = false;
+      continue;
+    }
+    const std::array<double, 4> central = {0.5, 0.8, 0.9, 0.95};
+    for (int k = 0; k < 4; ++k)
+      pc[k] += p.pred.at((1 - central[k]) / 2) <= p.truth &&
+               p.truth <= p.pred.at((1 + central[k]) / 2);
+    const double f = PredictiveCdf(p.pred, p.truth);
+    pit[std::min(9, static_cast<int>(f * 10))] += 1.0 / v.size();
   }
   m.r2 = ss_tot > 0 ? 1.0 - ss_res / ss_tot : NAN;
   m.mape = m.mape_n ? ape / m.mape_n : NAN;
-  m.cover50 = intervals ? static_cast<double>(c50) / v.size() : NAN;
-  m.cover90 = intervals ? static_cast<double>(c90) / v.size() : NAN;
+  const double n = static_cast<double>(v.size());
+  m.posterior_cover50 = intervals ? c50 / n : NAN;
+  m.posterior_cover90 = intervals ? c90 / n : NAN;
+  if (predictive) {
+    m.cover50 = pc[0] / n;
+    m.cover80 = pc[1] / n;
+    m.cover90 = pc[2] / n;
+    m.cover95 = pc[3] / n;
+    m.pit = pit;
+  } else {
+    m.cover50 = m.posterior_cover50;
+    m.cover90 = m.posterior_cover90;
+    m.cover80 = m.cover95 = NAN;
+  }
   return m;
 }
 
@@ -164,6 +212,31 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
     const int cd[5] = {col(("delay_veh_s" + point).c_str()),
                        col("delay_veh_s_q05"), col("delay_veh_s_q25"),
                        col("delay_veh_s_q75"), col("delay_veh_s_q95")};
+    auto predictive_columns = [](const CsvReader& c, const std::string& name) {
+      std::vector<int> cols;
+      const char* levels[] = {"p025", "p05", "p10", "p25", "p50",
+                              "p75",  "p90", "p95", "p975"};
+      for (const char* l : levels) {
+        const std::string n = name + "_" + l;
+        if (!c.HasColumn(n)) return std::vector<int>();
+        cols.push_back(c.ColumnIndex(n));
+      }
+      return cols;
+    };
+    auto read_predictive = [](const CsvReader& c,
+                              const std::vector<int>& cols) {
+      PredictiveQuantiles p;
+      if (cols.empty()) return p;
+      p.valid = true;
+      for (size_t i = 0; i < cols.size(); ++i) {
+        p.q[i] = c.NumberOrNan(cols[i]);
+        if (std::isnan(p.q[i])) p.valid = false;
+      }
+      return p;
+    };
+    const std::vector<int> pq = predictive_columns(csv, "max_queue_m"),
+                           pd = predictive_columns(csv, "delay_veh_s");
+    const int c_qsd = col("max_queue_m_sd"), c_dsd = col("delay_veh_s_sd");
     std::map<double, JoinedInterval> intervals;
     while (csv.Next()) {
       if (csv.Text(c_status) != "ok") continue;
@@ -210,6 +283,10 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
       j.delay_q25 = csv.NumberOrNan(cd[2]);
       j.delay_q75 = csv.NumberOrNan(cd[3]);
       j.delay_q95 = csv.NumberOrNan(cd[4]);
+      j.queue_sd = csv.NumberOrNan(c_qsd);
+      j.delay_sd = csv.NumberOrNan(c_dsd);
+      j.queue_predictive = read_predictive(csv, pq);
+      j.delay_predictive = read_predictive(csv, pd);
       j.residual_model = residual_model;
       j.v_n = csv.NumberOrNan(c_vn);
       j.v_s = csv.NumberOrNan(c_vs);
@@ -231,6 +308,7 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
       in.label = runs[day].label;
       in.start_s = j.interval_start_s;
       in.true_delay_veh_s += j.true_delay_veh_s;
+      in.any_oversaturated |= flags.find("oversaturated") != std::string::npos;
       in.naive_delay_veh_s += j.naive_delay_veh_s;
       r.lane_cycles.push_back(j);
     }
@@ -241,7 +319,9 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
                 a = rw.ColumnIndex("total_delay_veh_s_q05"),
                 b = rw.ColumnIndex("total_delay_veh_s_q25"),
                 c = rw.ColumnIndex("total_delay_veh_s_q75"),
-                d = rw.ColumnIndex("total_delay_veh_s_q95");
+                d = rw.ColumnIndex("total_delay_veh_s_q95"),
+                sd = rw.ColumnIndex("total_delay_veh_s_sd");
+      const std::vector<int> pt = predictive_columns(rw, "total_delay_veh_s");
       while (rw.Next()) {
         auto it = intervals.find(rw.Number(s));
         if (it == intervals.end() || std::isnan(rw.NumberOrNan(m))) continue;
@@ -250,6 +330,8 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
         it->second.delay_q25 = rw.NumberOrNan(b);
         it->second.delay_q75 = rw.NumberOrNan(c);
         it->second.delay_q95 = rw.NumberOrNan(d);
+        it->second.delay_sd = rw.NumberOrNan(sd);
+        it->second.delay_predictive = read_predictive(rw, pt);
         r.intervals.push_back(it->second);
       }
     }
@@ -314,12 +396,12 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
       if (!select(j)) continue;
       if (j.regime != "lane_end" || queue_rows_of_lane_end) {
         q.push_back({j.queue_m, j.true_queue_m, j.queue_q25, j.queue_q75,
-                     j.queue_q05, j.queue_q95});
-        qn.push_back({j.naive_queue_m, j.true_queue_m, 0, 0, 0, 0});
+                     j.queue_q05, j.queue_q95, j.queue_predictive});
+        qn.push_back({j.naive_queue_m, j.true_queue_m, 0, 0, 0, 0, {}});
       }
       d.push_back({j.delay, j.true_delay_veh_s, j.delay_q25, j.delay_q75,
-                   j.delay_q05, j.delay_q95});
-      dn.push_back({j.naive_delay_veh_s, j.true_delay_veh_s, 0, 0, 0, 0});
+                   j.delay_q05, j.delay_q95, j.delay_predictive});
+      dn.push_back({j.naive_delay_veh_s, j.true_delay_veh_s, 0, 0, 0, 0, {}});
     }
     add(scope, group, "max_queue_m", q, qn, o.mape_min_queue_m);
     add(scope, group, "delay_veh_s", d, dn, o.mape_min_delay_veh_s);
@@ -333,8 +415,9 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
     for (const JoinedInterval& in : r.intervals) {
       if (scope == "label" && in.label != group) continue;
       id.push_back({in.delay, in.true_delay_veh_s, in.delay_q25, in.delay_q75,
-                    in.delay_q05, in.delay_q95});
-      idn.push_back({in.naive_delay_veh_s, in.true_delay_veh_s, 0, 0, 0, 0});
+                    in.delay_q05, in.delay_q95, in.delay_predictive});
+      idn.push_back(
+          {in.naive_delay_veh_s, in.true_delay_veh_s, 0, 0, 0, 0, {}});
     }
     add(scope, group, "interval_delay_veh_s", id, idn,
         o.mape_min_interval_delay_veh_s);
@@ -357,17 +440,29 @@ void WriteMetricsCsv(const std::string& path, const std::string& header,
          "s as the delay\n"
       << "# mape over rows whose truth is at least the threshold (mape_n of "
          "them);"
-         " cover50/cover90: share of truths inside the 25-75% / 5-95% "
-         "posterior interval\n"
+         " cover50/80/90/95: share of truths inside the central 50/80/90/95% "
+         "predictive interval (with the model's error; the posterior's "
+         "25-75% and 5-95% where the estimates have no predictive quantiles); "
+         "posterior_cover50/90: the posterior's own; pit_0..pit_9: share of "
+         "truths in each tenth of the predictive distribution (0.1 each when "
+         "calibrated)\n"
       << "scope,group,quantity,estimator,n,mae,bias,r2,mape_n,mape,cover50,"
-         "cover90\n";
-  for (const MetricRow& m : r.metrics)
+         "cover90,cover80,cover95,posterior_cover50,posterior_cover90";
+  for (int i = 0; i < 10; ++i) out << ",pit_" << i;
+  out << "\n";
+  for (const MetricRow& m : r.metrics) {
     out << m.scope << ',' << m.group << ',' << m.quantity << ',' << m.estimator
         << ',' << m.m.n << ',' << FormatNumber(m.m.mae) << ','
         << FormatNumber(m.m.bias) << ',' << FormatNumber(m.m.r2) << ','
         << m.m.mape_n << ',' << FormatNumber(m.m.mape) << ','
-        << FormatNumber(m.m.cover50) << ',' << FormatNumber(m.m.cover90)
-        << '\n';
+        << FormatNumber(m.m.cover50) << ',' << FormatNumber(m.m.cover90) << ','
+        << FormatNumber(m.m.cover80) << ',' << FormatNumber(m.m.cover95) << ','
+        << FormatNumber(m.m.posterior_cover50) << ','
+        << FormatNumber(m.m.posterior_cover90);
+    for (int i = 0; i < 10; ++i)
+      out << ',' << FormatNumber(m.m.pit.empty() ? NAN : m.m.pit[i]);
+    out << '\n';
+  }
   file.Commit();
 }
 
@@ -375,9 +470,9 @@ std::string MetricsTable(const ValidationResult& r) {
   std::ostringstream s;
   char line[256];
   std::snprintf(line, sizeof line,
-                "%-8s %-15s %-21s %-6s %6s %9s %9s %6s %7s %6s %6s\n", "scope",
-                "group", "quantity", "est.", "n", "MAE", "bias", "R^2", "MAPE",
-                "c50", "c90");
+                "%-8s %-15s %-21s %-6s %6s %9s %9s %6s %7s %6s %6s %6s %6s\n",
+                "scope", "group", "quantity", "est.", "n", "MAE", "bias", "R^2",
+                "MAPE", "c50", "c80", "c90", "c95");
   s << line;
   for (const MetricRow& m : r.metrics) {
     // Per lane and per label:regime rows are in metrics.csv only.
@@ -386,10 +481,11 @@ std::string MetricsTable(const ValidationResult& r) {
       continue;
     std::snprintf(
         line, sizeof line,
-        "%-8s %-15s %-21s %-6s %6d %9.1f %9.1f %6.3f %6.1f%% %6.3f %6.3f\n",
+        "%-8s %-15s %-21s %-6s %6d %9.1f %9.1f %6.3f %6.1f%% %6.3f %6.3f "
+        "%6.3f %6.3f\n",
         m.scope.c_str(), m.group.c_str(), m.quantity.c_str(),
         m.estimator.c_str(), m.m.n, m.m.mae, m.m.bias, m.m.r2, 100 * m.m.mape,
-        m.m.cover50, m.m.cover90);
+        m.m.cover50, m.m.cover80, m.m.cover90, m.m.cover95);
     s << line;
   }
   std::snprintf(line, sizeof line,

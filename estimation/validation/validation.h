@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "estimation/uncertainty/interval_calibration.h"
+
 namespace d2tsc {
 
 // Which posterior summary is the point estimate. kMedianQueueMeanDelay:
@@ -56,6 +58,10 @@ struct JoinedLaneCycle {
          queue_q95 = 0.0;
   double delay = 0.0, delay_q05 = 0.0, delay_q25 = 0.0, delay_q75 = 0.0,
          delay_q95 = 0.0;
+  double queue_sd = 0.0, delay_sd = 0.0;  // posterior sds
+  // Predictive quantiles with the model's error (invalid when the
+  // estimates have none).
+  PredictiveQuantiles queue_predictive, delay_predictive;
   // Posterior means of theta; `residual_model`: the estimates are the
   // Newell model's (theta = v_n, v_s, r_0) rather than the paper's.
   double v_n = 0.0, v_s = 0.0, third = 0.0;
@@ -71,6 +77,9 @@ struct JoinedInterval {
   double true_delay_veh_s = 0.0, naive_delay_veh_s = 0.0;
   double delay = 0.0, delay_q05 = 0.0, delay_q25 = 0.0, delay_q75 = 0.0,
          delay_q95 = 0.0;
+  double delay_sd = 0.0;
+  PredictiveQuantiles delay_predictive;
+  bool any_oversaturated = false;  // a lane-cycle flagged oversaturated
 };
 
 struct ErrorMetrics {
@@ -78,7 +87,17 @@ struct ErrorMetrics {
   double mae = 0.0, bias = 0.0, r2 = 0.0;
   int mape_n = 0;  // rows above the MAPE threshold
   double mape = 0.0;
-  double cover50 = 0.0, cover90 = 0.0;  // NaN for the naive estimator
+  // Shares of truths inside the central 50/80/90/95% intervals: the
+  // predictive ones where the estimates have them, else the posterior's
+  // (which has no 80/95%). NaN for the naive estimator.
+  double cover50 = 0.0, cover80 = 0.0, cover90 = 0.0, cover95 = 0.0;
+  // The posterior's own 50/90% coverage, to see what calibration adds.
+  double posterior_cover50 = 0.0, posterior_cover90 = 0.0;
+  // Probability integral transform histogram: the share of truths in each
+  // tenth of the predictive distribution (interpolated between its
+  // quantiles); a calibrated one is flat at 0.1. Empty without predictive
+  // quantiles.
+  std::vector<double> pit;
 };
 
 struct MetricRow {

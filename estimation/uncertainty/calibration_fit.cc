@@ -1,0 +1,46 @@
+#include "estimation/uncertainty/calibration_fit.h"
+
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "estimation/uncertainty/predictive_intervals.h"
+
+namespace d2tsc {
+
+IntervalCalibration FitIntervalCalibration(
+    const ValidationResult& r, const IntervalCalibrationOptions& o) {
+  o.Validate();
+  std::map<std::pair<std::string, std::string>, std::vector<CalibrationRow>>
+      rows;
+  for (const JoinedLaneCycle& j : r.lane_cycles) {
+    // The flags validate keeps are the estimate's names; the class is read
+    // the way the labeller reads its bits.
+    unsigned flags = 0;
+    if (j.flags.find("oversaturated") != std::string::npos)
+      flags |= kFlagOversaturated;
+    if (j.flags.find("beyond_range") != std::string::npos)
+      flags |= kFlagBeyondRange;
+    const std::string c = LaneCycleErrorClass(flags);
+    if (j.regime != "lane_end" && std::isfinite(j.queue_m))
+      rows[{"max_queue_m", c}].push_back(
+          {j.queue_m, std::isfinite(j.queue_sd) ? j.queue_sd : 0.0,
+           j.true_queue_m});
+    if (std::isfinite(j.delay))
+      rows[{"delay_veh_s", c}].push_back(
+          {j.delay, std::isfinite(j.delay_sd) ? j.delay_sd : 0.0,
+           j.true_delay_veh_s});
+  }
+  for (const JoinedInterval& in : r.intervals)
+    if (std::isfinite(in.delay))
+      rows[{"interval_delay_veh_s", IntervalErrorClass(in.any_oversaturated)}]
+          .push_back({in.delay, std::isfinite(in.delay_sd) ? in.delay_sd : 0.0,
+                      in.true_delay_veh_s});
+  IntervalCalibration cal;
+  for (const auto& [key, v] : rows)
+    cal.Add(FitDiscrepancyClass(key.first, key.second, v, o));
+  return cal;
+}
+
+}  // namespace d2tsc

@@ -1,0 +1,102 @@
+// IntervalCalibration: predictive intervals that include what the model
+// gets wrong. The posterior of a lane-cycle carries only the count noise of
+// the GP likelihood; on SUMO truth its 90% intervals cover about half the
+// true queues and delays, because the model's own error (a queue that does
+// not follow Newell's triangle, a mis-set jam spacing, unobserved arrivals
+// beyond the range) is larger than the count noise. This stage adds that
+// error as an explicit discrepancy term, learned offline from simulated
+// days with truth and never from the day being labelled:
+//
+//   truth = point + s * z,   s^2 = sd^2 + floor^2 + (slope * point)^2,
+//
+// where point and sd are the posterior point estimate and sd, floor and
+// slope are fitted by Gaussian maximum likelihood on the training days, and
+// z's quantiles are the empirical quantiles of the standardised training
+// residuals (truth - point) / s, so heavy tails and skew are kept (split
+// conformal calibration with a fitted scale). Each quantity has its own
+// classes, known without truth: a lane-cycle by its estimate's flags
+// (in range, beyond the range, oversaturated), a 5-min interval by whether
+// any of its lane-cycles is flagged oversaturated. The interval of a 5-min
+// total is calibrated on 5-min totals directly, so the correlation of the
+// errors of its lane-cycles (one lane, one FD, one bias) is in it.
+//
+// The posterior summaries are kept as they are (the sampler's output); the
+// predictive quantiles are written beside them (`*_p05` ... `*_p95`).
+#ifndef D2TSC_ESTIMATION_UNCERTAINTY_INTERVAL_CALIBRATION_H_
+#define D2TSC_ESTIMATION_UNCERTAINTY_INTERVAL_CALIBRATION_H_
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace d2tsc {
+
+// Levels of the predictive quantiles: the 50/80/90/95% central intervals
+// and the median.
+inline constexpr std::array<double, 9> kPredictiveLevels = {
+    0.025, 0.05, 0.10, 0.25, 0.50, 0.75, 0.90, 0.95, 0.975};
+
+struct PredictiveQuantiles {
+  bool valid = false;
+  std::array<double, 9> q{};      // at kPredictiveLevels
+  double at(double level) const;  // one of kPredictiveLevels
+};
+
+// One quantity in one class.
+struct DiscrepancyClass {
+  std::string quantity;  // max_queue_m | delay_veh_s | interval_delay_veh_s
+  std::string name;      // in_range | beyond_range | oversaturated | any
+  double floor = 0.0;    // in the quantity's unit
+  double slope = 0.0;    // per unit of the point estimate
+  std::array<double, 9> z{};  // standardised residual quantiles
+  int n = 0;                  // training rows behind it
+};
+
+struct IntervalCalibrationOptions {
+  // The quantiles of a class with fewer training rows fall back to the
+  // Gaussian's (a small class's empirical quantiles are noise).
+  int min_rows = 200;
+  void Validate() const;  // throws OptionError naming the field
+};
+
+class IntervalCalibration {
+ public:
+  // Fitted by `d2tsc validate --fit-intervals` on the training days of
+  // ACCURACY.md (seed 1, days 1-6), default model.
+  static IntervalCalibration Default();
+  // None: predictive quantiles are not written.
+  static IntervalCalibration None() { return IntervalCalibration(); }
+  // interval_calibration.json as WriteJson writes it; throws InputError.
+  static IntervalCalibration ReadJson(const std::string& path);
+  void WriteJson(const std::string& path, const std::string& provenance) const;
+
+  bool empty() const { return classes_.empty(); }
+  const std::vector<DiscrepancyClass>& classes() const { return classes_; }
+  void Add(DiscrepancyClass c) { classes_.push_back(std::move(c)); }
+
+  // The predictive quantiles of `quantity` in `class_name` for a posterior
+  // point estimate and sd; clamped at `lower` (0: queues and delays are not
+  // negative). Invalid when the class is unknown or the inputs not finite.
+  PredictiveQuantiles Predict(const std::string& quantity,
+                              const std::string& class_name, double point,
+                              double sd, double lower = 0.0) const;
+
+ private:
+  std::vector<DiscrepancyClass> classes_;
+};
+
+// One training row: the posterior point and sd and the truth.
+struct CalibrationRow {
+  double point = 0.0, sd = 0.0, truth = 0.0;
+};
+
+// Fits floor and slope by Gaussian maximum likelihood (a grid in log
+// space, then a local refinement) and the standardised residual quantiles.
+DiscrepancyClass FitDiscrepancyClass(const std::string& quantity,
+                                     const std::string& name,
+                                     const std::vector<CalibrationRow>& rows,
+                                     const IntervalCalibrationOptions& options);
+
+}  // namespace d2tsc
+
+#endif  // D2TSC_ESTIMATION_UNCERTAINTY_INTERVAL_CALIBRATION_H_

@@ -1,0 +1,155 @@
+#include "estimation/uncertainty/interval_calibration.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "estimation/io/test_files.h"
+
+namespace d2tsc {
+namespace {
+
+// Rows whose truth is point + e, e ~ N(0, sd^2 + floor^2 + (slope point)^2).
+std::vector<CalibrationRow> GaussianRows(int n, double floor, double slope,
+                                         std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> point(5.0, 200.0), sd(0.0, 3.0);
+  std::normal_distribution<double> z(0.0, 1.0);
+  std::vector<CalibrationRow> rows;
+  for (int i = 0; i < n; ++i) {
+    CalibrationRow r;
+    r.point = point(rng);
+    r.sd = sd(rng);
+    const double s = std::sqrt(r.sd * r.sd + floor * floor +
+                               slope * slope * r.point * r.point);
+    r.truth = r.point + s * z(rng);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+double Coverage(const IntervalCalibration& cal, const std::string& q,
+                const std::vector<CalibrationRow>& rows, double central) {
+  int in = 0;
+  for (const CalibrationRow& r : rows) {
+    const PredictiveQuantiles p = cal.Predict(q, "c", r.point, r.sd, -1e9);
+    in += p.at((1 - central) / 2) <= r.truth &&
+          r.truth <= p.at((1 + central) / 2);
+  }
+  return static_cast<double>(in) / rows.size();
+}
+
+TEST(IntervalCalibrationTest, RecoversAKnownErrorScaleAndCoversFreshData) {
+  const DiscrepancyClass c = FitDiscrepancyClass(
+      "q", "c", GaussianRows(20000, 4.0, 0.1, 1), IntervalCalibrationOptions{});
+  EXPECT_NEAR(c.floor, 4.0, 0.4);
+  EXPECT_NEAR(c.slope, 0.1, 0.006);
+  EXPECT_NEAR(c.z[1], -1.645, 0.06);
+  EXPECT_NEAR(c.z[7], 1.645, 0.06);
+  IntervalCalibration cal;
+  cal.Add(c);
+  const auto fresh = GaussianRows(20000, 4.0, 0.1, 2);
+  for (double central : {0.5, 0.8, 0.9, 0.95})
+    EXPECT_NEAR(Coverage(cal, "q", fresh, central), central, 0.015) << central;
+}
+
+TEST(IntervalCalibrationTest, HeavyTailsAndSkewAreKeptByTheEmpiricalQuantiles) {
+  // A skewed, heavy-tailed error (log-normal minus its median): a Gaussian
+  // with the same scale would miss the coverage; the empirical quantiles
+  // of the standardised residuals do not.
+  auto rows = [](int n, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> point(10.0, 100.0);
+    std::lognormal_distribution<double> e(0.0, 0.9);
+    std::vector<CalibrationRow> out;
+    for (int i = 0; i < n; ++i) {
+      CalibrationRow r;
+      r.point = point(rng);
+      r.sd = 1.0;
+      r.truth = r.point + 0.2 * r.point * (e(rng) - 1.0);
+      out.push_back(r);
+    }
+    return out;
+  };
+  IntervalCalibration cal;
+  cal.Add(FitDiscrepancyClass("q", "c", rows(20000, 3),
+                              IntervalCalibrationOptions{}));
+  const auto fresh = rows(20000, 4);
+  for (double central : {0.5, 0.9, 0.95})
+    EXPECT_NEAR(Coverage(cal, "q", fresh, central), central, 0.015) << central;
+  // Skewed: the upper tail is longer than the lower.
+  const DiscrepancyClass& c = cal.classes()[0];
+  EXPECT_GT(c.z[7] - c.z[4], 1.5 * (c.z[4] - c.z[1]));
+}
+
+TEST(IntervalCalibrationTest, TotalsOfCorrelatedErrorsGetWiderIntervals) {
+  // 20 lane-cycles per interval, each with a 10 veh s error: independent,
+  // a total's error has sd 10 sqrt(20) = 45; with a shared interval-wide
+  // error (correlation 0.5) it has sd about 10 sqrt(20 + 0.5 * 380) = 145.
+  // Fitted on totals, the calibration must see the difference.
+  auto totals = [](double rho, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> z(0.0, 1.0);
+    std::vector<CalibrationRow> out;
+    for (int i = 0; i < 4000; ++i) {
+      const double shared = z(rng);
+      double point = 0.0, truth = 0.0, var = 0.0;
+      for (int k = 0; k < 20; ++k) {
+        const double p = 100.0;
+        const double e =
+            10.0 * (std::sqrt(rho) * shared + std::sqrt(1 - rho) * z(rng));
+        point += p;
+        truth += p + e;
+        var += 1.0;  // a posterior sd of 1 per lane-cycle, independent
+      }
+      out.push_back({point, std::sqrt(var), truth});
+    }
+    return out;
+  };
+  IntervalCalibration independent, correlated;
+  independent.Add(FitDiscrepancyClass("t", "c", totals(0.0, 5),
+                                      IntervalCalibrationOptions{}));
+  correlated.Add(FitDiscrepancyClass("t", "c", totals(0.5, 6),
+                                     IntervalCalibrationOptions{}));
+  auto width = [](const IntervalCalibration& c) {
+    const PredictiveQuantiles p = c.Predict("t", "c", 2000.0, 4.5, -1e9);
+    return p.at(0.95) - p.at(0.05);
+  };
+  EXPECT_NEAR(width(independent), 2 * 1.645 * std::hypot(44.7, 4.5), 15.0);
+  EXPECT_GT(width(correlated), 2.5 * width(independent));
+  EXPECT_NEAR(Coverage(correlated, "t", totals(0.5, 7), 0.9), 0.9, 0.03);
+}
+
+TEST(IntervalCalibrationTest, PredictClampsAndRefusesUnknownClasses) {
+  IntervalCalibration cal;
+  cal.Add({"max_queue_m", "in_range", 5.0, 0.0,
+           {-2, -1.6, -1.3, -0.7, 0, 0.7, 1.3, 1.6, 2}, 1000});
+  const PredictiveQuantiles p = cal.Predict("max_queue_m", "in_range", 2.0, 0);
+  ASSERT_TRUE(p.valid);
+  EXPECT_EQ(p.at(0.05), 0.0);  // 2 - 1.6 x 5 clamped at 0
+  EXPECT_DOUBLE_EQ(p.at(0.95), 2.0 + 1.6 * 5.0);
+  EXPECT_FALSE(cal.Predict("max_queue_m", "oversaturated", 2.0, 0).valid);
+  EXPECT_FALSE(cal.Predict("max_queue_m", "in_range", NAN, 0).valid);
+}
+
+TEST(IntervalCalibrationTest, JsonRoundTripAndTheDefaultCoversEveryClass) {
+  const IntervalCalibration d = IntervalCalibration::Default();
+  for (const char* q : {"max_queue_m", "delay_veh_s"})
+    for (const char* c : {"in_range", "beyond_range", "oversaturated"})
+      EXPECT_TRUE(d.Predict(q, c, 50.0, 2.0).valid) << q << " " << c;
+  for (const char* c : {"in_range", "oversaturated"})
+    EXPECT_TRUE(d.Predict("interval_delay_veh_s", c, 5000.0, 100.0).valid);
+  const std::string path = testing::ScratchDir() + "/cal.json";
+  d.WriteJson(path, "test");
+  const IntervalCalibration back = IntervalCalibration::ReadJson(path);
+  ASSERT_EQ(back.classes().size(), d.classes().size());
+  for (size_t i = 0; i < d.classes().size(); ++i) {
+    EXPECT_EQ(back.classes()[i].name, d.classes()[i].name);
+    EXPECT_NEAR(back.classes()[i].floor, d.classes()[i].floor, 1e-9);
+    EXPECT_NEAR(back.classes()[i].z[7], d.classes()[i].z[7], 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace d2tsc
