@@ -91,6 +91,35 @@ TEST_F(IoEndToEnd, ACompleteRunEndsWithItsRecord) {
         << e.path();
 }
 
+TEST_F(IoEndToEnd, PredictiveQuantilesAreWrittenBesideThePosterior) {
+  const std::string out = *dir_ + "/ok_pred";
+  ASSERT_EQ(RunShell(Infer(*dir_ + "/day", out), out + ".log"), 0);
+  int ok = 0, wider = 0;
+  for (const auto& r : testing::Records(out + "/lane_cycles.csv")) {
+    if (r.at("status") != "ok") continue;
+    ++ok;
+    const double p05 = std::stod(r.at("max_queue_m_p05")),
+                 p50 = std::stod(r.at("max_queue_m_p50")),
+                 p95 = std::stod(r.at("max_queue_m_p95"));
+    EXPECT_LE(p05, p50);
+    EXPECT_LE(p50, p95);
+    wider += p95 - p05 > std::stod(r.at("max_queue_m_q95")) -
+                             std::stod(r.at("max_queue_m_q05"));
+  }
+  ASSERT_GT(ok, 100);
+  EXPECT_GT(wider, ok / 2);  // the model's error widens most of them
+  const auto rewards = testing::Records(out + "/rewards.csv");
+  ASSERT_FALSE(rewards.empty());
+  EXPECT_NE(rewards[0].at("total_delay_veh_s_p95"), "nan");
+  const std::string none = *dir_ + "/no_pred";
+  ASSERT_EQ(RunShell(Infer(*dir_ + "/day", none) +
+                         " --interval-calibration none",
+                     none + ".log"),
+            0);
+  for (const auto& r : testing::Records(none + "/lane_cycles.csv"))
+    EXPECT_EQ(r.at("max_queue_m_p95"), "nan");
+}
+
 TEST_F(IoEndToEnd, AFailedWriteIsAnIoErrorAndLeavesNoResult) {
   // A 64 KiB file size limit, with SIGXFSZ ignored so the write fails with
   // EFBIG as on a full disk.

@@ -56,8 +56,8 @@ void MetricsSection(std::ostream& o, const ValidationResult& r) {
        "beyond_range = true max queue beyond the camera range. Naive = max "
        "count &times; jam "
        "spacing as the queue, the counts' area as the delay. c50/c90: share of "
-       "truths inside "
-       "the 25&ndash;75% / 5&ndash;95% posterior intervals.</p>";
+       "truths inside the central 50% / 90% predictive intervals (the "
+       "posterior's where there are none).</p>";
   o << "<table><tr><th>scope</th><th>group</th><th>quantity</th><th>estimator</"
        "th><th>n</th>"
        "<th>MAE</th><th>bias</th><th>R&sup2;</th><th>MAPE</th><th>c50</"
@@ -69,6 +69,97 @@ void MetricsSection(std::ostream& o, const ValidationResult& r) {
       << "</td><td>" << F(m.m.mae) << "</td><td>" << F(m.m.bias) << "</td><td>"
       << F(m.m.r2, 3) << "</td><td>" << F(100 * m.m.mape) << "%</td><td>"
       << F(m.m.cover50, 3) << "</td><td>" << F(m.m.cover90, 3) << "</td></tr>";
+  o << "</table></section>";
+}
+
+const MetricRow* FindRow(const ValidationResult& r, const std::string& scope,
+                         const std::string& group, const std::string& quantity,
+                         const std::string& estimator) {
+  for (const MetricRow& m : r.metrics)
+    if (m.scope == scope && m.group == group && m.quantity == quantity &&
+        m.estimator == estimator)
+      return &m;
+  return nullptr;
+}
+
+// What to trust on this day, from the overall rows: accuracy against the
+// naive estimator and the 90% intervals against their nominal coverage.
+void VerdictSection(std::ostream& o, const ValidationResult& r) {
+  o << "<section id=\"verdict\"><h2>Verdict</h2><ul>";
+  const char* names[] = {"max_queue_m", "delay_veh_s", "interval_delay_veh_s"};
+  const char* titles[] = {"Max queue per lane-cycle", "Delay per lane-cycle",
+                          "5-min total delay (the reward's)"};
+  for (int i = 0; i < 3; ++i) {
+    const MetricRow* m = FindRow(r, "overall", "all", names[i], "model");
+    const MetricRow* n = FindRow(r, "overall", "all", names[i], "naive");
+    if (!m || m->m.n == 0) continue;
+    o << "<li><b>" << titles[i] << "</b>: MAPE " << F(100 * m->m.mape)
+      << "% against the naive estimator's " << F(100 * (n ? n->m.mape : NAN))
+      << "% &mdash; "
+      << (n && m->m.mape < n->m.mape ? "beats it" : "<b>does not beat it</b>")
+      << ". ";
+    const double c90 = m->m.cover90;
+    if (std::isnan(c90))
+      o << "No intervals.";
+    else
+      o << "90% intervals cover " << F(100 * c90) << "% of the truths: "
+        << (c90 >= 0.85 && c90 <= 0.95 ? "calibrated"
+            : c90 < 0.85               ? "<b>too narrow</b>, do not rely on "
+                                         "them"
+                                       : "too wide (conservative)")
+        << ".";
+    o << "</li>";
+  }
+  // Regimes where the model does not beat the naive estimator.
+  for (const char* regime :
+       {"undersaturated", "beyond_range", "oversaturated", "lane_end"}) {
+    const MetricRow* m = FindRow(r, "regime", regime, "max_queue_m", "model");
+    const MetricRow* n = FindRow(r, "regime", regime, "max_queue_m", "naive");
+    if (m && n && m->m.n > 0 && !(m->m.mape < n->m.mape))
+      o << "<li>Max queue, " << regime << " (" << m->m.n
+        << " lane-cycles): the model's MAPE " << F(100 * m->m.mape)
+        << "% does not beat the naive " << F(100 * n->m.mape) << "%.</li>";
+  }
+  o << "<li>Convergence: R-hat flagged on " << F(100 * r.share_rhat_flagged)
+    << "% of lane-cycles, low ESS on " << F(100 * r.share_ess_flagged)
+    << "%.</li></ul></section>";
+}
+
+// Coverage at 50/80/90/95% and the PIT histogram per quantity and regime.
+void CalibrationSection(std::ostream& o, const ValidationResult& r) {
+  o << "<section id=\"calibration\"><h2>Are the intervals honest?</h2><p "
+       "class=note>Share of truths inside the central 50/80/90/95% "
+       "predictive intervals (with the model's error), next to the "
+       "posterior's own 50/90%; a calibrated row reads 0.50/0.80/0.90/0.95. "
+       "PIT: the share of truths in each tenth of the predictive "
+       "distribution, flat when calibrated; a U shape means too narrow, a "
+       "hump too wide, a slope a bias.</p><table><tr><th>quantity</th>"
+       "<th>group</th><th>n</th><th>c50</th><th>c80</th><th>c90</th>"
+       "<th>c95</th><th>posterior c50</th><th>posterior c90</th>"
+       "<th>PIT</th></tr>";
+  for (const MetricRow& m : r.metrics) {
+    if (m.estimator != "model" || (m.scope != "overall" && m.scope != "regime"))
+      continue;
+    o << "<tr><td class=l>" << m.quantity << "</td><td class=l>"
+      << HtmlEscape(m.group) << "</td><td>" << m.m.n << "</td><td>"
+      << F(m.m.cover50, 2) << "</td><td>" << F(m.m.cover80, 2) << "</td><td>"
+      << F(m.m.cover90, 2) << "</td><td>" << F(m.m.cover95, 2) << "</td><td>"
+      << F(m.m.posterior_cover50, 2) << "</td><td>"
+      << F(m.m.posterior_cover90, 2) << "</td><td>";
+    if (!m.m.pit.empty()) {
+      // Ten bars, 0.1 (calibrated) at a third of the height.
+      o << "<svg width=\"80\" height=\"24\">";
+      for (int i = 0; i < 10; ++i) {
+        const double h = std::min(24.0, 80.0 * m.m.pit[i]);
+        o << "<rect x=\"" << 8 * i << "\" y=\"" << F(24 - h)
+          << "\" width=\"7\" "
+          << "height=\"" << F(h) << "\" fill=\"#4a7\"/>";
+      }
+      o << "<line x1=\"0\" x2=\"80\" y1=\"16\" y2=\"16\" stroke=\"#999\" "
+           "stroke-dasharray=\"2\"/></svg>";
+    }
+    o << "</td></tr>";
+  }
   o << "</table></section>";
 }
 
@@ -266,10 +357,13 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
   std::ostringstream o;
   o << "<h1>D2TSC audit report</h1><p class=note>d2tsc " << D2TSC_VERSION
     << "; truth: " << HtmlEscape(truth_dir)
-    << ". Sections: <a href=\"#metrics\">metrics</a>, <a "
-       "href=\"#lanes\">lanes</a>, "
+    << ". Sections: <a href=\"#verdict\">verdict</a>, <a "
+       "href=\"#calibration\">intervals</a>, <a href=\"#metrics\">metrics</a>, "
+       "<a href=\"#lanes\">lanes</a>, "
        "<a href=\"#cycles\">lane-cycles</a>, <a "
        "href=\"#flagged\">flagged</a>.</p>";
+  VerdictSection(o, r);
+  CalibrationSection(o, r);
   MetricsSection(o, r);
   LaneSection(o, r);
   CycleSection(o, r, truth_dir, opt);
