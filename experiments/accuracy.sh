@@ -62,7 +62,13 @@ for model in newell paper; do
       args="$args --label $(echo "$name" | cut -d_ -f3)_$(echo "$name" | cut -d_ -f4)"
     done
     echo "== $set, --model $model"
-    $d2tsc validate $args --out "$out/validation_${set}_$model" |
+    # The training days also refit the interval calibration
+    # (estimation/uncertainty/interval_calibration_default.cc holds the
+    # one this wrote); the test days never do.
+    fit=""
+    [ "$set$model" = trainnewell ] &&
+      fit="--fit-intervals $out/interval_calibration.json"
+    $d2tsc validate $args $fit --out "$out/validation_${set}_$model" |
       tee "$out/validation_${set}_$model.txt"
     # The same against the old truth definition (the farthest halted
     # vehicle), to see what the definition changes.
