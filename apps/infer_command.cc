@@ -10,6 +10,7 @@
 #include "apps/program_options_util.h"
 #include "apps/progress_bar.h"
 #include "estimation/cycles/lane_cycle.h"
+#include "estimation/engineering/performance_measures.h"
 #include "estimation/inference/reward_inference.h"
 #include "estimation/io/detector_log.h"
 #include "estimation/io/estimate_writer.h"
@@ -36,8 +37,9 @@ int InferCommand(const std::vector<std::string>& args) {
   po::options_description io = in.InputOptions();
   io.add_options()(
       "out", po::value(&out_dir)->required(),
-      "output directory (created): lane_cycles.csv, rewards.csv, rejects.csv, "
-      "gp_kernels.csv (newell model), and run.json last, when all are "
+      "output directory (created): lane_cycles.csv, rewards.csv, "
+      "performance.csv (HCM measures), rejects.csv, gp_kernels.csv (newell "
+      "model), and run.json last, when all are "
       "complete; a rerun replaces an earlier run's files")(
       "interval-calibration",
       po::value(&interval_calibration)->default_value("default"),
@@ -207,6 +209,10 @@ int InferCommand(const std::vector<std::string>& args) {
     WriteLaneCyclesCsv(out_dir + "/lane_cycles.csv", header, x, cycles,
                        r.estimates, o.model == QueueModelKind::kNewell);
     WriteRewardsCsv(out_dir + "/rewards.csv", header, r.rewards);
+    const PerformanceOptions performance;
+    WritePerformanceCsv(out_dir + "/performance.csv", header,
+                        ComputePerformance(x, cycles, r.estimates, performance),
+                        performance);
     if (!r.kernels.empty())
       WriteGpKernelsCsv(out_dir + "/gp_kernels.csv", header, x, r.kernels);
     run.Finish();

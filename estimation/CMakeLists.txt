@@ -4,6 +4,7 @@
 #   model/      queuing models, GP likelihood, shockwave queue and delay
 #   inference/  samplers, diagnostics, the Ceres fit, the batch labeller
 #   rewards/    rewards per flow interval
+#   engineering/ HCM measures: control delay, LOS, v/c, percentile queues
 #   uncertainty/ predictive intervals with the model's error, calibrated
 #               offline on simulated days
 #   validation/ ground-truth comparison and model-generated days
@@ -31,6 +32,7 @@ add_library(d2tsc_estimation
   inference/process_memory.cc
   inference/reward_inference.cc
   rewards/reward.cc
+  engineering/performance_measures.cc
   uncertainty/calibration_fit.cc
   uncertainty/interval_calibration.cc
   uncertainty/interval_calibration_default.cc
@@ -48,6 +50,7 @@ target_link_libraries(d2tsc_estimation
 set(D2TSC_TEST_LIBS d2tsc_estimation)
 d2tsc_add_test(estimation_test
   io/csv_reader_test.cc
+  engineering/performance_measures_test.cc
   uncertainty/interval_calibration_test.cc
   io/detector_log_test.cc
   io/intersection_test.cc
