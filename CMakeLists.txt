@@ -15,6 +15,21 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
 endif()
 
 option(D2TSC_BUILD_TESTS "Build the unit and end-to-end tests" ON)
+# AddressSanitizer and UndefinedBehaviorSanitizer on everything (a separate
+# build directory: ./setup.sh makes build-asan/ and the test command runs its
+# sanitize-labelled tests).
+option(D2TSC_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(D2TSC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# libFuzzer builds of the fuzz targets (clang only; experiments/fuzz.sh).
+option(D2TSC_FUZZ "Build the fuzz targets for libFuzzer (clang)" OFF)
+if(D2TSC_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 option(D2TSC_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 # The GP likelihood is 3-4x faster with the machine's vector units (AVX2 or
 # AVX-512). Results are reproducible for a given build on a given CPU; a build
@@ -83,3 +98,6 @@ add_subdirectory(sumo)
 add_subdirectory(rl)
 add_subdirectory(apps)
 add_subdirectory(tests)
+if(D2TSC_BUILD_TESTS OR D2TSC_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -106,7 +106,8 @@ double Ess(const std::vector<double>& x, int m, int n) {
   for (int c = 0; c < m; ++c)
     for (int i = 0; i < n; ++i) centred[c * n + i] = x[c * n + i] - means[c];
   // Mean over chains of the biased autocovariance at lag t.
-  auto rho = [&](int t) {
+  // Plain copies: clang 14 cannot capture structured bindings.
+  auto rho = [&, W = W, var_plus = var_plus](int t) {
     double acov = 0.0;
     for (int c = 0; c < m; ++c) {
       const double* v = centred.data() + c * n;

@@ -111,135 +111,146 @@ Intersection ParseIntersection(const std::string& json_text,
     }
     throw InputError(source, line, std::to_string(column), "",
                      std::string("malformed JSON: ") + e.what());
+  } catch (const json::exception& e) {
+    // A number too large for a double, say: no position to give.
+    throw InputError(source, 0, "", "",
+                     std::string("malformed JSON: ") + e.what());
   }
-  Reader r(source);
-  Intersection out;
-  if (!doc.is_object()) r.Fail("", doc, "top level must be an object");
-  out.name = doc.value("name", std::string("intersection"));
-  out.count_interval_s =
-      r.PositiveOr(doc, "", "count_interval_s", out.count_interval_s);
-  out.flow_interval_s =
-      r.PositiveOr(doc, "", "flow_interval_s", out.flow_interval_s);
+  try {
+    Reader r(source);
+    Intersection out;
+    if (!doc.is_object()) r.Fail("", doc, "top level must be an object");
+    out.name = doc.value("name", std::string("intersection"));
+    out.count_interval_s =
+        r.PositiveOr(doc, "", "count_interval_s", out.count_interval_s);
+    out.flow_interval_s =
+        r.PositiveOr(doc, "", "flow_interval_s", out.flow_interval_s);
 
-  const json& lanes = r.Get(doc, "", "lanes");
-  if (!lanes.is_array() || lanes.empty())
-    r.Fail("/lanes", lanes, "expected a non-empty array");
-  std::set<std::string> lane_ids;
-  for (size_t i = 0; i < lanes.size(); ++i) {
-    const std::string p = "/lanes/" + std::to_string(i);
-    const json& jl = lanes[i];
-    Lane lane;
-    lane.id = r.String(r.Get(jl, p, "id"), p + "/id");
-    if (!lane_ids.insert(lane.id).second)
-      r.Fail(p + "/id", jl["id"], "duplicate lane id");
-    if (lane.id.find_first_of(", \t\"") != std::string::npos)
-      r.Fail(p + "/id", jl["id"],
-             "lane id must not contain commas, blanks or quotes");
-    lane.approach = jl.value("approach", std::string());
-    lane.movement = jl.value("movement", std::string());
-    if (jl.contains("signalized")) {
-      if (!jl["signalized"].is_boolean())
-        r.Fail(p + "/signalized", jl["signalized"], "expected true or false");
-      lane.signalized = jl["signalized"].get<bool>();
+    const json& lanes = r.Get(doc, "", "lanes");
+    if (!lanes.is_array() || lanes.empty())
+      r.Fail("/lanes", lanes, "expected a non-empty array");
+    std::set<std::string> lane_ids;
+    for (size_t i = 0; i < lanes.size(); ++i) {
+      const std::string p = "/lanes/" + std::to_string(i);
+      const json& jl = lanes[i];
+      Lane lane;
+      lane.id = r.String(r.Get(jl, p, "id"), p + "/id");
+      if (!lane_ids.insert(lane.id).second)
+        r.Fail(p + "/id", jl["id"], "duplicate lane id");
+      if (lane.id.find_first_of(", \t\"") != std::string::npos)
+        r.Fail(p + "/id", jl["id"],
+               "lane id must not contain commas, blanks or quotes");
+      lane.approach = jl.value("approach", std::string());
+      lane.movement = jl.value("movement", std::string());
+      if (jl.contains("signalized")) {
+        if (!jl["signalized"].is_boolean())
+          r.Fail(p + "/signalized", jl["signalized"], "expected true or false");
+        lane.signalized = jl["signalized"].get<bool>();
+      }
+      lane.detection_range_m =
+          r.PositiveOr(jl, p, "detection_range_m", lane.detection_range_m);
+      lane.storage_m = r.PositiveOr(jl, p, "storage_m", lane.storage_m);
+      if (lane.storage_m < lane.detection_range_m)
+        r.Fail(p + "/storage_m", jl["storage_m"],
+               "shorter than the lane's detection range");
+      if (jl.contains("fd")) {
+        const json& fd = jl["fd"];
+        const std::string fp = p + "/fd";
+        if (!fd.is_object()) r.Fail(fp, fd, "expected an object");
+        lane.fd.jam_spacing_m =
+            r.PositiveOr(fd, fp, "jam_spacing_m", lane.fd.jam_spacing_m);
+        lane.fd.starting_wave_time_s = r.PositiveOr(
+            fd, fp, "starting_wave_time_s", lane.fd.starting_wave_time_s);
+        lane.fd.free_speed_m_s =
+            r.PositiveOr(fd, fp, "free_speed_m_s", lane.fd.free_speed_m_s);
+      }
+      out.lanes.push_back(lane);
     }
-    lane.detection_range_m =
-        r.PositiveOr(jl, p, "detection_range_m", lane.detection_range_m);
-    lane.storage_m = r.PositiveOr(jl, p, "storage_m", lane.storage_m);
-    if (lane.storage_m < lane.detection_range_m)
-      r.Fail(p + "/storage_m", jl["storage_m"],
-             "shorter than the lane's detection range");
-    if (jl.contains("fd")) {
-      const json& fd = jl["fd"];
-      const std::string fp = p + "/fd";
-      if (!fd.is_object()) r.Fail(fp, fd, "expected an object");
-      lane.fd.jam_spacing_m =
-          r.PositiveOr(fd, fp, "jam_spacing_m", lane.fd.jam_spacing_m);
-      lane.fd.starting_wave_time_s = r.PositiveOr(
-          fd, fp, "starting_wave_time_s", lane.fd.starting_wave_time_s);
-      lane.fd.free_speed_m_s =
-          r.PositiveOr(fd, fp, "free_speed_m_s", lane.fd.free_speed_m_s);
-    }
-    out.lanes.push_back(lane);
-  }
 
-  const json& phases = r.Get(doc, "", "phases");
-  if (!phases.is_array() || phases.empty())
-    r.Fail("/phases", phases, "expected a non-empty array");
-  std::map<std::string, int> phase_index;
-  for (size_t i = 0; i < phases.size(); ++i) {
-    const std::string p = "/phases/" + std::to_string(i);
-    Phase phase;
-    phase.id = r.String(r.Get(phases[i], p, "id"), p + "/id");
-    if (!phase_index.emplace(phase.id, static_cast<int>(i)).second)
-      r.Fail(p + "/id", phases[i]["id"], "duplicate phase id");
-    const json& gl = r.Get(phases[i], p, "lanes");
-    if (!gl.is_array() || gl.empty())
-      r.Fail(p + "/lanes", gl, "expected a non-empty array of lane ids");
-    for (size_t j = 0; j < gl.size(); ++j) {
-      const std::string lp = p + "/lanes/" + std::to_string(j);
-      auto li = out.LaneIndex(r.String(gl[j], lp));
-      if (!li) r.Fail(lp, gl[j], "unknown lane id");
-      if (!out.lanes[*li].signalized)
-        r.Fail(lp, gl[j], "lane is declared unsignalized");
-      phase.lanes.push_back(*li);
+    const json& phases = r.Get(doc, "", "phases");
+    if (!phases.is_array() || phases.empty())
+      r.Fail("/phases", phases, "expected a non-empty array");
+    std::map<std::string, int> phase_index;
+    for (size_t i = 0; i < phases.size(); ++i) {
+      const std::string p = "/phases/" + std::to_string(i);
+      Phase phase;
+      phase.id = r.String(r.Get(phases[i], p, "id"), p + "/id");
+      if (!phase_index.emplace(phase.id, static_cast<int>(i)).second)
+        r.Fail(p + "/id", phases[i]["id"], "duplicate phase id");
+      const json& gl = r.Get(phases[i], p, "lanes");
+      if (!gl.is_array() || gl.empty())
+        r.Fail(p + "/lanes", gl, "expected a non-empty array of lane ids");
+      for (size_t j = 0; j < gl.size(); ++j) {
+        const std::string lp = p + "/lanes/" + std::to_string(j);
+        auto li = out.LaneIndex(r.String(gl[j], lp));
+        if (!li) r.Fail(lp, gl[j], "unknown lane id");
+        if (!out.lanes[*li].signalized)
+          r.Fail(lp, gl[j], "lane is declared unsignalized");
+        phase.lanes.push_back(*li);
+      }
+      out.phases.push_back(phase);
     }
-    out.phases.push_back(phase);
-  }
 
-  const json& orders = r.Get(doc, "", "phase_orders");
-  if (!orders.is_array() || orders.empty())
-    r.Fail("/phase_orders", orders, "expected a non-empty array");
-  for (size_t i = 0; i < orders.size(); ++i) {
-    const std::string p = "/phase_orders/" + std::to_string(i);
-    PhaseOrder order;
-    const json& id = r.Get(orders[i], p, "id");
-    order.id = id.is_number_integer() ? std::to_string(id.get<long>())
-                                      : r.String(id, p + "/id");
-    if (out.PhaseOrderIndex(order.id))
-      r.Fail(p + "/id", id, "duplicate phase order id");
-    const json& seq = r.Get(orders[i], p, "phases");
-    if (!seq.is_array() || seq.empty())
-      r.Fail(p + "/phases", seq, "expected a non-empty array of phase ids");
-    for (size_t j = 0; j < seq.size(); ++j) {
-      const std::string sp = p + "/phases/" + std::to_string(j);
-      auto it = phase_index.find(r.String(seq[j], sp));
-      if (it == phase_index.end()) r.Fail(sp, seq[j], "unknown phase id");
-      order.phases.push_back(it->second);
-    }
-    if (!out.phase_orders.empty() &&
-        order.phases.size() != out.phase_orders[0].phases.size())
-      r.Fail(p + "/phases", seq,
-             "every phase order must have the same number of phases");
-    out.phase_orders.push_back(order);
-    // Each signalized lane must be green in exactly one phase of the order.
-    const int k = static_cast<int>(out.phase_orders.size()) - 1;
-    for (size_t l = 0; l < out.lanes.size(); ++l) {
-      if (!out.lanes[l].signalized) continue;
-      int greens = 0;
-      for (int ph : out.phase_orders[k].phases)
-        for (int gl : out.phases[ph].lanes) greens += gl == static_cast<int>(l);
-      if (greens != 1)
+    const json& orders = r.Get(doc, "", "phase_orders");
+    if (!orders.is_array() || orders.empty())
+      r.Fail("/phase_orders", orders, "expected a non-empty array");
+    for (size_t i = 0; i < orders.size(); ++i) {
+      const std::string p = "/phase_orders/" + std::to_string(i);
+      PhaseOrder order;
+      const json& id = r.Get(orders[i], p, "id");
+      order.id = id.is_number_integer() ? std::to_string(id.get<long>())
+                                        : r.String(id, p + "/id");
+      if (out.PhaseOrderIndex(order.id))
+        r.Fail(p + "/id", id, "duplicate phase order id");
+      const json& seq = r.Get(orders[i], p, "phases");
+      if (!seq.is_array() || seq.empty())
+        r.Fail(p + "/phases", seq, "expected a non-empty array of phase ids");
+      for (size_t j = 0; j < seq.size(); ++j) {
+        const std::string sp = p + "/phases/" + std::to_string(j);
+        auto it = phase_index.find(r.String(seq[j], sp));
+        if (it == phase_index.end()) r.Fail(sp, seq[j], "unknown phase id");
+        order.phases.push_back(it->second);
+      }
+      if (!out.phase_orders.empty() &&
+          order.phases.size() != out.phase_orders[0].phases.size())
         r.Fail(p + "/phases", seq,
-               "signalized lane '" + out.lanes[l].id + "' is green in " +
-                   std::to_string(greens) +
-                   " phases of this order; exactly one is required");
+               "every phase order must have the same number of phases");
+      out.phase_orders.push_back(order);
+      // Each signalized lane must be green in exactly one phase of the order.
+      const int k = static_cast<int>(out.phase_orders.size()) - 1;
+      for (size_t l = 0; l < out.lanes.size(); ++l) {
+        if (!out.lanes[l].signalized) continue;
+        int greens = 0;
+        for (int ph : out.phase_orders[k].phases)
+          for (int gl : out.phases[ph].lanes)
+            greens += gl == static_cast<int>(l);
+        if (greens != 1)
+          r.Fail(p + "/phases", seq,
+                 "signalized lane '" + out.lanes[l].id + "' is green in " +
+                     std::to_string(greens) +
+                     " phases of this order; exactly one is required");
+      }
     }
-  }
 
-  if (doc.contains("timing_limits")) {
-    const json& tl = doc["timing_limits"];
-    const std::string p = "/timing_limits";
-    TimingLimits& L = out.limits;
-    L.min_green_s = r.PositiveOr(tl, p, "min_green_s", L.min_green_s);
-    L.min_cycle_s = r.PositiveOr(tl, p, "min_cycle_s", L.min_cycle_s);
-    L.max_cycle_s = r.PositiveOr(tl, p, "max_cycle_s", L.max_cycle_s);
-    L.yellow_s = r.NonNegativeOr(tl, p, "yellow_s", L.yellow_s);
-    L.all_red_s = r.NonNegativeOr(tl, p, "all_red_s", L.all_red_s);
-    if (L.max_cycle_s < L.min_cycle_s)
-      r.Fail(p + "/max_cycle_s", tl["max_cycle_s"],
-             "must not be below min_cycle_s");
+    if (doc.contains("timing_limits")) {
+      const json& tl = doc["timing_limits"];
+      const std::string p = "/timing_limits";
+      TimingLimits& L = out.limits;
+      L.min_green_s = r.PositiveOr(tl, p, "min_green_s", L.min_green_s);
+      L.min_cycle_s = r.PositiveOr(tl, p, "min_cycle_s", L.min_cycle_s);
+      L.max_cycle_s = r.PositiveOr(tl, p, "max_cycle_s", L.max_cycle_s);
+      L.yellow_s = r.NonNegativeOr(tl, p, "yellow_s", L.yellow_s);
+      L.all_red_s = r.NonNegativeOr(tl, p, "all_red_s", L.all_red_s);
+      if (L.max_cycle_s < L.min_cycle_s)
+        r.Fail(p + "/max_cycle_s", tl["max_cycle_s"],
+               "must not be below min_cycle_s");
+    }
+    return out;
+  } catch (const json::exception& e) {
+    // A field of the wrong JSON type that the checks above did not name.
+    throw InputError(source, 0, "", "",
+                     std::string("unexpected JSON value: ") + e.what());
   }
-  return out;
 }
 
 Intersection ReadIntersection(const std::string& path) {
