@@ -40,6 +40,7 @@ add_library(d2tsc_estimation
   validation/synthetic_data.cc
   validation/validation.cc
   report/audit_report.cc
+  report/lane_verdict.cc
   report/svg_plot.cc
 )
 target_include_directories(d2tsc_estimation PUBLIC ${PROJECT_SOURCE_DIR})
@@ -50,6 +51,7 @@ target_link_libraries(d2tsc_estimation
 set(D2TSC_TEST_LIBS d2tsc_estimation)
 d2tsc_add_test(estimation_test
   io/csv_reader_test.cc
+  report/lane_verdict_test.cc
   engineering/performance_measures_test.cc
   uncertainty/interval_calibration_test.cc
   io/detector_log_test.cc

@@ -13,6 +13,7 @@
 #include "estimation/io/output_file.h"
 #include "estimation/model/newell_model.h"
 #include "estimation/model/queue_model.h"
+#include "estimation/report/lane_verdict.h"
 #include "estimation/report/svg_plot.h"
 
 namespace d2tsc {
@@ -358,11 +359,21 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
   o << "<h1>D2TSC audit report</h1><p class=note>d2tsc " << D2TSC_VERSION
     << "; truth: " << HtmlEscape(truth_dir)
     << ". Sections: <a href=\"#verdict\">verdict</a>, <a "
+       "href=\"#lane_verdicts\">lanes to use</a>, <a "
        "href=\"#calibration\">intervals</a>, <a href=\"#metrics\">metrics</a>, "
        "<a href=\"#lanes\">lanes</a>, "
        "<a href=\"#cycles\">lane-cycles</a>, <a "
        "href=\"#flagged\">flagged</a>.</p>";
   VerdictSection(o, r);
+  o << "<section id=\"lane_verdicts\"><h2>Can I use each lane?</h2><p "
+       "class=note>good: nothing found against the lane's estimates; "
+       "caution: read them with the reasons given; do-not-use: they do not "
+       "describe the lane's traffic (spillback past its storage, or "
+       "intervals that miss the truth).</p>"
+    << LaneVerdictHtml(
+           JudgeLanes(ReadIntersection(truth_dir + "/intersection.json"), r,
+                      true, LaneVerdictOptions{}))
+    << "</section>";
   CalibrationSection(o, r);
   MetricsSection(o, r);
   LaneSection(o, r);
