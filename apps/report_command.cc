@@ -17,7 +17,7 @@ namespace d2tsc {
 int ReportCommand(const std::vector<std::string>& args) {
   AuditReportOptions o;
   ValidationOptions v;
-  std::string estimates, truth, out, calibration;
+  std::string estimates, truth, data, out, calibration;
   po::options_description all(
       "d2tsc report: write one self-contained HTML file (inline SVG, no "
       "scripts)\n"
@@ -26,12 +26,18 @@ int ReportCommand(const std::vector<std::string>& args) {
       "day, detailed lane-cycles (counts, fitted xi_t band, N_cap, red/green) "
       "and\n"
       "the flagged lane-cycles\n\n"
-      "usage: d2tsc report --estimates DIR --truth DIR --out FILE.html "
-      "[options]");
+      "usage: d2tsc report --estimates DIR (--truth DIR | --data DIR) --out "
+      "FILE.html [options]");
   all.add_options()("help,h", "show this help")(
       "estimates", po::value(&estimates)->required(),
-      "output directory of d2tsc infer")("truth", po::value(&truth)->required(),
-                                         "output directory of d2tsc simulate")(
+      "output directory of d2tsc infer")(
+      "truth", po::value(&truth),
+      "output directory of d2tsc simulate: adds accuracy, coverage and the "
+      "estimate-against-truth plots")(
+      "data", po::value(&data),
+      "without --truth (field data): the directory of the infer inputs "
+      "(intersection.json, counts.csv); the report then audits the "
+      "estimates from their own diagnostics")(
       "out", po::value(&out)->required(), "HTML file to write")(
       "calibration", po::value(&calibration)->default_value(""),
       "output directory of d2tsc calibrate: adds the FD calibration section")(
@@ -48,17 +54,27 @@ int ReportCommand(const std::vector<std::string>& args) {
   po::variables_map vm;
   int exit_code = 0;
   if (!ParseCommandLine(
-          "report", all, args, &vm, [&] { o.Validate(); }, &exit_code))
+          "report", all, args, &vm,
+          [&] {
+            if (truth.empty() == data.empty())
+              throw OptionError("truth",
+                                "give --truth (simulated days) or "
+                                "--data (field data), not both");
+            o.Validate();
+          },
+          &exit_code))
     return exit_code;
   {
-    const ValidationResult r = ValidateEstimates(estimates, truth, v);
+    ValidationRun run{estimates, truth.empty() ? data : truth, ""};
+    run.has_truth = !truth.empty();
+    const ValidationResult r = ValidateEstimates({run}, v);
     if (!calibration.empty())
       o.extra_sections.push_back(FdCalibrationSection(
           ReadFdCalibrationCsv(calibration + "/fd_calibration.csv")));
     const std::filesystem::path p(out);
     if (p.has_parent_path())
       std::filesystem::create_directories(p.parent_path());
-    WriteAuditReport(out, r, truth, o);
+    WriteAuditReport(out, r, run.truth_dir, o);
     std::cout << "d2tsc report: " << out << "\n";
   }
   return 0;

@@ -120,6 +120,37 @@ TEST_F(IoEndToEnd, PredictiveQuantilesAreWrittenBesideThePosterior) {
     EXPECT_EQ(r.at("max_queue_m_p95"), "nan");
 }
 
+TEST_F(IoEndToEnd, ReportAuditsFieldDataWithoutTruth) {
+  const std::string est = *dir_ + "/field_est";
+  ASSERT_EQ(RunShell(Infer(*dir_ + "/day", est), est + ".log"), 0);
+  // Field data: the infer inputs only, no truth files.
+  const std::string field = *dir_ + "/field";
+  fs::create_directories(field);
+  for (const char* f : {"intersection.json", "counts.csv"})
+    fs::copy_file(*dir_ + "/day/" + f, field + "/" + f,
+                  fs::copy_options::overwrite_existing);
+  const std::string report = std::string(D2TSC_BINARY) +
+                             " report --estimates " + est + " --out " +
+                             field + "/report.html";
+  ASSERT_EQ(RunShell(report + " --data " + field, field + ".log"), 0)
+      << Slurp(field + ".log");
+  const std::string html = Slurp(field + "/report.html");
+  EXPECT_NE(html.find("No truth given"), std::string::npos);
+  EXPECT_NE(html.find("Can I use each lane?"), std::string::npos);
+  for (const char* lane : {"N_L", "E_T1", "W_TR"})
+    EXPECT_NE(html.find(std::string("<td class=l>") + lane + "</td><td class=l "
+                        "style"),
+              std::string::npos)
+        << lane << " has no verdict row";
+  EXPECT_EQ(html.find("id=\"metrics\""), std::string::npos);
+  // Both or neither of --truth and --data is a usage error.
+  EXPECT_EQ(RunShell(report, field + "2.log"), 64);
+  EXPECT_EQ(RunShell(report + " --data " + field + " --truth " + *dir_ +
+                         "/day",
+                     field + "3.log"),
+            64);
+}
+
 TEST_F(IoEndToEnd, AFailedWriteIsAnIoErrorAndLeavesNoResult) {
   // A 64 KiB file size limit, with SIGXFSZ ignored so the write fails with
   // EFBIG as on a full disk.

@@ -73,6 +73,13 @@ void MetricsSection(std::ostream& o, const ValidationResult& r) {
   o << "</table></section>";
 }
 
+// What "worst" means: the largest delay error with truth, the largest
+// delay without (a field audit).
+double Badness(const JoinedLaneCycle& j, bool truth) {
+  const double v = truth ? std::abs(j.delay - j.true_delay_veh_s) : j.delay;
+  return std::isfinite(v) ? v : -1.0;  // NaN would break the sort's order
+}
+
 const MetricRow* FindRow(const ValidationResult& r, const std::string& scope,
                          const std::string& group, const std::string& quantity,
                          const std::string& estimator) {
@@ -87,6 +94,11 @@ const MetricRow* FindRow(const ValidationResult& r, const std::string& scope,
 // naive estimator and the 90% intervals against their nominal coverage.
 void VerdictSection(std::ostream& o, const ValidationResult& r) {
   o << "<section id=\"verdict\"><h2>Verdict</h2><ul>";
+  if (!r.has_truth)
+    o << "<li>No truth given (field data): accuracy and interval coverage "
+         "cannot be judged on this day; ACCURACY.md gives them on simulated "
+         "days. The lane verdicts below use the estimates' own "
+         "diagnostics.</li>";
   const char* names[] = {"max_queue_m", "delay_veh_s", "interval_delay_veh_s"};
   const char* titles[] = {"Max queue per lane-cycle", "Delay per lane-cycle",
                           "5-min total delay (the reward's)"};
@@ -186,14 +198,18 @@ void LaneSection(std::ostream& o, const ValidationResult& r) {
     SvgPlot pq("Max queue, " + lane, "hour of day", "m");
     pq.Band(t, qlo, qhi, "#3b6fb6", "90% interval");
     pq.Line(t, q, "#3b6fb6", "estimate (mean)", 1.0);
-    pq.Line(t, qt, "#d24b2a", "truth", 1.0);
+    if (r.has_truth) pq.Line(t, qt, "#d24b2a", "truth", 1.0);
     pq.HLine(150, "#777", "camera range");
     o << pq.Render();
     SvgPlot pd("Delay, " + lane, "hour of day", "veh s per cycle");
     pd.Band(t, dlo, dhi, "#3b6fb6", "90% interval");
     pd.Line(t, d, "#3b6fb6", "estimate (mean)", 1.0);
-    pd.Line(t, dt, "#d24b2a", "truth", 1.0);
+    if (r.has_truth) pd.Line(t, dt, "#d24b2a", "truth", 1.0);
     o << pd.Render();
+    if (!r.has_truth) {
+      o << "</div>";
+      continue;
+    }
     SvgPlot sq("Max queue: estimate vs truth", "truth, m", "estimate, m", 300,
                260);
     sq.Points(qt, q, "#3b6fb6", "", 1.5);
@@ -224,9 +240,8 @@ void CycleSection(std::ostream& o, const ValidationResult& r,
   }
   std::vector<const JoinedLaneCycle*> order;
   for (const JoinedLaneCycle& j : r.lane_cycles) order.push_back(&j);
-  std::sort(order.begin(), order.end(), [](auto* a, auto* b) {
-    return std::abs(a->delay - a->true_delay_veh_s) >
-           std::abs(b->delay - b->true_delay_veh_s);
+  std::sort(order.begin(), order.end(), [&](auto* a, auto* b) {
+    return Badness(*a, r.has_truth) > Badness(*b, r.has_truth);
   });
   for (int k = 0; k < opt.worst_cycles && k < static_cast<int>(order.size());
        ++k)
@@ -246,7 +261,9 @@ void CycleSection(std::ostream& o, const ValidationResult& r,
        "class=note>Selected with "
        "--cycle and the "
     << opt.worst_cycles
-    << " worst by absolute delay error. Red shading: the lane's effective red. "
+    << (r.has_truth ? " worst by absolute delay error"
+                    : " with the largest delay (no truth)")
+    << ". Red shading: the lane's effective red. "
        "Points: observed "
        "5-s counts; line and band: median and 5&ndash;95% of xi_t over the "
        "posterior draws (the Newell model: xi_t at the posterior means); "
@@ -326,15 +343,15 @@ void FlaggedSection(std::ostream& o, const ValidationResult& r, int max_rows) {
   std::vector<const JoinedLaneCycle*> rows;
   for (const JoinedLaneCycle& j : r.lane_cycles)
     if (!j.flags.empty()) rows.push_back(&j);
-  std::stable_sort(rows.begin(), rows.end(), [](auto* a, auto* b) {
-    return std::abs(a->delay - a->true_delay_veh_s) >
-           std::abs(b->delay - b->true_delay_veh_s);
+  std::stable_sort(rows.begin(), rows.end(), [&](auto* a, auto* b) {
+    return Badness(*a, r.has_truth) > Badness(*b, r.has_truth);
   });
   o << "<section id=\"flagged\"><h2>Flagged lane-cycles</h2><p class=note>"
     << rows.size() << " flagged; the "
     << std::min<size_t>(rows.size(), max_rows)
-    << " with the largest delay error are "
-       "listed.</p><table><tr><th>lane</th><th>start, s</th>"
+    << (r.has_truth ? " with the largest delay error"
+                    : " with the largest delay")
+    << " are listed.</p><table><tr><th>lane</th><th>start, s</th>"
        "<th>regime</th><th>flags</th><th>queue, m</th><th>true "
        "queue</th><th>delay, veh s</th>"
        "<th>true delay</th></tr>";
@@ -357,7 +374,8 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
   opt.Validate();
   std::ostringstream o;
   o << "<h1>D2TSC audit report</h1><p class=note>d2tsc " << D2TSC_VERSION
-    << "; truth: " << HtmlEscape(truth_dir)
+    << (r.has_truth ? "; truth: " + HtmlEscape(truth_dir)
+                    : "; field data, no truth: " + HtmlEscape(truth_dir))
     << ". Sections: <a href=\"#verdict\">verdict</a>, <a "
        "href=\"#lane_verdicts\">lanes to use</a>, <a "
        "href=\"#calibration\">intervals</a>, <a href=\"#metrics\">metrics</a>, "
@@ -372,10 +390,12 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
        "intervals that miss the truth).</p>"
     << LaneVerdictHtml(
            JudgeLanes(ReadIntersection(truth_dir + "/intersection.json"), r,
-                      true, LaneVerdictOptions{}))
+                      r.has_truth, LaneVerdictOptions{}))
     << "</section>";
-  CalibrationSection(o, r);
-  MetricsSection(o, r);
+  if (r.has_truth) {
+    CalibrationSection(o, r);
+    MetricsSection(o, r);
+  }
   LaneSection(o, r);
   CycleSection(o, r, truth_dir, opt);
   FlaggedSection(o, r, opt.max_flagged_rows);

@@ -150,7 +150,9 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
       double other_queue;  // NaN when the file has one definition
     };
     std::map<std::string, Truth> truth;
-    {
+    const bool has_truth = runs[day].has_truth;
+    if (!has_truth) r.has_truth = false;
+    if (has_truth) {
       CsvReader csv(truth_dir + "/truth_lane_cycles.csv");
       const int lane = csv.ColumnIndex("lane"),
                 start = csv.ColumnIndex("cycle_start_s"),
@@ -244,11 +246,13 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
       const std::string flags = csv.Text(c_flags);
       rhat += flags.find("rhat") != std::string::npos;
       ess += flags.find("low_ess") != std::string::npos;
-      auto t = truth.find(Key(csv.Text(c_lane), csv.Number(c_start)));
-      if (t == truth.end()) {
+      static const Truth kNoTruth{NAN, NAN, true, false, NAN};
+      auto found = truth.find(Key(csv.Text(c_lane), csv.Number(c_start)));
+      if (has_truth && found == truth.end()) {
         ++r.estimates_unmatched;
         continue;
       }
+      const Truth* t = has_truth ? &found->second : &kNoTruth;
       JoinedLaneCycle j;
       j.day = static_cast<int>(day);
       j.lane = csv.Text(c_lane);
@@ -258,21 +262,25 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
       j.interval_start_s = csv.Number(c_int);
       j.cycle_flow_veh = csv.Number(c_flow);
       j.flags = flags;
-      j.true_queue_m = t->second.queue;
-      j.true_delay_veh_s = t->second.delay;
+      j.true_queue_m = t->queue;
+      j.true_delay_veh_s = t->delay;
       const auto lane = x.LaneIndex(j.lane);
       const double range = lane ? x.lanes[*lane].detection_range_m : 150.0;
       const double spacing = lane ? x.lanes[*lane].fd.jam_spacing_m : 7.5;
       j.label = runs[day].label;
       auto regime = [&](double queue_m) {
-        return t->second.lane_end   ? "lane_end"
-               : !t->second.cleared ? "oversaturated"
-               : queue_m > range    ? "beyond_range"
-                                    : "undersaturated";
+        return t->lane_end       ? "lane_end"
+               : !t->cleared     ? "oversaturated"
+               : queue_m > range ? "beyond_range"
+                                 : "undersaturated";
       };
-      j.regime = regime(j.true_queue_m);
-      if (!std::isnan(t->second.other_queue))
-        j.other_regime = regime(t->second.other_queue);
+      // Without truth, the estimate's own class.
+      j.regime =
+          has_truth ? regime(j.true_queue_m)
+          : flags.find("oversaturated") != std::string::npos ? "oversaturated"
+          : flags.find("beyond_range") != std::string::npos  ? "beyond_range"
+                                                             : "in_range";
+      if (!std::isnan(t->other_queue)) j.other_regime = regime(t->other_queue);
       j.queue_m = csv.Number(cq[0]);
       j.queue_q05 = csv.NumberOrNan(cq[1]);
       j.queue_q25 = csv.NumberOrNan(cq[2]);
@@ -347,6 +355,7 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
         ++changes[j.regime + " -> " + j.other_regime];
     r.regime_changes.assign(changes.begin(), changes.end());
   }
+  if (!r.has_truth) return r;  // nothing to measure against
   // Metrics by scope and group.
   using Select = std::function<bool(const JoinedLaneCycle&)>;
   std::vector<std::tuple<std::string, std::string, Select>> groups = {

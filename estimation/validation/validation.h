@@ -112,7 +112,8 @@ struct MetricRow {
 struct ValidationResult {
   std::vector<JoinedLaneCycle> lane_cycles;
   std::vector<JoinedInterval> intervals;
-  std::vector<MetricRow> metrics;
+  std::vector<MetricRow> metrics;  // empty without truth
+  bool has_truth = true;
   int estimates_fitted = 0;     // ok lane-cycles in the estimates
   int estimates_unmatched = 0;  // of which without a truth row
   double share_rhat_flagged = 0.0, share_ess_flagged = 0.0;
@@ -137,6 +138,11 @@ struct ValidationRun {
   // Groups pairs in the metrics (for example the controller and demand
   // scale of the day); empty for none.
   std::string label;
+  // False for field data: truth_dir then holds only intersection.json and
+  // counts.csv (the infer inputs), every truth is NaN, the regime is the
+  // estimate's own class (in_range, beyond_range, oversaturated) and no
+  // metric is computed.
+  bool has_truth = true;
 };
 ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
                                    const ValidationOptions& options);
