@@ -3,20 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "estimation/io/estimate_writer.h"
 #include "estimation/io/input_error.h"
 
 namespace d2tsc {
 namespace {
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 // The reason most rows of `file` were rejected, with its count.
 std::string TopReason(const RejectLog& rejects, const std::string& file) {
@@ -52,7 +46,7 @@ void CheckRows(const FileReadSummary& s, const RejectLog& rejects,
     throw InputError(s.file, 0, "", "",
                      std::to_string(s.rejected) + " of " +
                          std::to_string(s.read) + " rows rejected (above " +
-                         Num(100 * o.max_rejected_share) +
+                         FormatNumber(100 * o.max_rejected_share) +
                          "%, --max-rejected-share); most for " +
                          TopReason(rejects, s.file) + "; see rejects.csv");
 }
@@ -75,10 +69,10 @@ void CheckStep(const std::string& file, const char* what, double step,
   std::string hint;
   if (std::abs(step / expected - 1000.0) < 250.0)
     hint = ": timestamps in milliseconds? The files use seconds";
-  throw InputError(file, 0, "", Num(step),
-                   std::string(what) + " are " + Num(step) +
+  throw InputError(file, 0, "", FormatNumber(step),
+                   std::string(what) + " are " + FormatNumber(step) +
                        " s apart (median step), but intersection.json's " +
-                       field + " is " + Num(expected) + " s" + hint);
+                       field + " is " + FormatNumber(expected) + " s" + hint);
 }
 
 }  // namespace
