@@ -6,6 +6,7 @@
 #include <map>
 #include <tuple>
 
+#include "estimation/inference/mcmc_diagnostics.h"
 #include "estimation/io/estimate_writer.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/output_file.h"
@@ -23,10 +24,7 @@ std::string PeriodName(double s) {
 double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
-  const double pos = p * static_cast<double>(v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(pos));
-  const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  return SortedQuantile(v, p);
 }
 
 struct Accumulator {

@@ -176,13 +176,6 @@ std::vector<double> RankNormalise(const std::vector<double>& x) {
   return z;
 }
 
-double Quantile(const std::vector<double>& sorted, double p) {
-  const double h = (sorted.size() - 1) * p;
-  const size_t lo = static_cast<size_t>(std::floor(h));
-  const size_t hi = std::min(lo + 1, sorted.size() - 1);
-  return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
-}
-
 }  // namespace
 
 double SplitRhat(const ChainDraws& d) {
@@ -204,14 +197,15 @@ ConvergenceDiagnostics Diagnose(const ChainDraws& d) {
   const std::vector<double> z = RankNormalise(s);
   std::vector<double> sorted = s;
   std::sort(sorted.begin(), sorted.end());
-  const double median = Quantile(sorted, 0.5);
+  const double median = SortedQuantile(sorted, 0.5);
   std::vector<double> folded(s.size());
   for (size_t i = 0; i < s.size(); ++i) folded[i] = std::abs(s[i] - median);
   const std::vector<double> zf = RankNormalise(folded);
   out.rhat = std::max(Rhat(z, m, n), Rhat(zf, m, n));
   if (sorted.front() == sorted.back()) out.rhat = NAN;
   out.ess_bulk = Ess(z, m, n);
-  const double q05 = Quantile(sorted, 0.05), q95 = Quantile(sorted, 0.95);
+  const double q05 = SortedQuantile(sorted, 0.05),
+               q95 = SortedQuantile(sorted, 0.95);
   std::vector<double> lo(s.size()), hi(s.size());
   for (size_t i = 0; i < s.size(); ++i) {
     lo[i] = s[i] <= q05 ? 1.0 : 0.0;
@@ -357,6 +351,13 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
   }
   g.ess_tail = std::min(Ess(ilo, sm, half), Ess(ihi, sm, half));
   return out;
+}
+
+double SortedQuantile(const std::vector<double>& sorted, double p) {
+  const double h = (sorted.size() - 1) * p;
+  const size_t lo = static_cast<size_t>(std::floor(h));
+  const size_t hi = std::min(lo + 1, sorted.size() - 1);
+  return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
 }
 
 PosteriorSummary Summarize(std::vector<double>& v) {

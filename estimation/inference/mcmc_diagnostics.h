@@ -79,6 +79,10 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
 // SummarizeRuns of draws whose runs are found from the values themselves.
 QuantitySummary SummarizeDraws(const ChainDraws& draws);
 
+// The p-quantile of sorted, non-empty values, by linear interpolation
+// between order statistics (the rule every summary here uses).
+double SortedQuantile(const std::vector<double>& sorted, double p);
+
 // Mean, sd and 5/25/50/75/95% quantiles (linear interpolation between order
 // statistics) of a set of values. `values` is reordered.
 PosteriorSummary Summarize(std::vector<double>& values);

@@ -45,13 +45,10 @@ void AddSummaryColumns(Columns* c, const std::string& name,
   c->push_back({name + "_q95", "95% posterior quantile of " + what});
 }
 
-const char* const kLevelNames[] = {"p025", "p05", "p10", "p25", "p50",
-                                   "p75",  "p90", "p95", "p975"};
-
 void AddPredictiveColumns(Columns* c, const std::string& name,
                           const std::string& what) {
   for (size_t i = 0; i < kPredictiveLevels.size(); ++i)
-    c->push_back({name + "_" + kLevelNames[i],
+    c->push_back({name + "_" + PredictiveLevelName(i),
                   FormatNumber(100 * kPredictiveLevels[i]) +
                       "% predictive quantile of " + what +
                       " with the model's error (interval calibration); nan "

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "estimation/inference/mcmc_diagnostics.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/output_file.h"
 
@@ -31,15 +33,14 @@ double LogLikelihood(const std::vector<CalibrationRow>& rows, double floor,
   return ll;
 }
 
-double Quantile(std::vector<double>* sorted_values, double level) {
-  std::vector<double>& v = *sorted_values;
-  const double pos = level * static_cast<double>(v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(pos));
-  const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
 }  // namespace
+
+const char* PredictiveLevelName(size_t i) {
+  static const char* const kNames[] = {"p025", "p05", "p10", "p25", "p50",
+                                       "p75",  "p90", "p95", "p975"};
+  static_assert(std::size(kNames) == kPredictiveLevels.size());
+  return kNames[i];
+}
 
 double PredictiveQuantiles::at(double level) const {
   for (size_t i = 0; i < kPredictiveLevels.size(); ++i)
@@ -85,7 +86,7 @@ DiscrepancyClass FitDiscrepancyClass(const std::string& quantity,
   for (const CalibrationRow& r : rows)
     abs_err.push_back(std::abs(r.truth - r.point));
   std::sort(abs_err.begin(), abs_err.end());
-  const double scale = std::max(Quantile(&abs_err, 0.5), 1e-6);
+  const double scale = std::max(SortedQuantile(abs_err, 0.5), 1e-6);
   // Coarse grid in log space (with zero), then two finer passes around the
   // best point.
   double best_f = 0.0, best_b = 0.0;
@@ -124,7 +125,7 @@ DiscrepancyClass FitDiscrepancyClass(const std::string& quantity,
     }
     std::sort(z.begin(), z.end());
     for (size_t i = 0; i < c.z.size(); ++i)
-      c.z[i] = Quantile(&z, kPredictiveLevels[i]);
+      c.z[i] = SortedQuantile(z, kPredictiveLevels[i]);
   }
   return c;
 }

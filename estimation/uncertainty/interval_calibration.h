@@ -26,6 +26,7 @@
 #define D2TSC_ESTIMATION_UNCERTAINTY_INTERVAL_CALIBRATION_H_
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,9 @@ namespace d2tsc {
 // and the median.
 inline constexpr std::array<double, 9> kPredictiveLevels = {
     0.025, 0.05, 0.10, 0.25, 0.50, 0.75, 0.90, 0.95, 0.975};
+
+// The column suffix of level i: p025, p05, ... p975.
+const char* PredictiveLevelName(size_t i);
 
 struct PredictiveQuantiles {
   bool valid = false;

@@ -216,10 +216,8 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
                        col("delay_veh_s_q75"), col("delay_veh_s_q95")};
     auto predictive_columns = [](const CsvReader& c, const std::string& name) {
       std::vector<int> cols;
-      const char* levels[] = {"p025", "p05", "p10", "p25", "p50",
-                              "p75",  "p90", "p95", "p975"};
-      for (const char* l : levels) {
-        const std::string n = name + "_" + l;
+      for (size_t i = 0; i < kPredictiveLevels.size(); ++i) {
+        const std::string n = name + "_" + PredictiveLevelName(i);
         if (!c.HasColumn(n)) return std::vector<int>();
         cols.push_back(c.ColumnIndex(n));
       }
