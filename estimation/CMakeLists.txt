@@ -27,6 +27,8 @@ add_library(d2tsc_estimation
   inference/lane_cycle_fit.cc
   inference/mcmc_diagnostics.cc
   inference/mh_sampler.cc
+  inference/copula_proposal.cc
+  inference/copula_sampler.cc
   inference/newell_ceres_fit.cc
   inference/newell_fit.cc
   inference/process_memory.cc
@@ -67,6 +69,9 @@ d2tsc_add_test(estimation_test
   inference/lane_cycle_fit_test.cc
   inference/mcmc_diagnostics_test.cc
   inference/mh_sampler_test.cc
+  inference/copula_proposal_test.cc
+  inference/copula_sampler_test.cc
+  inference/newell_sbc_test.cc
   inference/newell_fit_test.cc
   rewards/reward_test.cc
 )

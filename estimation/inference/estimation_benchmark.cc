@@ -204,29 +204,45 @@ struct NewellLaneDay {
   }
 };
 
-// The default fit of one lane's cycles (Ceres MAP, Laplace chains, 4 x 1000,
-// summaries, backward pass): reported per lane-cycle. Arg 0: the adaptive
-// random walk instead of the Laplace chains.
+// The default fit of one lane's cycles (Ceres MAP, copula chains 4 x 1000
+// with a rerun where the diagnostics fail, summaries, backward pass):
+// reported per lane-cycle. Arg 3: the same without the rerun; 1: the
+// Laplace chains alone (the default before the copula sampler); 0: the
+// adaptive random walk.
 void BM_NewellLaneFit(benchmark::State& state) {
   const NewellLaneDay day;
   const std::vector<const GpFactor*> factors(day.cycles.size(),
                                              day.factor.get());
   NewellFitMethod method;
   method.laplace = state.range(0) != 0;
+  LaneCycleFitOptions options;
+  options.sampler.copula = state.range(0) >= 2;
+  if (state.range(0) == 3) options.sampler.copula_retries = 0;
   std::vector<LaneCycleEstimate> e(day.cycles.size());
-  double ess = 0.0;
+  double ess = 0.0, pass = 0.0;
   std::uint64_t seed = 1;
   for (auto _ : state) {
-    FitNewellLane(day.cycles, day.ids, day.lane, factors, LaneCycleFitOptions{},
+    FitNewellLane(day.cycles, day.ids, day.lane, factors, options,
                   NewellOptions{}, method, seed++, &e);
-    for (const LaneCycleEstimate& x : e) ess += x.ess_min;
+    for (const LaneCycleEstimate& x : e) {
+      ess += x.ess_min;
+      pass +=
+          x.rhat_max <= options.rhat_threshold && x.ess_min >= options.min_ess;
+    }
   }
   const double fits = static_cast<double>(state.iterations()) * e.size();
   state.SetItemsProcessed(static_cast<int64_t>(fits));
-  // Smallest bulk/tail ESS over (v_n, v_s, r_0, delay), per lane-cycle.
+  // Smallest bulk/tail ESS over (v_n, v_s, r_0, delay), per lane-cycle, and
+  // the share of lane-cycles passing R-hat <= 1.01 and ESS >= 400.
   state.counters["ess_min"] = ess / fits;
+  state.counters["pass"] = pass / fits;
 }
-BENCHMARK(BM_NewellLaneFit)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NewellLaneFit)
+    ->Arg(2)
+    ->Arg(3)
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace d2tsc

@@ -45,11 +45,12 @@ const char* FitStatusName(FitStatus status) {
 
 std::string FlagNames(unsigned flags) {
   static const char* kNames[] = {
-      "oversaturated",    "beyond_range",  "rhat",      "low_ess",
-      "count_gap",        "flow_fallback", "nonfinite", "few_accepted",
-      "methods_disagree", "ceres_failed"};
+      "oversaturated", "beyond_range",     "rhat",
+      "low_ess",       "count_gap",        "flow_fallback",
+      "nonfinite",     "few_accepted",     "methods_disagree",
+      "ceres_failed",  "proposal_fallback"};
   std::string out;
-  for (int b = 0; b < 10; ++b)
+  for (int b = 0; b < 11; ++b)
     if (flags & (1u << b))
       out += (out.empty() ? "" : ";") + std::string(kNames[b]);
   return out;

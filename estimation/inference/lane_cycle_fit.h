@@ -14,11 +14,11 @@
 
 #include "estimation/cycles/lane_cycle.h"
 #include "estimation/inference/mcmc_diagnostics.h"
-#include "estimation/uncertainty/interval_calibration.h"
 #include "estimation/inference/mh_sampler.h"
 #include "estimation/io/intersection.h"
 #include "estimation/model/gp_likelihood.h"
 #include "estimation/model/queue_model.h"
+#include "estimation/uncertainty/interval_calibration.h"
 
 namespace d2tsc {
 
@@ -60,8 +60,9 @@ enum LaneCycleFlag : unsigned {
   kFlagFlowFallback = 1u << 5,   // cycle flow split by time shares
   kFlagNonFinite = 1u << 6,      // some likelihood evaluations were NaN
   kFlagFewAccepted = 1u << 7,    // paper mode: under 4 accepted samples kept
-  kFlagMethodsDisagree = 1u << 8,  // MH mean and Ceres optimum > 1 sd apart
-  kFlagCeresFailed = 1u << 9,      // Ceres found no usable solution
+  kFlagMethodsDisagree = 1u << 8,    // MH mean and Ceres optimum > 1 sd apart
+  kFlagCeresFailed = 1u << 9,        // Ceres found no usable solution
+  kFlagProposalFallback = 1u << 10,  // no copula proposal could be fitted
 };
 std::string FlagNames(unsigned flags);
 
@@ -73,6 +74,9 @@ struct LaneCycleEstimate {
   double rhat_max = 0.0;
   double ess_min = 0.0;  // smallest of bulk and tail ESS over the four
   double acceptance = 0.0;
+  // Times the chains were run: 1, or more where the diagnostics failed and
+  // the chains ran on (SamplerOptions::copula_retries).
+  int sampler_attempts = 1;
   long nonfinite = 0;
   double oversaturated_share = 0.0;
   double beyond_range_share = 0.0;

@@ -3,7 +3,9 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <boost/math/distributions/normal.hpp>
+#include <boost/sort/spreadsort/float_sort.hpp>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <unordered_map>
 
@@ -236,7 +238,19 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
   std::vector<std::pair<double, int>>& by_value = w.by_value;
   by_value.resize(runs.runs());
   for (int r = 0; r < runs.runs(); ++r) by_value[r] = {run_value[r], r};
-  std::sort(by_value.begin(), by_value.end());  // contiguous: no gathers
+  // A radix sort on the values' bits (Boost's spreadsort): about twice as
+  // fast as std::sort here, the largest cost of a lane-cycle's summary.
+  // Equal values may come in any order: ties are scored as groups.
+  boost::sort::spreadsort::float_sort(
+      by_value.begin(), by_value.end(),
+      [](const std::pair<double, int>& x, unsigned offset) {
+        return boost::sort::spreadsort::float_mem_cast<double, std::int64_t>(
+                   x.first) >>
+               offset;
+      },
+      [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
+        return a.first < b.first;
+      });
   std::vector<int>& order = w.order;
   order.resize(runs.runs());
   for (int r = 0; r < runs.runs(); ++r) order[r] = by_value[r].second;

@@ -12,16 +12,6 @@
 namespace d2tsc {
 namespace {
 
-double Reflect(double y, double lo, double hi) {
-  if (y >= lo && y <= hi) return y;
-  const double w = hi - lo;
-  if (w <= 0) return lo;
-  // Fold y into [lo, hi] by repeated reflection, in closed form.
-  double z = std::fmod(y - lo, 2.0 * w);
-  if (z < 0) z += 2.0 * w;
-  return lo + (z <= w ? z : 2.0 * w - z);
-}
-
 // Sanitised log density: NaN counts as a numerical failure and is rejected.
 double Evaluate(const LogDensity& target, const Point3& x, int* nonfinite) {
   const double v = target(x);
@@ -33,6 +23,16 @@ double Evaluate(const LogDensity& target, const Point3& x, int* nonfinite) {
 }
 
 }  // namespace
+
+double Reflect(double y, double lo, double hi) {
+  if (y >= lo && y <= hi) return y;
+  const double w = hi - lo;
+  if (w <= 0) return lo;
+  // Fold y into [lo, hi] by repeated reflection, in closed form.
+  double z = std::fmod(y - lo, 2.0 * w);
+  if (z < 0) z += 2.0 * w;
+  return lo + (z <= w ? z : 2.0 * w - z);
+}
 
 void SamplerOptions::Validate() const {
   if (chains < 1) throw OptionError("chains", "must be at least 1");
@@ -62,6 +62,25 @@ void SamplerOptions::Validate() const {
     throw OptionError("laplace_inflation", "must be positive");
   if (!(laplace_burn_in_fraction >= 0.0 && laplace_burn_in_fraction < 1.0))
     throw OptionError("laplace_burn_in_fraction", "must be in [0, 1)");
+  if (copula_rounds < 1) throw OptionError("copula_rounds", "must be >= 1");
+  if (!(copula_warmup_fraction > 0.0 && copula_warmup_fraction < 0.9))
+    throw OptionError("copula_warmup_fraction", "must be in (0, 0.9)");
+  if (copula && !paper && copula_round_iterations() < 20)
+    throw OptionError(
+        "iterations",
+        "too few for the copula sampler's warm-up: copula_warmup_fraction x "
+        "iterations / copula_rounds must be at least 20 (with the defaults, "
+        "iterations >= 200)");
+  if (!(copula_independence_probability >= 0.0 &&
+        copula_global_probability >= 0.0 &&
+        copula_independence_probability + copula_global_probability < 1.0))
+    throw OptionError("copula_independence_probability",
+                      "must be >= 0 and leave room, with "
+                      "copula_global_probability, for random-walk steps");
+  if (copula_retries < 0) throw OptionError("copula_retries", "must be >= 0");
+  if (!(copula_retry_factor >= 1.0 && copula_retry_factor <= 10.0))
+    throw OptionError("copula_retry_factor", "must be in [1, 10]");
+  copula_proposal.Validate();
 }
 
 ChainOutput RunChain(const LogDensity& target, const Box& box,

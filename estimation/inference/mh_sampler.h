@@ -20,6 +20,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "estimation/inference/copula_proposal_options.h"
+
 namespace d2tsc {
 
 using Point3 = Eigen::Vector3d;
@@ -70,8 +72,32 @@ struct SamplerOptions {
   // RunLaplaceChain: share of iterations discarded as burn-in (it needs no
   // adaptation).
   double laplace_burn_in_fraction = 0.1;
+  // Chains with a learned proposal (copula_sampler.h) where a Laplace
+  // approximation starts them; false keeps RunLaplaceChain alone.
+  bool copula = true;
+  // Warm-up rounds (the first from the Laplace proposal, each later one
+  // from the copula fitted to the rounds before), and the share of the
+  // iterations they take together (each round at least 20 iterations).
+  int copula_rounds = 3;
+  double copula_warmup_fraction = 0.3;
+  // Shares of the kept iterations that propose from the copula and
+  // uniformly over the box; the rest are random-walk steps.
+  double copula_independence_probability = 0.8;
+  double copula_global_probability = 0.02;
+  // The copula itself: its knots, tails and widening.
+  CopulaProposalOptions copula_proposal;
+  // A lane-cycle whose R-hat or ESS fails its threshold runs its chains on
+  // (ContinueCopulaChains) up to this many times, each time with
+  // copula_retry_factor times the kept draws of the attempt before.
+  int copula_retries = 1;
+  double copula_retry_factor = 2.0;
 
   void Validate() const;  // throws OptionError naming the field
+  // Iterations per copula warm-up round.
+  int copula_round_iterations() const {
+    return static_cast<int>(iterations * copula_warmup_fraction) /
+           copula_rounds;
+  }
   int warmup() const {
     return paper ? 0 : static_cast<int>(iterations * warmup_fraction);
   }
@@ -86,7 +112,15 @@ struct ChainOutput {
   int accepted = 0;          // post-warm-up acceptances
   int nonfinite = 0;         // proposals whose log density was NaN
   bool init_failed = false;  // no finite starting point was found
+  // CopulaSampler: no proposal could be fitted to the warm-up, so the kept
+  // draws come from a Laplace chain.
+  bool adaptation_failed = false;
 };
+
+// y folded into [lo, hi] by repeated reflection at the bounds: a random
+// walk step reflected this way stays symmetric, so needs no Hastings
+// correction.
+double Reflect(double y, double lo, double hi);
 
 // Runs one chain from a uniform random start inside the box (or from `init`
 // when given). Every random number comes from `seed`.

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <random>
 
+#include "estimation/inference/copula_sampler.h"
+#include "estimation/inference/seed_sequence.h"
 #include "estimation/io/input_error.h"
 
 namespace d2tsc {
@@ -15,12 +17,6 @@ constexpr double kLogSqrt2Pi = 0.91893853320467274178;  // log sqrt(2 pi)
 double LogNormalPdf(double x, double mean, double sd) {
   const double z = (x - mean) / sd;
   return -0.5 * z * z - std::log(sd) - kLogSqrt2Pi;
-}
-
-double LogLogNormalPdf(double x, double median, double log_sd) {
-  if (!(x > 0.0)) return -INFINITY;
-  const double lx = std::log(x);
-  return LogNormalPdf(lx, std::log(median), log_sd) - lx;
 }
 
 // log(sum exp(a_i)) of a few terms, -inf terms allowed.
@@ -102,54 +98,65 @@ NewellCycleDensity::NewellCycleDensity(const LaneCycle& cycle, const Lane& lane,
         carried_.residual_sd_veh * carried_.residual_sd_veh +
         priors.residual_noise_veh * priors.residual_noise_veh +
         std::pow(priors.residual_noise_share * carried_.residual_mean_veh, 2));
+  PreparePrior();
 }
 
-double NewellCycleDensity::LogPrior(const Point3& x) const {
+NewellCycleDensity::Gauss NewellCycleDensity::Gauss::Of(double log_weight,
+                                                        double mean,
+                                                        double sd) {
+  return {log_weight - std::log(sd) - kLogSqrt2Pi, mean, 0.5 / (sd * sd)};
+}
+
+void NewellCycleDensity::PreparePrior() {
   const NewellOptions& p = priors_;
-  if (carried_.smoothed) return LogSmoothedPrior(x);
-  const double v = x[0], s = x[1], r0 = x[2];
-  // Arrival rate: around the lane's demand, and a uniform floor.
   const double u = p.arrival_uniform_weight;
-  const double lv = LogSumExp(
-      {std::log(1.0 - u) + LogLogNormalPdf(v, demand_veh_s_, demand_log_sd_),
-       std::log(u / (box_.upper[0] - box_.lower[0]))});
-  const double ls =
-      LogNormalPdf(s, p.saturation_mean_veh_s, p.saturation_sd_veh_s);
-  // Residual queue: a spike at zero (the last queue cleared), the carried
-  // residual, and a uniform floor.
   const double r_max = box_.upper[2];
+  prior_.arrival_uniform = std::log(u / (box_.upper[0] - box_.lower[0]));
+  prior_.saturation =
+      Gauss::Of(0.0, p.saturation_mean_veh_s, p.saturation_sd_veh_s);
+  if (carried_.smoothed) {
+    prior_.log_arrival = Gauss::Of(
+        std::log(1.0 - u), std::log(std::max(carried_.smoothed_v_n, 1e-4)),
+        p.smoothed_arrival_log_sd);
+    prior_.residual = Gauss::Of(std::log(0.98), carried_.smoothed_r0_veh,
+                                carried_.smoothed_r0_sd_veh);
+    prior_.residual_uniform = std::log(0.02 / r_max);
+    return;
+  }
+  // Arrival rate: around the lane's demand, and a uniform floor.
+  prior_.log_arrival =
+      Gauss::Of(std::log(1.0 - u), std::log(demand_veh_s_), demand_log_sd_);
+  // Residual queue: a half-normal spike at zero (the last queue cleared),
+  // the carried residual, and a uniform floor.
   const double spike_scale = p.residual_zero_scale_veh;
-  const double log_spike = std::log(2.0) + LogNormalPdf(r0, 0.0, spike_scale);
-  double lr;
   if (carried_.valid) {
     const double p0 = std::clamp(carried_.zero_share, 0.02, 0.98);
     const double mu = carried_.residual_mean_veh, sd = residual_sd_;
     // Normal truncated at zero: renormalise by P(N(mu, sd) > 0).
     const double above = 0.5 * std::erfc(-mu / (sd * std::numbers::sqrt2));
-    lr = LogSumExp({std::log(0.98 * p0) + log_spike,
-                    std::log(0.98 * (1.0 - p0)) + LogNormalPdf(r0, mu, sd) -
-                        std::log(std::max(above, 1e-300)),
-                    std::log(0.02 / r_max)});
+    prior_.spike = Gauss::Of(std::log(2.0 * 0.98 * p0), 0.0, spike_scale);
+    prior_.residual = Gauss::Of(
+        std::log(0.98 * (1.0 - p0)) - std::log(std::max(above, 1e-300)), mu,
+        sd);
+    prior_.residual_uniform = std::log(0.02 / r_max);
   } else {
-    lr = LogSumExp({std::log(0.5) + log_spike, std::log(0.5 / r_max)});
+    prior_.spike = Gauss::Of(std::log(2.0 * 0.5), 0.0, spike_scale);
+    prior_.residual_uniform = std::log(0.5 / r_max);
   }
-  return lv + ls + lr;
 }
 
-double NewellCycleDensity::LogSmoothedPrior(const Point3& x) const {
-  const NewellOptions& p = priors_;
-  const double u = p.arrival_uniform_weight;
-  const double lv = LogSumExp(
-      {std::log(1.0 - u) +
-           LogLogNormalPdf(x[0], std::max(carried_.smoothed_v_n, 1e-4),
-                           p.smoothed_arrival_log_sd),
-       std::log(u / (box_.upper[0] - box_.lower[0]))});
-  const double ls =
-      LogNormalPdf(x[1], p.saturation_mean_veh_s, p.saturation_sd_veh_s);
-  const double lr =
-      LogSumExp({std::log(0.98) + LogNormalPdf(x[2], carried_.smoothed_r0_veh,
-                                               carried_.smoothed_r0_sd_veh),
-                 std::log(0.02 / box_.upper[2])});
+// The prior's constants are computed once per lane-cycle (PreparePrior):
+// per evaluation it costs a log and the mixtures' exps.
+double NewellCycleDensity::LogPrior(const Point3& x) const {
+  // At v_n = 0 only the uniform floor is left.
+  const double lx = x[0] > 0.0 ? std::log(x[0]) : -INFINITY;
+  const double lv =
+      x[0] > 0.0
+          ? LogSumExp({prior_.log_arrival(lx) - lx, prior_.arrival_uniform})
+          : prior_.arrival_uniform;
+  const double ls = prior_.saturation(x[1]);
+  const double lr = LogSumExp(
+      {prior_.spike(x[2]), prior_.residual(x[2]), prior_.residual_uniform});
   return lv + ls + lr;
 }
 
@@ -261,32 +268,67 @@ LaneCycleEstimate FitOne(const LaneCycle& c, const Lane& lane,
     return e;
   }
   const bool laplace = method.laplace && map.usable && map.has_covariance;
-  for (int ch = 0; ch < options.sampler.chains; ++ch) {
-    const std::uint64_t seed = ChainSeed(run_seed, c.lane, c.start_s, ch);
-    if (laplace) {
-      const LaplaceProposal proposal{
-          Point3(map.theta.v_n, map.theta.v_s, map.theta.xi0), map.covariance};
-      (*chains)[ch] =
-          RunLaplaceChain(target, box, options.sampler, proposal, seed);
-      continue;
+  const bool copula = laplace && options.sampler.copula;
+  if (copula) {
+    std::vector<std::uint64_t> seeds(options.sampler.chains);
+    for (int ch = 0; ch < options.sampler.chains; ++ch)
+      seeds[ch] = ChainSeed(run_seed, c.lane, c.start_s, ch);
+    *chains = RunCopulaChains(
+        target, box, options.sampler,
+        {Point3(map.theta.v_n, map.theta.v_s, map.theta.xi0), map.covariance},
+        seeds);
+  } else {
+    for (int ch = 0; ch < options.sampler.chains; ++ch) {
+      const std::uint64_t seed = ChainSeed(run_seed, c.lane, c.start_s, ch);
+      if (laplace) {
+        const LaplaceProposal proposal{
+            Point3(map.theta.v_n, map.theta.v_s, map.theta.xi0),
+            map.covariance};
+        (*chains)[ch] =
+            RunLaplaceChain(target, box, options.sampler, proposal, seed);
+        continue;
+      }
+      if (!map.usable) {
+        (*chains)[ch] = RunChain(target, box, options.sampler, seed);
+        continue;
+      }
+      // Near the MAP: a jitter of 5% of the box, from the chain's own stream.
+      std::mt19937_64 rng(seed ^ 0x5eedc3e5ULL);
+      std::normal_distribution<double> normal;
+      const Point3 centre(map.theta.v_n, map.theta.v_s, map.theta.xi0);
+      Point3 init;
+      for (int d = 0; d < 3; ++d)
+        init[d] = std::clamp(
+            centre[d] + 0.05 * (box.upper[d] - box.lower[d]) * normal(rng),
+            box.lower[d], box.upper[d]);
+      (*chains)[ch] = RunChain(target, box, options.sampler, seed, &init);
     }
-    if (!map.usable) {
-      (*chains)[ch] = RunChain(target, box, options.sampler, seed);
-      continue;
-    }
-    // Near the MAP: a jitter of 5% of the box, from the chain's own stream.
-    std::mt19937_64 rng(seed ^ 0x5eedc3e5ULL);
-    std::normal_distribution<double> normal;
-    const Point3 centre(map.theta.v_n, map.theta.v_s, map.theta.xi0);
-    Point3 init;
-    for (int d = 0; d < 3; ++d)
-      init[d] = std::clamp(
-          centre[d] + 0.05 * (box.upper[d] - box.lower[d]) * normal(rng),
-          box.lower[d], box.upper[d]);
-    (*chains)[ch] = RunChain(target, box, options.sampler, seed, &init);
   }
   LaneCycleEstimate e =
       SummarizeChains(c, lane, *chains, options, quantities, true);
+  // Diagnostics that fail send the chains on, with a proposal fitted to
+  // all their draws so far, for copula_retry_factor times as many kept
+  // draws; what is kept and diagnosed is the last attempt's alone.
+  if (copula) {
+    int kept = static_cast<int>((*chains)[0].draws.size());
+    for (int attempt = 1;
+         attempt <= options.sampler.copula_retries &&
+         (e.flags & (kFlagRhat | kFlagLowEss)) && e.status == FitStatus::kOk;
+         ++attempt) {
+      kept = static_cast<int>(kept * options.sampler.copula_retry_factor);
+      std::vector<std::uint64_t> seeds(options.sampler.chains);
+      for (int ch = 0; ch < options.sampler.chains; ++ch)
+        seeds[ch] = StreamSeed({ChainSeed(run_seed, c.lane, c.start_s, ch),
+                                static_cast<std::uint64_t>(attempt)});
+      *chains = ContinueCopulaChains(target, box, options.sampler, *chains,
+                                     seeds, kept);
+      e = SummarizeChains(c, lane, *chains, options, quantities, true);
+      e.sampler_attempts = 1 + attempt;
+    }
+  }
+  if (copula)
+    for (const ChainOutput& ch : *chains)
+      if (ch.adaptation_failed) e.flags |= kFlagProposalFallback;
   if (method.ceres && e.status == FitStatus::kOk) AttachCeresFit(map, &e);
   return e;
 }

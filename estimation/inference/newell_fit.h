@@ -132,8 +132,9 @@ class NewellCycleDensity : public LogDensity {
                      const GpFactor& factor, const NewellOptions& priors,
                      const Box& box, const CarriedState& carried);
   double operator()(const Point3& x) const override;
+  // The priors: the forward ones, or around the smoothed values where the
+  // carried state is smoothed.
   double LogPrior(const Point3& x) const;
-  double LogSmoothedPrior(const Point3& x) const;
   // Gaussian stand-ins of the priors (and the departures' target), for the
   // Ceres MAP.
   NewellMapPrior MapPrior() const;
@@ -148,6 +149,24 @@ class NewellCycleDensity : public LogDensity {
   double flow_veh_ = 0.0, flow_sd_veh_ = 1.0;
   double demand_veh_s_ = 0.0, demand_log_sd_ = 1.0;
   double residual_sd_ = 1.0;
+  // A weighted normal density's log, constants folded in.
+  struct Gauss {
+    double log_c = -INFINITY, mean = 0.0, inv_2var = 0.0;
+    static Gauss Of(double log_weight, double mean, double sd);
+    double operator()(double x) const {
+      return log_c - (x - mean) * (x - mean) * inv_2var;
+    }
+  };
+  // The prior's mixture components (an absent one has log_c -infinity).
+  struct PriorTerms {
+    Gauss log_arrival;  // of log v_n
+    double arrival_uniform = -INFINITY;
+    Gauss saturation;
+    Gauss spike, residual;  // r_0: cleared, carried
+    double residual_uniform = -INFINITY;
+  };
+  void PreparePrior();
+  PriorTerms prior_;
   PaddedSamples samples_;
 };
 

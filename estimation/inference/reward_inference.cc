@@ -44,7 +44,8 @@ std::string RewardInferenceSummary::ToString() const {
   s << "; flagged:";
   if (flagged.empty()) s << " none";
   for (const auto& [k, v] : flagged) s << " " << k << " " << v;
-  s << "; non-finite likelihoods " << nonfinite_evaluations << "; intervals "
+  s << "; chains run on after failed diagnostics " << rerun
+    << "; non-finite likelihoods " << nonfinite_evaluations << "; intervals "
     << intervals << "; GP patterns " << gp_patterns << "; " << seconds << " s";
   return s.str();
 }
@@ -176,8 +177,9 @@ RewardInferenceResult InferRewards(
       ++s.not_fitted[FitStatusName(e.status)];
     }
     s.nonfinite_evaluations += e.nonfinite;
-    for (int b = 0; b < 10; ++b)
+    for (int b = 0; b < 11; ++b)
       if (e.flags & (1u << b)) ++s.flagged[FlagNames(1u << b)];
+    s.rerun += e.sampler_attempts > 1;
   }
   if (o.model == QueueModelKind::kPaper) s.gp_patterns = cache.patterns();
   s.intervals = static_cast<int>(result.rewards.size());

@@ -62,6 +62,8 @@ struct RewardInferenceSummary {
   std::map<std::string, int> not_fitted;  // by status
   std::map<std::string, int> flagged;     // by flag
   long nonfinite_evaluations = 0;
+  // Lane-cycles whose chains ran on because R-hat or ESS failed at first.
+  int rerun = 0;
   int gp_patterns = 0;  // distinct timestamp patterns factored
   int intervals = 0;
   double seconds = 0.0;

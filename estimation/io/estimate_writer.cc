@@ -111,6 +111,10 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
     cols.push_back({"cleared_share", "share of draws whose queue cleared"});
   }
   cols.push_back({"acceptance", "MH acceptance rate after warm-up"});
+  cols.push_back({"attempts",
+                  "times the chains ran: 2 where the first run's R-hat or ESS "
+                  "failed and the chains ran on, twice as long, with a "
+                  "proposal learned from it"});
   cols.push_back({"draws", "posterior draws summarised"});
   cols.push_back(
       {"nonfinite", "likelihood evaluations that were NaN (rejected)"});
@@ -122,7 +126,7 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
       {"flags",
        "semicolon-separated flags: oversaturated, beyond_range, rhat, low_ess, "
        "count_gap, flow_fallback, nonfinite, few_accepted, methods_disagree, "
-       "ceres_failed"});
+       "ceres_failed, proposal_fallback"});
   cols.push_back({"ceres_v_n_veh_s",
                   "Ceres smoothed-fit optimum of v_n (method ceres/both)"});
   cols.push_back({"ceres_v_s_veh_s", "Ceres optimum of v_s"});
@@ -156,9 +160,10 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
       PutSummary(out, ok ? e.end_residual_veh : none);
       out << ',' << FormatNumber(ok ? e.cleared_share : NAN);
     }
-    out << ',' << FormatNumber(ok ? e.acceptance : NAN) << ',' << e.draws << ','
-        << e.nonfinite << ',' << FormatNumber(ok ? e.oversaturated_share : NAN)
-        << ',' << FormatNumber(ok ? e.beyond_range_share : NAN) << ','
+    out << ',' << FormatNumber(ok ? e.acceptance : NAN) << ','
+        << e.sampler_attempts << ',' << e.draws << ',' << e.nonfinite << ','
+        << FormatNumber(ok ? e.oversaturated_share : NAN) << ','
+        << FormatNumber(ok ? e.beyond_range_share : NAN) << ','
         << FlagNames(e.flags) << ','
         << FormatNumber(e.has_ceres ? e.ceres_theta.v_n : NAN) << ','
         << FormatNumber(e.has_ceres ? e.ceres_theta.v_s : NAN) << ','

@@ -1,0 +1,209 @@
+#include "estimation/inference/copula_sampler.h"
+
+#include <Eigen/Cholesky>
+#include <boost/random/exponential_distribution.hpp>
+#include <boost/random/normal_distribution.hpp>
+#include <boost/random/uniform_01.hpp>
+#include <cmath>
+#include <optional>
+#include <random>
+
+#include "estimation/inference/copula_proposal.h"
+#include "estimation/inference/seed_sequence.h"
+
+namespace d2tsc {
+namespace {
+
+// The kernel of one round: fixed for the round.
+struct Kernel {
+  const CopulaProposal* copula = nullptr;
+  Eigen::Matrix3d walk = Eigen::Matrix3d::Identity();  // Cholesky factor
+  double independence = 0.0, global = 0.0;
+};
+
+// Runs `iterations` steps from `x`, appending the states from `keep_from`
+// on to out->draws (and counting their proposals). Leaves the chain's state
+// in x.
+void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
+              int iterations, int keep_from, std::mt19937_64& rng, Point3* x,
+              ChainOutput* out) {
+  boost::random::uniform_01<double> unit;
+  boost::random::normal_distribution<double> normal(0.0, 1.0);
+  boost::random::exponential_distribution<double> exponential(1.0);
+  const Point3 width = box.upper - box.lower;
+  auto inside = [&](const Point3& y) {
+    return (y.array() >= box.lower.array()).all() &&
+           (y.array() <= box.upper.array()).all();
+  };
+  auto evaluate = [&](const Point3& y) -> double {
+    const double v = target(y);
+    if (std::isnan(v)) {
+      ++out->nonfinite;
+      return -INFINITY;
+    }
+    return v;
+  };
+  double lp = evaluate(*x);
+  double lq_x = k.copula->LogDensity(*x);
+  for (int i = 0; i < iterations; ++i) {
+    const double pick = unit(rng);
+    const bool independent = pick < k.independence;
+    const bool global = !independent && pick < k.independence + k.global;
+    Point3 y;
+    if (independent) {
+      y = k.copula->Draw(rng);
+    } else if (global) {
+      y = box.lower +
+          width.cwiseProduct(Point3(unit(rng), unit(rng), unit(rng)));
+    } else {
+      y = *x + k.walk * Point3(normal(rng), normal(rng), normal(rng));
+      for (int d = 0; d < 3; ++d)
+        y[d] = Reflect(y[d], box.lower[d], box.upper[d]);
+    }
+    const double ly = inside(y) ? evaluate(y) : -INFINITY;
+    double lq_y = 0.0;
+    double log_alpha = ly - lp;
+    if (independent && std::isfinite(ly)) {
+      lq_y = k.copula->LogDensity(y);
+      log_alpha += lq_x - lq_y;
+    }
+    // log U of a uniform U is minus a unit exponential: Boost's ziggurat
+    // draws one without a log.
+    const bool accept =
+        std::isfinite(ly) && (log_alpha >= 0 || -exponential(rng) < log_alpha);
+    if (accept) {
+      *x = y;
+      lp = ly;
+      lq_x = independent ? lq_y : k.copula->LogDensity(y);
+    }
+    if (i < keep_from) continue;
+    ++out->proposals;
+    out->accepted += accept;
+    out->draws.push_back(*x);
+  }
+}
+
+Eigen::Matrix3d WalkFactor(const std::vector<Point3>& pool, const Box& box) {
+  const Point3 width = box.upper - box.lower;
+  Point3 mean = Point3::Zero();
+  for (const Point3& p : pool) mean += p;
+  mean /= static_cast<double>(pool.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Point3& p : pool) cov += (p - mean) * (p - mean).transpose();
+  cov /= static_cast<double>(pool.size() - 1);
+  for (int d = 0; d < 3; ++d) cov(d, d) += 1e-8 * width[d] * width[d];
+  Eigen::LLT<Eigen::Matrix3d> llt(cov);
+  if (llt.info() != Eigen::Success)
+    llt.compute((0.05 * width).array().square().matrix().asDiagonal());
+  return (2.38 / std::sqrt(3.0)) * Eigen::Matrix3d(llt.matrixL());
+}
+
+// `warm_rounds` rounds of `per_round` iterations, each with a copula fitted
+// to the pool (the first to the pool given, each later one to the copula
+// rounds' draws so far), then `kept` iterations into `out`. False when no
+// copula could be fitted.
+bool RunCopulaRounds(const LogDensity& target, const Box& box,
+                     const SamplerOptions& o, int warm_rounds, int per_round,
+                     int kept, std::vector<Point3>* pool,
+                     std::vector<Point3>* state,
+                     std::vector<std::mt19937_64>* rng,
+                     std::vector<ChainOutput>* out) {
+  const int m = static_cast<int>(state->size());
+  const CopulaProposalOptions& po = o.copula_proposal;
+  for (int round = 0; round <= warm_rounds; ++round) {
+    const std::optional<CopulaProposal> copula =
+        CopulaProposal::Fit(*pool, box, po);
+    if (!copula) return false;
+    Kernel k;
+    k.copula = &*copula;
+    k.walk = WalkFactor(*pool, box);
+    const bool last = round == warm_rounds;
+    // The kept iterations use the configured mixture; warm-up rounds
+    // propose from the copula more often, to learn it faster.
+    k.independence = last ? o.copula_independence_probability : 0.9;
+    k.global = last ? o.copula_global_probability : 0.02;
+    // What came before the first copula round mixes more slowly: from then
+    // on the pool holds the copula rounds' draws alone, all of them.
+    if (round == 0) pool->clear();
+    for (int c = 0; c < m; ++c) {
+      if (last) {
+        (*out)[c].draws.reserve(kept);
+        RunRound(target, box, k, kept, 0, (*rng)[c], &(*state)[c], &(*out)[c]);
+        continue;
+      }
+      ChainOutput warm;
+      RunRound(target, box, k, per_round, 0, (*rng)[c], &(*state)[c], &warm);
+      (*out)[c].nonfinite += warm.nonfinite;
+      pool->insert(pool->end(), warm.draws.begin(), warm.draws.end());
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<ChainOutput> RunCopulaChains(
+    const LogDensity& target, const Box& box, const SamplerOptions& o,
+    const LaplaceProposal& laplace, const std::vector<std::uint64_t>& seeds) {
+  const int m = static_cast<int>(seeds.size());
+  const int rounds = o.copula_rounds, per_round = o.copula_round_iterations();
+  const int kept = o.iterations - rounds * per_round;
+  std::vector<ChainOutput> out(m);
+  // Round 1: Laplace chains, the first fifth of each discarded.
+  SamplerOptions first = o;
+  first.iterations = per_round;
+  first.laplace_burn_in_fraction = 0.2;
+  std::vector<Point3> state(m), pool;
+  for (int c = 0; c < m; ++c) {
+    ChainOutput r = RunLaplaceChain(target, box, first, laplace, seeds[c]);
+    out[c].nonfinite += r.nonfinite;
+    if (r.init_failed || r.draws.empty()) {
+      out[c].init_failed = true;
+      return out;
+    }
+    state[c] = r.draws.back();
+    pool.insert(pool.end(), r.draws.begin(), r.draws.end());
+  }
+  std::vector<std::mt19937_64> rng;
+  for (int c = 0; c < m; ++c)
+    rng.emplace_back(StreamSeed({seeds[c], 0xc0b1a5ULL}));
+  if (RunCopulaRounds(target, box, o, rounds - 1, per_round, kept, &pool,
+                      &state, &rng, &out))
+    return out;
+  // A stuck warm-up: the kept draws come from Laplace chains, which the
+  // diagnostics will judge.
+  SamplerOptions rest = o;
+  rest.iterations = kept;
+  rest.laplace_burn_in_fraction = 0.0;
+  for (int c = 0; c < m; ++c) {
+    ChainOutput r = RunLaplaceChain(target, box, rest, laplace,
+                                    StreamSeed({seeds[c], 0xfa11ULL}));
+    r.nonfinite += out[c].nonfinite;
+    r.adaptation_failed = true;
+    out[c] = std::move(r);
+  }
+  return out;
+}
+
+std::vector<ChainOutput> ContinueCopulaChains(
+    const LogDensity& target, const Box& box, const SamplerOptions& o,
+    const std::vector<ChainOutput>& previous,
+    const std::vector<std::uint64_t>& seeds, int kept) {
+  const int m = static_cast<int>(previous.size());
+  std::vector<Point3> state(m), pool;
+  for (int c = 0; c < m; ++c) {
+    if (previous[c].draws.empty()) return previous;
+    state[c] = previous[c].draws.back();
+    pool.insert(pool.end(), previous[c].draws.begin(), previous[c].draws.end());
+  }
+  std::vector<std::mt19937_64> rng;
+  for (int c = 0; c < m; ++c)
+    rng.emplace_back(StreamSeed({seeds[c], 0xc0b1a5ULL}));
+  std::vector<ChainOutput> out(m);
+  for (int c = 0; c < m; ++c) out[c].nonfinite = previous[c].nonfinite;
+  if (!RunCopulaRounds(target, box, o, 0, 0, kept, &pool, &state, &rng, &out))
+    return previous;
+  return out;
+}
+
+}  // namespace d2tsc

@@ -1,0 +1,48 @@
+// CopulaSampler: MH chains whose main proposal is learned from the target
+// itself (DESIGN.md §7). Warm-up runs in rounds: the first runs every chain
+// from the Laplace approximation (RunLaplaceChain); after each round the
+// pooled draws of all chains fit a CopulaProposal, and the next round runs
+// every chain on, from where it stopped, with that proposal. The last
+// proposal is then fixed and the chains' kept draws follow, so they come
+// from a valid Markov chain. Each iteration proposes from the copula
+// (independence MH with its Hastings correction), or a random walk shaped
+// by the pooled warm-up covariance (reflected at the box), or rarely a
+// uniform draw over the box (so a mode the warm-up missed stays reachable).
+//
+// Pooling the chains' warm-up makes the kernel shared, so the chains are
+// independent given it; R-hat still compares chains that started apart.
+// Every random number comes from the chains' seeds: the result is a pure
+// function of (target, options, seeds).
+#ifndef D2TSC_ESTIMATION_INFERENCE_COPULA_SAMPLER_H_
+#define D2TSC_ESTIMATION_INFERENCE_COPULA_SAMPLER_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "estimation/inference/mh_sampler.h"
+
+namespace d2tsc {
+
+// Runs one chain per seed; `options.iterations` per chain, of which
+// options.copula_rounds x options.copula_round_iterations() are warm-up.
+// Where no copula can be fitted (a stuck warm-up), the chains fall back to
+// Laplace chains for the kept draws, and ChainOutput::adaptation_failed is
+// set.
+std::vector<ChainOutput> RunCopulaChains(
+    const LogDensity& target, const Box& box, const SamplerOptions& options,
+    const LaplaceProposal& laplace, const std::vector<std::uint64_t>& seeds);
+
+// Runs the chains of `previous` on from where they stopped, every draw of
+// `previous` now warm-up: a copula fitted to all of them proposes `kept`
+// further iterations per chain, the only draws returned. For a lane-cycle
+// whose diagnostics failed: the larger pool gives a better proposal (and
+// sees the modes every chain found). Returns `previous` when no copula can
+// be fitted.
+std::vector<ChainOutput> ContinueCopulaChains(
+    const LogDensity& target, const Box& box, const SamplerOptions& options,
+    const std::vector<ChainOutput>& previous,
+    const std::vector<std::uint64_t>& seeds, int kept);
+
+}  // namespace d2tsc
+
+#endif  // D2TSC_ESTIMATION_INFERENCE_COPULA_SAMPLER_H_

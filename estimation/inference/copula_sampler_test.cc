@@ -1,0 +1,160 @@
+#include "estimation/inference/copula_sampler.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "estimation/inference/mcmc_diagnostics.h"
+
+namespace d2tsc {
+namespace {
+
+// A quiet lane-cycle's shape (copula_proposal_test.cc): log-normal rate at
+// its bound, normal flow, half-normal residual queue at its bound; the
+// queue traded against the rate (a ridge) when `ridge`.
+class QuietPosterior : public LogDensity {
+ public:
+  explicit QuietPosterior(bool ridge) : ridge_(ridge) {}
+  double operator()(const Point3& x) const override {
+    if (x[0] <= 0 || x[2] < 0) return -INFINITY;
+    const double a = (std::log(x[0]) + 5.0) / 0.8;
+    const double b = (x[1] - 0.45) / 0.15;
+    double c = x[2] / 0.5;
+    // Ridge: r_0 + 60 v_n is what the counts see.
+    if (ridge_) c = (x[2] + 60.0 * x[0] - 0.7) / 0.2;
+    return -0.5 * (a * a + b * b + c * c) - std::log(x[0]);
+  }
+
+ private:
+  bool ridge_;
+};
+
+// Two separated modes in r_0, weights 1/2 each: a queue that cleared or not.
+class TwoModes : public LogDensity {
+ public:
+  double operator()(const Point3& x) const override {
+    const double a = (x[0] - 0.1) / 0.01, b = (x[1] - 0.45) / 0.05;
+    const double c1 = x[2] / 0.3, c2 = (x[2] - 8.0) / 0.5;
+    const double m1 = std::log(2.0 / 0.3) - 0.5 * c1 * c1;
+    const double m2 = std::log(1.0 / 0.5) - 0.5 * c2 * c2;
+    const double top = std::max(m1, m2);
+    return -0.5 * (a * a + b * b) + top +
+           std::log(std::exp(m1 - top) + std::exp(m2 - top));
+  }
+};
+
+Box LaneBox() {
+  Box b;
+  b.lower = Point3(0, 0.1, 0);
+  b.upper = Point3(0.6, 1.0, 30.0);
+  return b;
+}
+
+std::vector<std::uint64_t> Seeds(std::uint64_t base) {
+  return {base, base + 1, base + 2, base + 3};
+}
+
+ConvergenceDiagnostics DiagnoseCoordinate(const std::vector<ChainOutput>& c,
+                                          int d) {
+  const int m = static_cast<int>(c.size());
+  const int n = static_cast<int>(c[0].draws.size());
+  std::vector<double> v;
+  for (const ChainOutput& chain : c)
+    for (const Point3& x : chain.draws) v.push_back(x[d]);
+  return Diagnose({v.data(), m, n});
+}
+
+TEST(CopulaSamplerTest, PassesStansThresholdsOnAQuietLaneCycle) {
+  for (bool ridge : {false, true}) {
+    const QuietPosterior target(ridge);
+    // A Laplace approximation as poor as the MAP gives: at the mode, with
+    // a covariance that misses the skew.
+    LaplaceProposal laplace;
+    laplace.mean = Point3(0.003, 0.45, ridge ? 0.5 : 0.05);
+    laplace.covariance = Eigen::Vector3d(1e-6, 0.02, 0.04).asDiagonal();
+    const SamplerOptions o;
+    const std::vector<ChainOutput> chains =
+        RunCopulaChains(target, LaneBox(), o, laplace, Seeds(11));
+    ASSERT_EQ(chains.size(), 4u);
+    const int kept =
+        o.iterations - o.copula_rounds * o.copula_round_iterations();
+    for (const ChainOutput& c : chains) {
+      ASSERT_EQ(static_cast<int>(c.draws.size()), kept);
+      EXPECT_FALSE(c.adaptation_failed);
+      EXPECT_EQ(c.nonfinite, 0);
+    }
+    for (int d = 0; d < 3; ++d) {
+      const ConvergenceDiagnostics g = DiagnoseCoordinate(chains, d);
+      EXPECT_LE(g.rhat, 1.01) << "ridge " << ridge << " coordinate " << d;
+      EXPECT_GE(g.ess_bulk, 400) << "ridge " << ridge << " coordinate " << d;
+      EXPECT_GE(g.ess_tail, 400) << "ridge " << ridge << " coordinate " << d;
+    }
+    if (!ridge) {
+      // Moments of the known marginals: E v_s = 0.45, E r_0 = 0.5
+      // sqrt(2 / pi), median v_n = exp(-5).
+      std::vector<double> vn;
+      double vs = 0.0, r0 = 0.0;
+      for (const ChainOutput& c : chains)
+        for (const Point3& x : c.draws) {
+          vn.push_back(x[0]);
+          vs += x[1];
+          r0 += x[2];
+        }
+      const double n = static_cast<double>(vn.size());
+      std::sort(vn.begin(), vn.end());
+      EXPECT_NEAR(vs / n, 0.45, 0.01);
+      EXPECT_NEAR(r0 / n, 0.5 * std::sqrt(2.0 / M_PI), 0.02);
+      EXPECT_NEAR(std::log(SortedQuantile(vn, 0.5)), -5.0, 0.08);
+    }
+  }
+}
+
+TEST(CopulaSamplerTest, SameSeedsSameDraws) {
+  const QuietPosterior target(false);
+  LaplaceProposal laplace;
+  laplace.mean = Point3(0.007, 0.45, 0.3);
+  laplace.covariance = Eigen::Vector3d(1e-5, 0.02, 0.1).asDiagonal();
+  const SamplerOptions o;
+  const auto a = RunCopulaChains(target, LaneBox(), o, laplace, Seeds(3));
+  const auto b = RunCopulaChains(target, LaneBox(), o, laplace, Seeds(3));
+  const auto c = RunCopulaChains(target, LaneBox(), o, laplace, Seeds(4));
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(a[k].draws, b[k].draws);
+    EXPECT_NE(a[k].draws, c[k].draws);
+  }
+}
+
+TEST(CopulaSamplerTest, ContinuingJoinsChainsStuckInDifferentModes) {
+  // Two chains found the cleared queue, two the standing one, and none
+  // crossed (what R-hat flags on a lane-cycle).
+  const TwoModes target;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n;
+  std::vector<ChainOutput> stuck(4);
+  for (int c = 0; c < 4; ++c)
+    for (int i = 0; i < 700; ++i)
+      stuck[c].draws.emplace_back(
+          0.1 + 0.01 * n(rng), 0.45 + 0.05 * n(rng),
+          c < 2 ? std::abs(0.3 * n(rng)) : 8.0 + 0.5 * n(rng));
+  EXPECT_GT(DiagnoseCoordinate(stuck, 2).rhat, 1.5);
+  const SamplerOptions o;
+  const std::vector<ChainOutput> joined =
+      ContinueCopulaChains(target, LaneBox(), o, stuck, Seeds(21), 2800);
+  ASSERT_EQ(joined[0].draws.size(), 2800u);
+  // Every chain visits both modes in about their weights (acceptance is
+  // about 0.3 here, some 500 effective draws per chain: a share's sd is
+  // about 0.02).
+  double all = 0.0;
+  for (const ChainOutput& c : joined) {
+    double cleared = 0.0;
+    for (const Point3& x : c.draws) cleared += x[2] < 4.0;
+    EXPECT_NEAR(cleared / c.draws.size(), 0.5, 0.12);
+    all += cleared / c.draws.size() / 4;
+  }
+  EXPECT_NEAR(all, 0.5, 0.05);
+  EXPECT_LE(DiagnoseCoordinate(joined, 2).rhat, 1.01);
+}
+
+}  // namespace
+}  // namespace d2tsc
