@@ -99,7 +99,7 @@ int InferCommand(const std::vector<std::string>& args) {
       po::value(&o.fit.sampler.copula_proposal.wide_factor)->default_value(2.0),
       "widening of the copula's defensive component")(
       "copula-retries",
-      po::value(&o.fit.sampler.copula_retries)->default_value(1),
+      po::value(&o.fit.sampler.copula_retries)->default_value(2),
       "times a lane-cycle whose R-hat or ESS fails runs its chains on")(
       "copula-retry-factor",
       po::value(&o.fit.sampler.copula_retry_factor)->default_value(2.0),

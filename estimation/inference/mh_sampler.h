@@ -89,7 +89,7 @@ struct SamplerOptions {
   // A lane-cycle whose R-hat or ESS fails its threshold runs its chains on
   // (ContinueCopulaChains) up to this many times, each time with
   // copula_retry_factor times the kept draws of the attempt before.
-  int copula_retries = 1;
+  int copula_retries = 2;
   double copula_retry_factor = 2.0;
 
   void Validate() const;  // throws OptionError naming the field

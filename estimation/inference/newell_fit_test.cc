@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "estimation/inference/test_newell_lane.h"
 #include "estimation/io/input_error.h"
 
 namespace d2tsc {
@@ -105,6 +106,40 @@ TEST(NewellFitTest, RecoversACarriedResidualQueue) {
   EXPECT_NEAR(e[2].xi0.mean, truth[1].end_residual_veh,
               0.2 * truth[1].end_residual_veh + 1.0);
   EXPECT_LT(e[0].xi0.mean, 1.0);  // the first starts empty
+}
+
+// A jammed lane (demand past capacity for a stretch): where the first run's
+// diagnostics fail the chains run on, and then pass.
+TEST(NewellFitTest, ChainsRunOnWhereDiagnosticsFail) {
+  const testing::NewellLaneDay day;
+  const std::vector<const GpFactor*> factors(day.cycles.size(),
+                                             day.factor.get());
+  auto fit = [&](int retries, int* rerun) {
+    LaneCycleFitOptions o;
+    o.sampler.copula_retries = retries;
+    std::vector<LaneCycleEstimate> e(day.cycles.size());
+    FitNewellLane(day.cycles, day.ids, day.lane, factors, o, NewellOptions{},
+                  NewellFitMethod{}, 3, &e);
+    int pass = 0;
+    *rerun = 0;
+    for (const LaneCycleEstimate& x : e) {
+      EXPECT_EQ(x.status, FitStatus::kOk);
+      EXPECT_LE(x.sampler_attempts, 1 + retries);
+      *rerun += x.sampler_attempts > 1;
+      const bool ok = x.rhat_max <= o.rhat_threshold && x.ess_min >= o.min_ess;
+      // The flags say what the diagnostics say.
+      EXPECT_EQ(ok, !(x.flags & (kFlagRhat | kFlagLowEss)));
+      pass += ok;
+    }
+    return pass / static_cast<double>(e.size());
+  };
+  int rerun_none = 0, rerun = 0;
+  const double without = fit(0, &rerun_none);
+  const double with = fit(2, &rerun);
+  EXPECT_EQ(rerun_none, 0);
+  EXPECT_GT(rerun, 0);
+  EXPECT_LT(without, 0.95);  // the jams defeat a first run
+  EXPECT_GE(with, 0.975);
 }
 
 TEST(NewellOptionsTest, NameTheBadField) {

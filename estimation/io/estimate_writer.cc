@@ -112,9 +112,9 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
   }
   cols.push_back({"acceptance", "MH acceptance rate after warm-up"});
   cols.push_back({"attempts",
-                  "times the chains ran: 2 where the first run's R-hat or ESS "
-                  "failed and the chains ran on, twice as long, with a "
-                  "proposal learned from it"});
+                  "times the chains ran: more than 1 where R-hat or ESS "
+                  "failed and the chains ran on, twice as long each time, "
+                  "with a proposal learned from the draws before"});
   cols.push_back({"draws", "posterior draws summarised"});
   cols.push_back(
       {"nonfinite", "likelihood evaluations that were NaN (rejected)"});
