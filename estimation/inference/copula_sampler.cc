@@ -21,29 +21,18 @@ struct Kernel {
   double independence = 0.0, global = 0.0;
 };
 
-// Runs `iterations` steps from `x`, appending the states from `keep_from`
-// on to out->draws (and counting their proposals). Leaves the chain's state
-// in x.
+// Runs `iterations` steps from `x`, appending every state to out->draws
+// (and counting the proposals). Leaves the chain's state in x. Every
+// proposal lies in the box by construction (the copula's, a reflected step,
+// a uniform draw), so none is rejected for leaving it.
 void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
-              int iterations, int keep_from, std::mt19937_64& rng, Point3* x,
+              int iterations, std::mt19937_64& rng, Point3* x,
               ChainOutput* out) {
   boost::random::uniform_01<double> unit;
   boost::random::normal_distribution<double> normal(0.0, 1.0);
   boost::random::exponential_distribution<double> exponential(1.0);
   const Point3 width = box.upper - box.lower;
-  auto inside = [&](const Point3& y) {
-    return (y.array() >= box.lower.array()).all() &&
-           (y.array() <= box.upper.array()).all();
-  };
-  auto evaluate = [&](const Point3& y) -> double {
-    const double v = target(y);
-    if (std::isnan(v)) {
-      ++out->nonfinite;
-      return -INFINITY;
-    }
-    return v;
-  };
-  double lp = evaluate(*x);
+  double lp = CountedLogDensity(target, *x, &out->nonfinite);
   double lq_x = k.copula->LogDensity(*x);
   for (int i = 0; i < iterations; ++i) {
     const double pick = unit(rng);
@@ -60,7 +49,7 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
       for (int d = 0; d < 3; ++d)
         y[d] = Reflect(y[d], box.lower[d], box.upper[d]);
     }
-    const double ly = inside(y) ? evaluate(y) : -INFINITY;
+    const double ly = CountedLogDensity(target, y, &out->nonfinite);
     double lq_y = 0.0;
     double log_alpha = ly - lp;
     if (independent && std::isfinite(ly)) {
@@ -76,7 +65,6 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
       lp = ly;
       lq_x = independent ? lq_y : k.copula->LogDensity(y);
     }
-    if (i < keep_from) continue;
     ++out->proposals;
     out->accepted += accept;
     out->draws.push_back(*x);
@@ -128,11 +116,11 @@ bool RunCopulaRounds(const LogDensity& target, const Box& box,
     for (int c = 0; c < m; ++c) {
       if (last) {
         (*out)[c].draws.reserve(kept);
-        RunRound(target, box, k, kept, 0, (*rng)[c], &(*state)[c], &(*out)[c]);
+        RunRound(target, box, k, kept, (*rng)[c], &(*state)[c], &(*out)[c]);
         continue;
       }
       ChainOutput warm;
-      RunRound(target, box, k, per_round, 0, (*rng)[c], &(*state)[c], &warm);
+      RunRound(target, box, k, per_round, (*rng)[c], &(*state)[c], &warm);
       (*out)[c].nonfinite += warm.nonfinite;
       pool->insert(pool->end(), warm.draws.begin(), warm.draws.end());
     }

@@ -10,10 +10,9 @@
 #include "estimation/io/input_error.h"
 
 namespace d2tsc {
-namespace {
 
-// Sanitised log density: NaN counts as a numerical failure and is rejected.
-double Evaluate(const LogDensity& target, const Point3& x, int* nonfinite) {
+double CountedLogDensity(const LogDensity& target, const Point3& x,
+                         int* nonfinite) {
   const double v = target(x);
   if (std::isnan(v)) {
     ++*nonfinite;
@@ -21,8 +20,6 @@ double Evaluate(const LogDensity& target, const Point3& x, int* nonfinite) {
   }
   return v;
 }
-
-}  // namespace
 
 double Reflect(double y, double lo, double hi) {
   if (y >= lo && y <= hi) return y;
@@ -106,11 +103,11 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
   int dummy = 0;
   if (init != nullptr) {
     x = *init;
-    lp = Evaluate(target, x, &dummy);
+    lp = CountedLogDensity(target, x, &dummy);
   }
   for (int tries = 0; !std::isfinite(lp) && tries < 1000; ++tries) {
     x = uniform_point();
-    lp = Evaluate(target, x, &dummy);
+    lp = CountedLogDensity(target, x, &dummy);
   }
   if (!std::isfinite(lp)) {
     out.init_failed = true;
@@ -121,7 +118,7 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
     out.accepted_states.push_back(x);
     for (int i = 0; i < o.iterations; ++i) {
       const Point3 y = uniform_point();
-      const double ly = Evaluate(target, y, &out.nonfinite);
+      const double ly = CountedLogDensity(target, y, &out.nonfinite);
       ++out.proposals;
       if (std::log(unit(rng)) < ly - lp) {
         x = y;
@@ -218,7 +215,8 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
     }
     const bool inside = (y.array() >= box.lower.array()).all() &&
                         (y.array() <= box.upper.array()).all();
-    const double ly = inside ? Evaluate(target, y, &out.nonfinite) : -INFINITY;
+    const double ly =
+        inside ? CountedLogDensity(target, y, &out.nonfinite) : -INFINITY;
     const double log_alpha = ly - lp + (independent ? lq_x - lq_y : 0.0);
     const bool accept = log_alpha >= 0 || std::log(unit(rng)) < log_alpha;
     if (accept) {
@@ -358,7 +356,7 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
     x = tries < 500 ? draw_proposal()
                     : Point3(box.lower + width.cwiseProduct(Point3(
                                              unit(rng), unit(rng), unit(rng))));
-    if (inside(x)) lp = Evaluate(target, x, &dummy);
+    if (inside(x)) lp = CountedLogDensity(target, x, &dummy);
   }
   if (!std::isfinite(lp)) {
     out.init_failed = true;
@@ -386,7 +384,7 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
         y[d] = Reflect(y[d], box.lower[d], box.upper[d]);
     }
     const double ly =
-        inside(y) ? Evaluate(target, y, &out.nonfinite) : -INFINITY;
+        inside(y) ? CountedLogDensity(target, y, &out.nonfinite) : -INFINITY;
     const double lq_y = independent ? log_q(y) : 0.0;
     const double log_alpha = ly - lp + (independent ? lq_x - lq_y : 0.0);
     const bool accept = log_alpha >= 0 || std::log(unit(rng)) < log_alpha;

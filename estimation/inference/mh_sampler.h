@@ -117,6 +117,11 @@ struct ChainOutput {
   bool adaptation_failed = false;
 };
 
+// target(x), with a NaN counted in *nonfinite and returned as -infinity
+// (a numerical failure, rejected like a point outside the support).
+double CountedLogDensity(const LogDensity& target, const Point3& x,
+                         int* nonfinite);
+
 // y folded into [lo, hi] by repeated reflection at the bounds: a random
 // walk step reflected this way stays symmetric, so needs no Hastings
 // correction.

@@ -149,11 +149,11 @@ void NewellCycleDensity::PreparePrior() {
 // per evaluation it costs a log and the mixtures' exps.
 double NewellCycleDensity::LogPrior(const Point3& x) const {
   // At v_n = 0 only the uniform floor is left.
-  const double lx = x[0] > 0.0 ? std::log(x[0]) : -INFINITY;
-  const double lv =
-      x[0] > 0.0
-          ? LogSumExp({prior_.log_arrival(lx) - lx, prior_.arrival_uniform})
-          : prior_.arrival_uniform;
+  double lv = prior_.arrival_uniform;
+  if (x[0] > 0.0) {
+    const double lx = std::log(x[0]);
+    lv = LogSumExp({prior_.log_arrival(lx) - lx, prior_.arrival_uniform});
+  }
   const double ls = prior_.saturation(x[1]);
   const double lr = LogSumExp(
       {prior_.spike(x[2]), prior_.residual(x[2]), prior_.residual_uniform});
@@ -269,21 +269,17 @@ LaneCycleEstimate FitOne(const LaneCycle& c, const Lane& lane,
   }
   const bool laplace = method.laplace && map.usable && map.has_covariance;
   const bool copula = laplace && options.sampler.copula;
+  const LaplaceProposal proposal{
+      Point3(map.theta.v_n, map.theta.v_s, map.theta.xi0), map.covariance};
   if (copula) {
     std::vector<std::uint64_t> seeds(options.sampler.chains);
     for (int ch = 0; ch < options.sampler.chains; ++ch)
       seeds[ch] = ChainSeed(run_seed, c.lane, c.start_s, ch);
-    *chains = RunCopulaChains(
-        target, box, options.sampler,
-        {Point3(map.theta.v_n, map.theta.v_s, map.theta.xi0), map.covariance},
-        seeds);
+    *chains = RunCopulaChains(target, box, options.sampler, proposal, seeds);
   } else {
     for (int ch = 0; ch < options.sampler.chains; ++ch) {
       const std::uint64_t seed = ChainSeed(run_seed, c.lane, c.start_s, ch);
       if (laplace) {
-        const LaplaceProposal proposal{
-            Point3(map.theta.v_n, map.theta.v_s, map.theta.xi0),
-            map.covariance};
         (*chains)[ch] =
             RunLaplaceChain(target, box, options.sampler, proposal, seed);
         continue;
