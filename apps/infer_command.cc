@@ -65,7 +65,7 @@ int InferCommand(const std::vector<std::string>& args) {
       "Laplace covariance at the Ceres MAP")(
       "laplace-independence",
       po::value(&o.fit.sampler.laplace_independence_probability)
-          ->default_value(0.7),
+          ->default_value(0.7, "0.7"),
       "newell model: share of independence proposals from the Laplace "
       "Gaussian")(
       "copula", po::value(&o.fit.sampler.copula)->default_value(true),
@@ -76,14 +76,16 @@ int InferCommand(const std::vector<std::string>& args) {
       "warm-up rounds of the copula sampler (the first from the Laplace "
       "proposal)")(
       "copula-warmup-fraction",
-      po::value(&o.fit.sampler.copula_warmup_fraction)->default_value(0.3),
+      po::value(&o.fit.sampler.copula_warmup_fraction)
+          ->default_value(0.3, "0.3"),
       "share of iterations the copula sampler's warm-up rounds take")(
       "copula-independence",
       po::value(&o.fit.sampler.copula_independence_probability)
-          ->default_value(0.8),
+          ->default_value(0.8, "0.8"),
       "share of kept iterations proposing from the copula")(
       "copula-inflation",
-      po::value(&o.fit.sampler.copula_proposal.inflation)->default_value(1.1),
+      po::value(&o.fit.sampler.copula_proposal.inflation)
+          ->default_value(1.1, "1.1"),
       "scale of the copula's normal scores (> 1 widens the proposal)")(
       "copula-tail",
       po::value(&o.fit.sampler.copula_proposal.tail_slope_factor)
@@ -93,7 +95,8 @@ int InferCommand(const std::vector<std::string>& args) {
       po::value(&o.fit.sampler.copula_proposal.outer_score)->default_value(2.0),
       "normal score of the copula's outermost knots")(
       "copula-wide-share",
-      po::value(&o.fit.sampler.copula_proposal.wide_share)->default_value(0.15),
+      po::value(&o.fit.sampler.copula_proposal.wide_share)
+          ->default_value(0.15, "0.15"),
       "share of the copula's defensive wide component")(
       "copula-wide-factor",
       po::value(&o.fit.sampler.copula_proposal.wide_factor)->default_value(2.0),
