@@ -7,6 +7,7 @@
 #include <boost/sort/spreadsort/float_sort.hpp>
 #include <cmath>
 
+#include "estimation/inference/mcmc_diagnostics.h"
 #include "estimation/io/input_error.h"
 
 namespace d2tsc {
@@ -32,9 +33,9 @@ std::optional<CopulaProposal> CopulaProposal::Fit(
   if (m < 20) return std::nullopt;
   CopulaProposal q;
   q.z0_ = -o.outer_score;
-  q.knots_ = o.knots;
-  const int knots_ = o.knots;
-  q.dz_ = 2.0 * o.outer_score / (knots_ - 1);
+  const int knots = o.knots;
+  q.knots_ = knots;
+  q.dz_ = 2.0 * o.outer_score / (knots - 1);
   std::vector<double> v(m);
   for (int d = 0; d < 3; ++d) {
     for (int i = 0; i < m; ++i) v[i] = draws[i][d];
@@ -45,36 +46,34 @@ std::optional<CopulaProposal> CopulaProposal::Fit(
     Marginal& g = q.marginals_[d];
     // Strictly increasing knots, so that the map can be inverted and its
     // slope is never zero (runs of repeated states make flat quantiles).
-    const double min_gap = 1e-3 * range / knots_;
+    const double min_gap = 1e-3 * range / knots;
     // The knots stay inside the box: the tails approach its bounds.
     g.lower = box.lower[d];
     g.upper = box.upper[d];
     const double margin = 1e-6 * width;
-    for (int k = 0; k < knots_; ++k) {
+    for (int k = 0; k < knots; ++k) {
       const double z = q.z0_ + k * q.dz_;
       const double p = 0.5 * std::erfc(-z / std::sqrt(2.0));
-      const double h = p * (m - 1);
-      const int i = std::min(static_cast<int>(h), m - 2);
-      const double x = v[i] + (h - i) * (v[i + 1] - v[i]);
+      const double x = SortedQuantile(v, p);
       g.x[k] = k == 0 ? std::max(x, g.lower + margin)
                       : std::max(x, g.x[k - 1] + min_gap);
     }
-    if (g.x[knots_ - 1] > g.upper - margin) {
+    if (g.x[knots - 1] > g.upper - margin) {
       // Squeezed against the upper bound: space the knots back from it.
-      g.x[knots_ - 1] = g.upper - margin;
-      for (int k = knots_ - 2; k >= 0; --k)
+      g.x[knots - 1] = g.upper - margin;
+      for (int k = knots - 2; k >= 0; --k)
         g.x[k] = std::min(g.x[k], g.x[k + 1] - min_gap);
       if (g.x[0] <= g.lower) return std::nullopt;
     }
-    for (int k = 0; k + 1 < knots_; ++k)
+    for (int k = 0; k + 1 < knots; ++k)
       g.log_slope[k] = std::log(q.dz_ / (g.x[k + 1] - g.x[k]));
     g.slope_low = o.tail_slope_factor * (g.x[1] - g.x[0]) / q.dz_;
     g.slope_high =
-        o.tail_slope_factor * (g.x[knots_ - 1] - g.x[knots_ - 2]) / q.dz_;
+        o.tail_slope_factor * (g.x[knots - 1] - g.x[knots - 2]) / q.dz_;
     g.log_gap_low = std::log(g.x[0] - g.lower);
-    g.log_gap_high = std::log(g.upper - g.x[knots_ - 1]);
+    g.log_gap_high = std::log(g.upper - g.x[knots - 1]);
     g.rate_low = (g.x[0] - g.lower) / g.slope_low;
-    g.rate_high = (g.upper - g.x[knots_ - 1]) / g.slope_high;
+    g.rate_high = (g.upper - g.x[knots - 1]) / g.slope_high;
     g.log_rate_low = std::log(g.rate_low);
     g.log_rate_high = std::log(g.rate_high);
   }
