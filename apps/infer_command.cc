@@ -64,51 +64,41 @@ int InferCommand(const std::vector<std::string>& args) {
       "newell model: scale of the independence proposal relative to the "
       "Laplace covariance at the Ceres MAP")(
       "laplace-independence",
-      po::value(&o.fit.sampler.laplace_independence_probability)
-          ->default_value(0.7, "0.7"),
+      DefaultedValue(&o.fit.sampler.laplace_independence_probability),
       "newell model: share of independence proposals from the Laplace "
       "Gaussian")(
-      "copula", po::value(&o.fit.sampler.copula)->default_value(true),
+      "copula", DefaultedValue(&o.fit.sampler.copula),
       "newell model: chains whose proposal is a Gaussian copula learned from "
       "the pooled warm-up (false: the Laplace proposal throughout)")(
-      "copula-rounds",
-      po::value(&o.fit.sampler.copula_rounds)->default_value(3),
+      "copula-rounds", DefaultedValue(&o.fit.sampler.copula_rounds),
       "warm-up rounds of the copula sampler (the first from the Laplace "
       "proposal)")(
       "copula-warmup-fraction",
-      po::value(&o.fit.sampler.copula_warmup_fraction)
-          ->default_value(0.3, "0.3"),
+      DefaultedValue(&o.fit.sampler.copula_warmup_fraction),
       "share of iterations the copula sampler's warm-up rounds take")(
       "copula-independence",
-      po::value(&o.fit.sampler.copula_independence_probability)
-          ->default_value(0.8, "0.8"),
+      DefaultedValue(&o.fit.sampler.copula_independence_probability),
       "share of kept iterations proposing from the copula")(
       "copula-inflation",
-      po::value(&o.fit.sampler.copula_proposal.inflation)
-          ->default_value(1.1, "1.1"),
+      DefaultedValue(&o.fit.sampler.copula_proposal.inflation),
       "scale of the copula's normal scores (> 1 widens the proposal)")(
       "copula-tail",
-      po::value(&o.fit.sampler.copula_proposal.tail_slope_factor)
-          ->default_value(1.5),
+      DefaultedValue(&o.fit.sampler.copula_proposal.tail_slope_factor),
       "factor on the copula's outer slopes beyond its outer knots (>= 1)")(
       "copula-outer-score",
-      po::value(&o.fit.sampler.copula_proposal.outer_score)->default_value(2.0),
+      DefaultedValue(&o.fit.sampler.copula_proposal.outer_score),
       "normal score of the copula's outermost knots")(
       "copula-wide-share",
-      po::value(&o.fit.sampler.copula_proposal.wide_share)
-          ->default_value(0.15, "0.15"),
+      DefaultedValue(&o.fit.sampler.copula_proposal.wide_share),
       "share of the copula's defensive wide component")(
       "copula-wide-factor",
-      po::value(&o.fit.sampler.copula_proposal.wide_factor)->default_value(2.0),
+      DefaultedValue(&o.fit.sampler.copula_proposal.wide_factor),
       "widening of the copula's defensive component")(
-      "copula-retries",
-      po::value(&o.fit.sampler.copula_retries)->default_value(2),
+      "copula-retries", DefaultedValue(&o.fit.sampler.copula_retries),
       "times a lane-cycle whose R-hat or ESS fails runs its chains on")(
-      "copula-retry-factor",
-      po::value(&o.fit.sampler.copula_retry_factor)->default_value(2.0),
+      "copula-retry-factor", DefaultedValue(&o.fit.sampler.copula_retry_factor),
       "kept draws of each retry, relative to the attempt before")(
-      "copula-knots",
-      po::value(&o.fit.sampler.copula_proposal.knots)->default_value(9),
+      "copula-knots", DefaultedValue(&o.fit.sampler.copula_proposal.knots),
       "knots of the copula's marginal maps (3-41)")(
       "paper", po::bool_switch(&o.fit.sampler.paper),
       "reproduce the paper's sampler: uniform independent proposals, one "

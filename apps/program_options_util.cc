@@ -1,6 +1,7 @@
 #include "apps/program_options_util.h"
 
 #include <cstdint>
+#include <cstdio>
 #include <iostream>
 #include <sstream>
 
@@ -63,6 +64,12 @@ std::string ProvenanceHeader(const std::string& command,
       "# d2tsc " + std::string(D2TSC_VERSION) + " " + command + "\n# options:";
   for (const std::string& a : args) h += " " + a;
   return h + "\n";
+}
+
+boost::program_options::typed_value<double>* DefaultedValue(double* field) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", *field);
+  return boost::program_options::value(field)->default_value(*field, text);
 }
 
 }  // namespace d2tsc

@@ -26,6 +26,15 @@ bool ParseCommandLine(const std::string& command,
                       boost::program_options::variables_map* vm,
                       const std::function<void()>& check, int* exit_code);
 
+// An option bound to `field` whose default is the field's own value, as
+// the Options struct initialised it, so the help cannot disagree with the
+// library. A double's default prints as %.6g, not its binary expansion.
+template <typename T>
+boost::program_options::typed_value<T>* DefaultedValue(T* field) {
+  return boost::program_options::value(field)->default_value(*field);
+}
+boost::program_options::typed_value<double>* DefaultedValue(double* field);
+
 }  // namespace d2tsc
 
 #endif  // D2TSC_APPS_PROGRAM_OPTIONS_UTIL_H_
