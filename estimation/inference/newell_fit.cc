@@ -271,14 +271,14 @@ LaneCycleEstimate FitOne(const LaneCycle& c, const Lane& lane,
   const bool copula = laplace && options.sampler.copula;
   const LaplaceProposal proposal{
       Point3(map.theta.v_n, map.theta.v_s, map.theta.xi0), map.covariance};
+  std::vector<std::uint64_t> seeds(options.sampler.chains);
+  for (int ch = 0; ch < options.sampler.chains; ++ch)
+    seeds[ch] = ChainSeed(run_seed, c.lane, c.start_s, ch);
   if (copula) {
-    std::vector<std::uint64_t> seeds(options.sampler.chains);
-    for (int ch = 0; ch < options.sampler.chains; ++ch)
-      seeds[ch] = ChainSeed(run_seed, c.lane, c.start_s, ch);
     *chains = RunCopulaChains(target, box, options.sampler, proposal, seeds);
   } else {
     for (int ch = 0; ch < options.sampler.chains; ++ch) {
-      const std::uint64_t seed = ChainSeed(run_seed, c.lane, c.start_s, ch);
+      const std::uint64_t seed = seeds[ch];
       if (laplace) {
         (*chains)[ch] =
             RunLaplaceChain(target, box, options.sampler, proposal, seed);
@@ -312,19 +312,18 @@ LaneCycleEstimate FitOne(const LaneCycle& c, const Lane& lane,
          (e.flags & (kFlagRhat | kFlagLowEss)) && e.status == FitStatus::kOk;
          ++attempt) {
       kept = static_cast<int>(kept * options.sampler.copula_retry_factor);
-      std::vector<std::uint64_t> seeds(options.sampler.chains);
-      for (int ch = 0; ch < options.sampler.chains; ++ch)
-        seeds[ch] = StreamSeed({ChainSeed(run_seed, c.lane, c.start_s, ch),
-                                static_cast<std::uint64_t>(attempt)});
+      std::vector<std::uint64_t> attempt_seeds(seeds.size());
+      for (size_t ch = 0; ch < seeds.size(); ++ch)
+        attempt_seeds[ch] =
+            StreamSeed({seeds[ch], static_cast<std::uint64_t>(attempt)});
       *chains = ContinueCopulaChains(target, box, options.sampler, *chains,
-                                     seeds, kept);
+                                     attempt_seeds, kept);
       e = SummarizeChains(c, lane, *chains, options, quantities, true);
       e.sampler_attempts = 1 + attempt;
     }
-  }
-  if (copula)
     for (const ChainOutput& ch : *chains)
       if (ch.adaptation_failed) e.flags |= kFlagProposalFallback;
+  }
   if (method.ceres && e.status == FitStatus::kOk) AttachCeresFit(map, &e);
   return e;
 }
