@@ -46,37 +46,37 @@ int CalibrateCommand(const std::vector<std::string>& args) {
       "local-evaluations", po::value(&o.local_evaluations)->default_value(300),
       "NLopt BOBYQA evaluations per FD fit")(
       "capacity-sd",
-      po::value(&o.objective.capacity_sd_veh_s)->default_value(0.05),
+      DoubleValue(&o.objective.capacity_sd_veh_s, 0.05),
       "spread of a cycle's v_s around the triangular capacity, veh/s")(
       "min-discharge",
-      po::value(&o.objective.min_discharge_s)->default_value(10.0),
+      DoubleValue(&o.objective.min_discharge_s, 10.0),
       "a cycle's v_s counts towards capacity when its queue discharged this "
       "long, s")("free-flow-sd",
-                 po::value(&o.objective.free_flow_sd_veh)->default_value(1.0),
+                 DoubleValue(&o.objective.free_flow_sd_veh, 1.0),
                  "sd of a free-flow count around v_n L_dr / u, veh")(
       "free-flow-margin",
-      po::value(&o.objective.free_flow_margin_s)->default_value(10.0),
+      DoubleValue(&o.objective.free_flow_margin_s, 10.0),
       "free-flow samples start this long after the fitted queue cleared, s")(
       "min-cap-cycles", po::value(&o.min_cap_cycles)->default_value(10),
       "fit jam spacing and t^S only with this many cycles reaching N_cap")(
       "min-free-samples", po::value(&o.min_free_samples)->default_value(30),
       "fit the free speed only with this many free-flow samples")(
-      "jam-spacing-min", po::value(&o.jam_spacing_min_m)->default_value(5.5),
+      "jam-spacing-min", DoubleValue(&o.jam_spacing_min_m, 5.5),
       "search bound, m")("jam-spacing-max",
-                         po::value(&o.jam_spacing_max_m)->default_value(12.0),
+                         DoubleValue(&o.jam_spacing_max_m, 12.0),
                          "search bound, m")(
-      "wave-speed-min", po::value(&o.wave_speed_min_m_s)->default_value(2.5),
+      "wave-speed-min", DoubleValue(&o.wave_speed_min_m_s, 2.5),
       "search bound of the starting-wave speed L_dr / t^S, m/s")(
-      "wave-speed-max", po::value(&o.wave_speed_max_m_s)->default_value(10.0),
+      "wave-speed-max", DoubleValue(&o.wave_speed_max_m_s, 10.0),
       "search bound, m/s")("free-speed-min",
-                           po::value(&o.free_speed_min_m_s)->default_value(5.0),
+                           DoubleValue(&o.free_speed_min_m_s, 5.0),
                            "search bound, m/s")(
-      "free-speed-max", po::value(&o.free_speed_max_m_s)->default_value(25.0),
-      "search bound, m/s")("gp-h0", po::value(&o.gp.h0)->default_value(0.5),
+      "free-speed-max", DoubleValue(&o.free_speed_max_m_s, 25.0),
+      "search bound, m/s")("gp-h0", DoubleValue(&o.gp.h0, 0.5),
                            "GP kernel variance h_0, veh^2 (as in infer)")(
-      "gp-eta", po::value(&o.gp.eta)->default_value(1.0),
+      "gp-eta", DoubleValue(&o.gp.eta, 1.0),
       "GP white-noise sd eta, veh")(
-      "gp-length-scale", po::value(&o.gp.length_scale_s)->default_value(10.0),
+      "gp-length-scale", DoubleValue(&o.gp.length_scale_s, 10.0),
       "GP length scale lambda, s")(
       "min-samples", po::value(&o.fit.min_samples)->default_value(6),
       "lane-cycles with fewer 5-s samples are left out");

@@ -2,6 +2,7 @@
 
 #include <sstream>
 
+#include "apps/program_options_util.h"
 #include "fd_calibration/fd_lanes_file.h"
 
 namespace po = boost::program_options;
@@ -23,10 +24,10 @@ po::options_description DetectorInputs::InputOptions() {
       "fd", po::value(&fd)->default_value(""),
       "fd_lanes.json of d2tsc calibrate: per-lane jam spacing, t^S and free "
       "speed (lanes not listed keep intersection.json's)")(
-      "jam-spacing", po::value(&jam_spacing_m)->default_value(0.0),
+      "jam-spacing", DoubleValue(&jam_spacing_m, 0.0),
       "override every lane's jam spacing 1/k_j, m/veh (0 = intersection.json "
       "or --fd)")(
-      "starting-wave-time", po::value(&starting_wave_s)->default_value(0.0),
+      "starting-wave-time", DoubleValue(&starting_wave_s, 0.0),
       "override every lane's t^S, s (0 = intersection.json or --fd)");
   return io;
 }
@@ -35,15 +36,15 @@ po::options_description DetectorInputs::CheckOptions() {
   po::options_description checks("Input checks");
   checks.add_options()(
       "count-capacity-factor",
-      po::value(&log.count_capacity_factor)->default_value(1.1),
+      DoubleValue(&log.count_capacity_factor, 1.1),
       "reject counts above this times N_cap = L_dr k_j")(
-      "max-flow", po::value(&log.max_flow_veh_per_s)->default_value(1.0),
+      "max-flow", DoubleValue(&log.max_flow_veh_per_s, 1.0),
       "reject flows above this rate, veh/s per lane")(
       "timing-tolerance",
-      po::value(&log.timing_tolerance_s)->default_value(0.5),
+      DoubleValue(&log.timing_tolerance_s, 0.5),
       "tolerance for greens adding up to the cycle and cycle continuity, s")(
       "max-rejected-share",
-      po::value(&log.max_rejected_share)->default_value(0.5),
+      DoubleValue(&log.max_rejected_share, 0.5),
       "stop (exit 65) when a file has a larger share of its rows rejected: "
       "most rows rejected is an export mistake");
   return checks;

@@ -74,9 +74,9 @@ int EvaluateCommand(const std::vector<std::string>& args) {
       "evaluation days (keep them out of the training days)")(
       "out", po::value(&out_dir)->required(),
       "output directory: one simulation per controller and day, "
-      "evaluation.csv")("hours", po::value(&hours)->default_value(24.0),
+      "evaluation.csv")("hours", DoubleValue(&hours, 24.0),
                         "end of each simulation, h after midnight")(
-      "begin", po::value(&begin)->default_value(0.0),
+      "begin", DoubleValue(&begin, 0.0),
       "start of each simulation, h after midnight")(
       "seed", po::value(&seed)->default_value(1), "seed of demand and SUMO")(
       "jobs", po::value(&jobs)->default_value(2),

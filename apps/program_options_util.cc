@@ -67,9 +67,19 @@ std::string ProvenanceHeader(const std::string& command,
 }
 
 boost::program_options::typed_value<double>* DefaultedValue(double* field) {
+  return DoubleValue(field, *field);
+}
+
+boost::program_options::typed_value<double>* DoubleValue(double* field,
+                                                         double fallback) {
   char text[32];
-  std::snprintf(text, sizeof text, "%.6g", *field);
-  return boost::program_options::value(field)->default_value(*field, text);
+  std::snprintf(text, sizeof text, "%.6g", fallback);
+  return boost::program_options::value(field)->default_value(fallback, text);
+}
+
+boost::program_options::typed_value<bool>* DefaultedValue(bool* field) {
+  return boost::program_options::value(field)->default_value(
+      *field, *field ? "true" : "false");
 }
 
 }  // namespace d2tsc

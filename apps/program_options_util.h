@@ -34,6 +34,11 @@ boost::program_options::typed_value<T>* DefaultedValue(T* field) {
   return boost::program_options::value(field)->default_value(*field);
 }
 boost::program_options::typed_value<double>* DefaultedValue(double* field);
+// An option bound to a double with a default of its own, printed as %.6g.
+boost::program_options::typed_value<double>* DoubleValue(double* field,
+                                                         double fallback);
+// A bool's default prints as true or false.
+boost::program_options::typed_value<bool>* DefaultedValue(bool* field);
 
 }  // namespace d2tsc
 

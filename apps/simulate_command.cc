@@ -28,10 +28,10 @@ int ScenarioCommand(const std::vector<std::string>& args) {
       "usage: d2tsc scenario --out DIR [options]");
   all.add_options()("help,h", "show this help")(
       "out", po::value(&out_dir)->required(), "scenario directory (created)")(
-      "approach-length", po::value(&o.approach_length_m)->default_value(500.0),
+      "approach-length", DoubleValue(&o.approach_length_m, 500.0),
       "length of each approach, m (>= 450 so queues can exceed the 150 m "
       "range)")("speed-limit",
-                po::value(&o.speed_limit_m_s)->default_value(13.89),
+                DoubleValue(&o.speed_limit_m_s, 13.89),
                 "speed limit, m/s");
   po::variables_map vm;
   int exit_code = 0;
@@ -71,20 +71,20 @@ int SimulateCommand(const std::vector<std::string>& args) {
       "checkpoint directory of d2tsc train: the learned policy controls "
       "instead of --controller")("out", po::value(&out_dir)->required(),
                                  "output directory (created)")(
-      "hours", po::value(&o.hours)->default_value(24.0),
+      "hours", DoubleValue(&o.hours, 24.0),
       "end of the simulation, h after midnight")(
-      "begin", po::value(&o.begin_hours)->default_value(0.0),
+      "begin", DoubleValue(&o.begin_hours, 0.0),
       "start of the simulation, h after midnight (on a 5-min boundary)")(
       "seed", po::value(&o.seed)->default_value(1), "seed of demand and SUMO")(
-      "demand-scale", po::value(&o.demand_scale)->default_value(1.0),
+      "demand-scale", DoubleValue(&o.demand_scale, 1.0),
       "multiplies every flow")(
-      "demand-noise", po::value(&o.demand_noise)->default_value(0.1),
+      "demand-noise", DoubleValue(&o.demand_noise, 0.1),
       "day-to-day log-normal sd of each route-hour flow")(
       "fixed-cycle",
-      po::value(&o.controller_options.fixed_cycle_s)->default_value(120.0),
+      DoubleValue(&o.controller_options.fixed_cycle_s, 120.0),
       "cycle of the fixed plan, s")(
       "target-saturation",
-      po::value(&o.controller_options.target_saturation)->default_value(0.9),
+      DoubleValue(&o.controller_options.target_saturation, 0.9),
       "balance controller: target degree of saturation");
   po::variables_map vm;
   int exit_code = 0;

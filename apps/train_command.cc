@@ -54,25 +54,25 @@ int TrainCommand(const std::vector<std::string>& args) {
       "Adam learning rate of every network")(
       "batch", po::value(&c.net.batch_size)->default_value(256),
       "transitions per step")(
-      "discount", po::value(&c.net.discount)->default_value(0.99), "gamma")(
-      "alpha", po::value(&c.sql.alpha)->default_value(0.01),
+      "discount", DoubleValue(&c.net.discount, 0.99), "gamma")(
+      "alpha", DoubleValue(&c.sql.alpha, 0.01),
       "SQL regularisation weight")(
       "official-weight", po::bool_switch(&c.sql.official_policy_weight),
       "SQL: weigh the policy by max(Q - V, 0) as the official code, not the "
       "paper's (1 + (Q - V) / 2 alpha)_+")(
       "no-augment", po::bool_switch(&no_augment),
       "SQL: no Gaussian state noise in the V and Q losses (ablation)")(
-      "noise", po::value(&c.sql.noise_sd)->default_value(0.01),
+      "noise", DoubleValue(&c.sql.noise_sd, 0.01),
       "SQL: sd of the state noise (normalised units)")(
-      "noise-clip", po::value(&c.sql.noise_clip)->default_value(0.025),
+      "noise-clip", DoubleValue(&c.sql.noise_clip, 0.025),
       "SQL: clip of the state noise")(
-      "expectile", po::value(&c.iql.expectile)->default_value(0.7),
+      "expectile", DoubleValue(&c.iql.expectile, 0.7),
       "IQL: expectile tau")("temperature",
-                            po::value(&c.iql.temperature)->default_value(3.0),
+                            DoubleValue(&c.iql.temperature, 3.0),
                             "IQL: advantage temperature beta")(
-      "td3bc-alpha", po::value(&c.td3bc.alpha)->default_value(2.5),
+      "td3bc-alpha", DoubleValue(&c.td3bc.alpha, 2.5),
       "TD3+BC: alpha of lambda = alpha / mean |Q|")(
-      "cql-penalty", po::value(&c.cql.penalty)->default_value(1.0),
+      "cql-penalty", DoubleValue(&c.cql.penalty, 1.0),
       "CQL: weight of the conservative penalty");
   po::variables_map vm;
   int exit_code = 0;

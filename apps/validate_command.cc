@@ -36,9 +36,9 @@ int ValidateCommand(const std::vector<std::string>& args) {
       "point estimate compared with the truth: mean, median (q50), or auto "
       "(median of the max queue, mean of delays)")(
       "out", po::value(&out_dir)->required(), "output directory (created)")(
-      "mape-min-queue", po::value(&o.mape_min_queue_m)->default_value(20.0),
+      "mape-min-queue", DoubleValue(&o.mape_min_queue_m, 20.0),
       "MAPE of max queue over true queues of at least this, m")(
-      "mape-min-delay", po::value(&o.mape_min_delay_veh_s)->default_value(60.0),
+      "mape-min-delay", DoubleValue(&o.mape_min_delay_veh_s, 60.0),
       "MAPE of delay over true delays of at least this, veh s")(
       "fit-intervals", po::value(&fit_intervals),
       "also fit the interval calibration (the model's error per quantity "
