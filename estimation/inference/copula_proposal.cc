@@ -128,6 +128,21 @@ double CopulaProposal::Value(int d, double z) const {
   return g.x[k] + (u - k) * (g.x[k + 1] - g.x[k]);
 }
 
+double CopulaProposal::Value(int d, double z, double* log_slope) const {
+  const Marginal& g = marginals_[d];
+  const double u = (z - z0_) / dz_;
+  // In the tails log(x - bound) is known from z, so no log is taken.
+  if (u <= 0.0) {
+    *log_slope = g.log_rate_low - g.log_gap_low - (z - z0_) / g.rate_low;
+  } else if (u >= knots_ - 1) {
+    const double z_top = z0_ + (knots_ - 1) * dz_;
+    *log_slope = g.log_rate_high - g.log_gap_high + (z - z_top) / g.rate_high;
+  } else {
+    *log_slope = g.log_slope[static_cast<int>(u)];
+  }
+  return Value(d, z);
+}
+
 double CopulaProposal::Score(int d, double x, double* log_slope) const {
   const Marginal& g = marginals_[d];
   if (x <= g.x[0]) {
@@ -155,14 +170,40 @@ double CopulaProposal::Inside(int d, double x) const {
 }
 
 Point3 CopulaProposal::Draw(std::mt19937_64& rng) const {
+  double unused = 0.0;
+  return Draw(rng, &unused);
+}
+
+Point3 CopulaProposal::Draw(std::mt19937_64& rng, double* log_density) const {
   boost::random::normal_distribution<double> normal(0.0, 1.0);
   boost::random::uniform_01<double> unit;
   const Component& k = components_[unit(rng) < wide_share_ ? 1 : 0];
   const Eigen::Vector3d z =
       k.chol * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
-  // Inside() only matters where exp() underflows far out in a tail.
-  return Point3(Inside(0, Value(0, z[0])), Inside(1, Value(1, z[1])),
-                Inside(2, Value(2, z[2])));
+  Point3 x;
+  double log_jacobian = 0.0;
+  bool clamped = false;
+  for (int d = 0; d < 3; ++d) {
+    double s = 0.0;
+    const double v = Value(d, z[d], &s);
+    x[d] = Inside(d, v);
+    clamped |= x[d] != v;
+    log_jacobian += s;
+  }
+  // Where a tail's exp() underflowed the draw is not Value(z): its density
+  // is that of the point returned.
+  *log_density = clamped ? LogDensity(x) : LogScoreDensity(z) + log_jacobian;
+  return x;
+}
+
+double CopulaProposal::LogScoreDensity(const Eigen::Vector3d& z) const {
+  const double a = components_[0].log_norm -
+                   0.5 * (components_[0].chol_inv * z).squaredNorm();
+  if (wide_share_ <= 0.0) return a;
+  const double b = components_[1].log_norm -
+                   0.5 * (components_[1].chol_inv * z).squaredNorm();
+  const double top = std::max(a, b);
+  return top + std::log1p(std::exp(std::min(a, b) - top));
 }
 
 double CopulaProposal::LogDensity(const Point3& x) const {
@@ -175,13 +216,7 @@ double CopulaProposal::LogDensity(const Point3& x) const {
     z[d] = Score(d, x[d], &s);
     log_jacobian += s;
   }
-  const double a = components_[0].log_norm -
-                   0.5 * (components_[0].chol_inv * z).squaredNorm();
-  if (wide_share_ <= 0.0) return a + log_jacobian;
-  const double b = components_[1].log_norm -
-                   0.5 * (components_[1].chol_inv * z).squaredNorm();
-  const double top = std::max(a, b);
-  return top + std::log1p(std::exp(std::min(a, b) - top)) + log_jacobian;
+  return LogScoreDensity(z) + log_jacobian;
 }
 
 }  // namespace d2tsc

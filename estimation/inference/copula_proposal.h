@@ -41,11 +41,16 @@ class CopulaProposal {
 
   // A draw, inside the box.
   Point3 Draw(std::mt19937_64& rng) const;
+  // The same draw (the same random numbers) and its log q, computed from
+  // its normal scores rather than by inverting the maps (LogDensity).
+  Point3 Draw(std::mt19937_64& rng, double* log_density) const;
   // log q(x), normalised over the box (-infinity on or outside it).
   double LogDensity(const Point3& x) const;
   // Normal score of x_d, and the log of dz/dx there.
   double Score(int d, double x, double* log_slope) const;
   double Value(int d, double z) const;
+  // Value and the log of dz/dx there.
+  double Value(int d, double z, double* log_slope) const;
   // x_d moved just inside the box's open interval.
   double Inside(int d, double x) const;
 
@@ -73,6 +78,8 @@ class CopulaProposal {
   };
   std::array<Component, 2> components_;  // the main and the wide one
   double wide_share_ = 0.0;
+  // log of the mixture's normal density at scores z.
+  double LogScoreDensity(const Eigen::Vector3d& z) const;
 };
 
 }  // namespace d2tsc

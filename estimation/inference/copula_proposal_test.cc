@@ -81,6 +81,39 @@ TEST(CopulaProposalTest, IndependenceSamplerAcceptsMostProposals) {
   EXPECT_GT(accepted, 0.65 * n);
 }
 
+// The density a draw comes with (from its scores) is the density of the
+// point drawn (LogDensity inverts the maps): in the knots and in the tails
+// against both bounds, of both mixture components.
+TEST(CopulaProposalTest, DrawsCarryTheirOwnDensity) {
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> n;
+  std::vector<Point3> pilot;
+  for (int i = 0; i < 400; ++i)
+    pilot.emplace_back(std::abs(n(rng)) * 0.01, 1.0 - std::abs(n(rng)) * 0.02,
+                       0.5 + 0.1 * n(rng));
+  Box box;
+  box.lower = Point3(0, 0.1, 0);
+  box.upper = Point3(0.6, 1.0, 10);
+  const auto q = CopulaProposal::Fit(pilot, box, {});
+  ASSERT_TRUE(q.has_value());
+  int tails = 0;
+  for (int i = 0; i < 20000; ++i) {
+    double lq = 0.0;
+    const Point3 x = q->Draw(rng, &lq);
+    // Near a bound x itself is rounded: log(bound - x) has a relative error
+    // of about eps * width / gap.
+    double rounding = 0.0;
+    for (int d = 0; d < 3; ++d)
+      rounding += 1e-15 * (box.upper[d] - box.lower[d]) /
+                  std::min(x[d] - box.lower[d], box.upper[d] - x[d]);
+    ASSERT_NEAR(lq, q->LogDensity(x),
+                1e-9 * std::max(1.0, std::abs(lq)) + 4 * rounding)
+        << x.transpose();
+    tails += x[0] < pilot[0][0] * 1e-3 || x[1] > 1.0 - 1e-4;
+  }
+  EXPECT_GT(tails, 0);
+}
+
 TEST(CopulaProposalTest, DrawsStayInsideTheBox) {
   // Mass against both bounds of a tight box.
   std::mt19937_64 rng(8);

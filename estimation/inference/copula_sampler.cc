@@ -39,8 +39,9 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
     const bool independent = pick < k.independence;
     const bool global = !independent && pick < k.independence + k.global;
     Point3 y;
+    double lq_y = 0.0;
     if (independent) {
-      y = k.copula->Draw(rng);
+      y = k.copula->Draw(rng, &lq_y);
     } else if (global) {
       y = box.lower +
           width.cwiseProduct(Point3(unit(rng), unit(rng), unit(rng)));
@@ -50,12 +51,8 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
         y[d] = Reflect(y[d], box.lower[d], box.upper[d]);
     }
     const double ly = CountedLogDensity(target, y, &out->nonfinite);
-    double lq_y = 0.0;
     double log_alpha = ly - lp;
-    if (independent && std::isfinite(ly)) {
-      lq_y = k.copula->LogDensity(y);
-      log_alpha += lq_x - lq_y;
-    }
+    if (independent && std::isfinite(ly)) log_alpha += lq_x - lq_y;
     // log U of a uniform U is minus a unit exponential: Boost's ziggurat
     // draws one without a log.
     const bool accept =

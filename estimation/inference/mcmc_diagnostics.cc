@@ -33,9 +33,9 @@ std::vector<double> Split(const ChainDraws& d, int* chains, int* n) {
 // and page-fault the memory back (measured up to 5x slower summaries).
 struct Workspace {
   std::vector<std::pair<double, int>> by_value;
-  std::vector<int> order, split_order, folded;
+  std::vector<int> order, split_order, folded, chain_begin, chain_end;
   std::vector<size_t> all_cum, split_cum;
-  std::vector<double> z, zf, ilo, ihi, centred, means, vars;
+  std::vector<double> per_run, centred, means, vars;
 };
 Workspace& ThreadWorkspace() {
   thread_local Workspace w;
@@ -70,56 +70,89 @@ void ChainMoments(const std::vector<double>& x, int m, int n, double* means,
 }
 
 // Within-chain variance W, between-chain variance B and the pooled
-// estimate var+ = (n - 1)/n W + B/n of m chains of n values; the chain means
-// are left in the thread's workspace.
+// estimate var+ = (n - 1)/n W + B/n of m chains of n values, from the
+// chains' moments in the thread's workspace (`means` and `vars`).
 struct ChainVariances {
   double W, B, var_plus;
-  const std::vector<double>* means;
 };
+ChainVariances Pool(int m, int n) {
+  const std::vector<double>& means = ThreadWorkspace().means;
+  const std::vector<double>& vars = ThreadWorkspace().vars;
+  const double W = std::accumulate(vars.begin(), vars.end(), 0.0) / m;
+  const double mean_all = std::accumulate(means.begin(), means.end(), 0.0) / m;
+  double B = 0.0;
+  for (double mu : means) B += (mu - mean_all) * (mu - mean_all);
+  B = m > 1 ? B * n / (m - 1) : 0.0;
+  return {W, B, (n - 1.0) / n * W + B / n};
+}
 ChainVariances Variances(const std::vector<double>& x, int m, int n) {
   std::vector<double>& means = ThreadWorkspace().means;
   std::vector<double>& vars = ThreadWorkspace().vars;
   means.resize(m);
   vars.resize(m);
   ChainMoments(x, m, n, means.data(), vars.data());
-  const double W = std::accumulate(vars.begin(), vars.end(), 0.0) / m;
-  const double mean_all = std::accumulate(means.begin(), means.end(), 0.0) / m;
-  double B = 0.0;
-  for (double mu : means) B += (mu - mean_all) * (mu - mean_all);
-  B = m > 1 ? B * n / (m - 1) : 0.0;
-  return {W, B, (n - 1.0) / n * W + B / n, &means};
+  return Pool(m, n);
 }
 
+// Split chains held as runs (DrawRuns) with one value per run: m chains of
+// n draws, run k filling draws split_start[k] ... + length[k] - 1. The runs
+// come in flat order, so split chain c holds runs begin[c] .. begin[c+1]-1
+// (a middle draw, in no split chain, lies between two chains' ranges).
+struct RunChains {
+  const DrawRuns* runs;
+  int m, n;
+  const int* begin;  // first run of each chain
+  const int* end;    // one past each chain's last run
+};
+// The same moments from the runs instead of the draws.
+ChainVariances Variances(const RunChains& x, const double* v) {
+  std::vector<double>& means = ThreadWorkspace().means;
+  std::vector<double>& vars = ThreadWorkspace().vars;
+  means.resize(x.m);
+  vars.resize(x.m);
+  const int* length = x.runs->length.data();
+  for (int c = 0; c < x.m; ++c) {
+    double sum = 0.0;
+    for (int k = x.begin[c]; k < x.end[c]; ++k) sum += length[k] * v[k];
+    const double mu = sum / x.n;
+    double ss = 0.0;
+    for (int k = x.begin[c]; k < x.end[c]; ++k)
+      ss += length[k] * (v[k] - mu) * (v[k] - mu);
+    means[c] = mu;
+    vars[c] = ss / (x.n - 1);
+  }
+  return Pool(x.m, x.n);
+}
+
+double RhatOf(const ChainVariances& v) {
+  if (!(v.W > 0.0)) return v.B > 0.0 ? INFINITY : NAN;
+  return std::sqrt(v.var_plus / v.W);
+}
 double Rhat(const std::vector<double>& x, int m, int n) {
-  const auto [W, B, var_plus, means] = Variances(x, m, n);
-  if (!(W > 0.0)) return B > 0.0 ? INFINITY : NAN;
-  return std::sqrt(var_plus / W);
+  return RhatOf(Variances(x, m, n));
+}
+double Rhat(const RunChains& x, const double* v) {
+  return RhatOf(Variances(x, v));
 }
 
-double Ess(const std::vector<double>& x, int m, int n) {
-  const auto [W, B, var_plus, chain_means] = Variances(x, m, n);
-  const std::vector<double>& means = *chain_means;
-  if (!(W > 0.0) || !(var_plus > 0.0)) return NAN;
-  // Centre each chain once; the autocovariance at lag t is then a dot
-  // product of two shifted slices, which Eigen vectorises (a plain loop
-  // reduction would not be, without reassociation).
-  std::vector<double>& centred = ThreadWorkspace().centred;
-  centred.resize(x.size());
-  for (int c = 0; c < m; ++c)
-    for (int i = 0; i < n; ++i) centred[c * n + i] = x[c * n + i] - means[c];
-  // Mean over chains of the biased autocovariance at lag t.
-  // Plain copies: clang 14 cannot capture structured bindings.
-  auto rho = [&, W = W, var_plus = var_plus](int t) {
+// ESS of m chains of n values, centred by their chain means, by Geyer's
+// initial monotone sequence over pairs (rho_2k + rho_2k+1) of the
+// multi-chain autocorrelation.
+double GeyerEss(const std::vector<double>& centred, int m, int n,
+                const ChainVariances& v) {
+  // The autocovariance at lag t is a dot product of two shifted slices,
+  // which Eigen vectorises (a plain loop reduction would not be, without
+  // reassociation). Mean over chains of the biased autocovariance.
+  auto rho = [&](int t) {
     double acov = 0.0;
     for (int c = 0; c < m; ++c) {
-      const double* v = centred.data() + c * n;
-      acov += Eigen::Map<const Eigen::VectorXd>(v, n - t).dot(
-          Eigen::Map<const Eigen::VectorXd>(v + t, n - t));
+      const double* x = centred.data() + c * n;
+      acov += Eigen::Map<const Eigen::VectorXd>(x, n - t).dot(
+          Eigen::Map<const Eigen::VectorXd>(x + t, n - t));
     }
     acov /= static_cast<double>(m) * n;
-    return 1.0 - (W - acov) / var_plus;
+    return 1.0 - (v.W - acov) / v.var_plus;
   };
-  // Geyer's initial monotone sequence over pairs (rho_2k + rho_2k+1).
   double tau = 0.0;
   double prev_pair = INFINITY;
   int t = 0;
@@ -134,6 +167,32 @@ double Ess(const std::vector<double>& x, int m, int n) {
   const double S = static_cast<double>(m) * n;
   tau = std::max(tau, 1.0 / std::log10(S));
   return S / tau;
+}
+
+double Ess(const std::vector<double>& x, int m, int n) {
+  const ChainVariances v = Variances(x, m, n);
+  if (!(v.W > 0.0) || !(v.var_plus > 0.0)) return NAN;
+  const std::vector<double>& means = ThreadWorkspace().means;
+  std::vector<double>& centred = ThreadWorkspace().centred;
+  centred.resize(x.size());
+  for (int c = 0; c < m; ++c)
+    for (int i = 0; i < n; ++i) centred[c * n + i] = x[c * n + i] - means[c];
+  return GeyerEss(centred, m, n, v);
+}
+
+// The same of runs: the centred draws are filled run by run.
+double Ess(const RunChains& x, const double* value) {
+  const ChainVariances v = Variances(x, value);
+  if (!(v.W > 0.0) || !(v.var_plus > 0.0)) return NAN;
+  const std::vector<double>& means = ThreadWorkspace().means;
+  std::vector<double>& centred = ThreadWorkspace().centred;
+  centred.resize(static_cast<size_t>(x.m) * x.n);
+  const DrawRuns& r = *x.runs;
+  for (int c = 0; c < x.m; ++c)
+    for (int k = x.begin[c]; k < x.end[c]; ++k)
+      std::fill_n(centred.data() + r.split_start[k], r.length[k],
+                  value[k] - means[c]);
+  return GeyerEss(centred, x.m, x.n, v);
 }
 
 // Normal scores Phi^{-1}((r - 3/8) / (S + 1/4)) of every average rank r of
@@ -176,6 +235,28 @@ std::vector<double> RankNormalise(const std::vector<double>& x) {
       S, [&](size_t k) { return x[order[k]]; },
       [&](size_t k) { return order[k]; }, &z);
   return z;
+}
+
+// The 5/25/50/75/95% quantiles of non-empty values by selection instead
+// of a full sort: each needs two order statistics, found in increasing
+// order so each search narrows the next. `v` is reordered.
+void SelectQuantiles(std::vector<double>& v, PosteriorSummary* s) {
+  size_t from = 0;
+  auto quantile = [&](double p) {
+    const double h = (v.size() - 1) * p;
+    const size_t lo = static_cast<size_t>(std::floor(h));
+    std::nth_element(v.begin() + from, v.begin() + lo, v.end());
+    from = lo;
+    const double a = v[lo];
+    if (lo + 1 >= v.size()) return a;
+    const double b = *std::min_element(v.begin() + lo + 1, v.end());
+    return a + (h - lo) * (b - a);
+  };
+  s->q05 = quantile(0.05);
+  s->q25 = quantile(0.25);
+  s->q50 = quantile(0.5);
+  s->q75 = quantile(0.75);
+  s->q95 = quantile(0.95);
 }
 
 }  // namespace
@@ -232,9 +313,9 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
   const size_t all = static_cast<size_t>(n) * m;
   const int half = n / 2, sm = 2 * m;
   const size_t S = static_cast<size_t>(sm) * half;
+  Workspace& w = ThreadWorkspace();
   // Runs in increasing value, all of them and only those in split chains,
   // with the number of draws before each.
-  Workspace& w = ThreadWorkspace();
   std::vector<std::pair<double, int>>& by_value = w.by_value;
   by_value.resize(runs.runs());
   for (int r = 0; r < runs.runs(); ++r) by_value[r] = {run_value[r], r};
@@ -304,11 +385,11 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
   }
 
   // Normal scores of the average ranks of the split draws, visited in
-  // increasing order of `key`; ties get the score of their average rank, and
-  // each run's score fills its slice of the split-chain layout.
+  // increasing order of `key`; ties get the score of their average rank.
+  // A run's draws share their value, so every per-draw sequence below is
+  // held as one value per run, and the chains' moments come from the runs.
   const std::vector<double>& table = NormalScores(S);
-  auto score = [&](const std::vector<int>& sorted, auto key,
-                   std::vector<double>* z) {
+  auto score = [&](const std::vector<int>& sorted, auto key, double* z) {
     size_t rank0 = 0;  // draws before the current tie group
     for (size_t i = 0; i < sorted.size();) {
       size_t j = i, count = runs.length[sorted[i]];
@@ -316,20 +397,17 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
       while (j + 1 < sorted.size() && key(sorted[j + 1]) == k0)
         count += runs.length[sorted[++j]];
       const double value = table[2 * rank0 + count + 1];  // 2 x average rank
-      for (size_t k = i; k <= j; ++k)
-        std::fill_n(z->data() + runs.split_start[sorted[k]],
-                    runs.length[sorted[k]], value);
+      for (size_t k = i; k <= j; ++k) z[sorted[k]] = value;
       rank0 += count;
       i = j + 1;
     }
   };
-  // Every split slot lies in exactly one run, so the fills below overwrite
-  // whatever an earlier summary left in these buffers.
-  std::vector<double>&z = w.z, &zf = w.zf;
-  z.resize(S);
-  zf.resize(S);
+  const int R = runs.runs();
+  std::vector<double>& per_run = w.per_run;
+  per_run.resize(4 * static_cast<size_t>(R));
+  double *z = per_run.data(), *zf = z + R, *ilo = zf + R, *ihi = ilo + R;
   score(
-      split_order, [&](int r) { return run_value[r]; }, &z);
+      split_order, [&](int r) { return run_value[r]; }, z);
   // Folded values |x - median| in increasing order: merge the runs below the
   // median (walking down) with those above it (walking up).
   const double med = quantile(split_order, split_cum, S, 0.5);
@@ -349,21 +427,35 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
     }
   }
   score(
-      folded, [&](int r) { return std::abs(run_value[r] - med); }, &zf);
-  g.rhat = std::max(Rhat(z, sm, half), Rhat(zf, sm, half));
-  g.ess_bulk = Ess(z, sm, half);
+      folded, [&](int r) { return std::abs(run_value[r] - med); }, zf);
   const double q05 = quantile(split_order, split_cum, S, 0.05);
   const double q95 = quantile(split_order, split_cum, S, 0.95);
-  std::vector<double>&ilo = w.ilo, &ihi = w.ihi;
-  ilo.resize(S);
-  ihi.resize(S);
   for (int r : split_order) {
-    std::fill_n(ilo.data() + runs.split_start[r], runs.length[r],
-                run_value[r] <= q05 ? 1.0 : 0.0);
-    std::fill_n(ihi.data() + runs.split_start[r], runs.length[r],
-                run_value[r] <= q95 ? 1.0 : 0.0);
+    ilo[r] = run_value[r] <= q05 ? 1.0 : 0.0;
+    ihi[r] = run_value[r] <= q95 ? 1.0 : 0.0;
   }
-  g.ess_tail = std::min(Ess(ilo, sm, half), Ess(ihi, sm, half));
+  // Each split chain's runs: a run starts at each half's first draw (flat
+  // c n and c n + n - half), and for an odd n the middle draw is a run of
+  // its own just before the second half's.
+  std::vector<int>& begin = w.chain_begin;
+  std::vector<int>& end = w.chain_end;
+  begin.resize(sm);
+  end.resize(sm);
+  auto run_at = [&](int flat) {
+    return static_cast<int>(
+        std::lower_bound(runs.first.begin(), runs.first.end(), flat) -
+        runs.first.begin());
+  };
+  for (int c = 0; c < m; ++c) {
+    begin[2 * c] = run_at(c * n);
+    begin[2 * c + 1] = run_at(c * n + n - half);
+    end[2 * c] = begin[2 * c + 1] - n % 2;
+    end[2 * c + 1] = c + 1 < m ? run_at((c + 1) * n) : R;
+  }
+  const RunChains split{&runs, sm, half, begin.data(), end.data()};
+  g.rhat = std::max(Rhat(split, z), Rhat(split, zf));
+  g.ess_bulk = Ess(split, z);
+  g.ess_tail = std::min(Ess(split, ilo), Ess(split, ihi));
   return out;
 }
 
@@ -385,22 +477,7 @@ PosteriorSummary Summarize(std::vector<double>& v) {
   double ss = 0.0;
   for (double x : v) ss += (x - s.mean) * (x - s.mean);
   s.sd = v.size() > 1 ? std::sqrt(ss / (n - 1)) : 0.0;
-  // Selection instead of a full sort: each quantile needs two order
-  // statistics, found in increasing order so each search narrows the next.
-  auto quantile = [&](double p) {
-    const double h = (v.size() - 1) * p;
-    const size_t lo = static_cast<size_t>(std::floor(h));
-    std::nth_element(v.begin(), v.begin() + lo, v.end());
-    const double a = v[lo];
-    if (lo + 1 >= v.size()) return a;
-    const double b = *std::min_element(v.begin() + lo + 1, v.end());
-    return a + (h - lo) * (b - a);
-  };
-  s.q05 = quantile(0.05);
-  s.q25 = quantile(0.25);
-  s.q50 = quantile(0.5);
-  s.q75 = quantile(0.75);
-  s.q95 = quantile(0.95);
+  SelectQuantiles(v, &s);
   return s;
 }
 

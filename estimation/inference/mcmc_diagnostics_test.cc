@@ -84,9 +84,10 @@ TEST(McmcDiagnosticsTest, SummarizeDrawsMatchesSeparateFunctions) {
     const ConvergenceDiagnostics d = Diagnose({x.data(), 4, n});
     std::vector<double> copy = x;
     const PosteriorSummary p = Summarize(copy);
-    EXPECT_DOUBLE_EQ(s.diagnostics.rhat, d.rhat);
-    EXPECT_DOUBLE_EQ(s.diagnostics.ess_bulk, d.ess_bulk);
-    EXPECT_DOUBLE_EQ(s.diagnostics.ess_tail, d.ess_tail);
+    // The diagnostics sum per run, not per draw: the same to rounding.
+    EXPECT_NEAR(s.diagnostics.rhat, d.rhat, 1e-12 * d.rhat);
+    EXPECT_NEAR(s.diagnostics.ess_bulk, d.ess_bulk, 1e-12 * d.ess_bulk);
+    EXPECT_NEAR(s.diagnostics.ess_tail, d.ess_tail, 1e-12 * d.ess_tail);
     EXPECT_DOUBLE_EQ(s.posterior.q05, p.q05);
     EXPECT_DOUBLE_EQ(s.posterior.q25, p.q25);
     EXPECT_DOUBLE_EQ(s.posterior.q50, p.q50);
@@ -94,6 +95,19 @@ TEST(McmcDiagnosticsTest, SummarizeDrawsMatchesSeparateFunctions) {
     EXPECT_DOUBLE_EQ(s.posterior.q95, p.q95);
     EXPECT_NEAR(s.posterior.mean, p.mean, 1e-12);
     EXPECT_NEAR(s.posterior.sd, p.sd, 1e-12);
+    // Without diagnostics the quantiles come by selection, not by a sort.
+    const DrawRuns runs =
+        DrawRuns::Find(4, n, [&](int k) { return x[k] == x[k - 1]; });
+    std::vector<double> value;
+    for (int first : runs.first) value.push_back(x[first]);
+    const PosteriorSummary q =
+        SummarizeRuns(runs, value.data(), false).posterior;
+    EXPECT_DOUBLE_EQ(q.q05, p.q05);
+    EXPECT_DOUBLE_EQ(q.q25, p.q25);
+    EXPECT_DOUBLE_EQ(q.q50, p.q50);
+    EXPECT_DOUBLE_EQ(q.q75, p.q75);
+    EXPECT_DOUBLE_EQ(q.q95, p.q95);
+    EXPECT_NEAR(q.mean, p.mean, 1e-12);
   }
 }
 

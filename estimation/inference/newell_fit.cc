@@ -20,13 +20,23 @@ double LogNormalPdf(double x, double mean, double sd) {
 }
 
 // log(sum exp(a_i)) of a few terms, -inf terms allowed.
+// log(sum exp(terms)). The largest term's exp is 1, and a term 40 below it
+// adds less than 1e-17 to the sum: neither costs an exp (this runs at every
+// step of every chain).
 double LogSumExp(std::initializer_list<double> terms) {
   double top = -INFINITY;
   for (double a : terms) top = std::max(top, a);
   if (!std::isfinite(top)) return top;
-  double s = 0.0;
-  for (double a : terms) s += std::exp(a - top);
-  return top + std::log(s);
+  double rest = 0.0;
+  bool skipped_top = false;
+  for (double a : terms) {
+    if (a == top && !skipped_top) {
+      skipped_top = true;
+    } else if (a - top > -40.0) {
+      rest += std::exp(a - top);
+    }
+  }
+  return rest > 0.0 ? top + std::log1p(rest) : top;
 }
 
 }  // namespace
@@ -195,7 +205,7 @@ double NewellCycleDensity::operator()(const Point3& x) const {
   double* r = samples_.residual.data();
   model.Evaluate(samples_.t.data(), static_cast<int>(samples_.t.size()), r);
   samples_.Residual(r);
-  const double departures = model.QueueDelay().departures_veh;
+  const double departures = model.CycleDepartures();
   return factor_.LogDensity(r) +
          LogNormalPdf(departures, flow_veh_, flow_sd_veh_) + LogPrior(x);
 }
@@ -215,7 +225,9 @@ NewellQuantities::NewellQuantities(const NewellLane& lane,
   t_ = Eigen::Map<const Eigen::VectorXd>(counts->t_s.data(), n);
   y_ = Eigen::Map<const Eigen::VectorXd>(counts->count_veh.data(), n);
   r_.resize(n);
-  g_.resize(n);
+  // Rows of the smoother as contiguous columns: a draw needs only the rows
+  // of the samples its queue is standing at.
+  smoother_rows_ = factor_->smoother().transpose();
 }
 
 DrawQuantities NewellQuantities::operator()(const Point3& x) const {
@@ -226,16 +238,17 @@ DrawQuantities NewellQuantities::operator()(const Point3& x) const {
   if (factor_ == nullptr) return out;
   const int n = static_cast<int>(t_.size());
   for (int i = 0; i < n; ++i) r_[i] = y_[i] - m.Count(t_[i]);
-  g_.noalias() = factor_->smoother() * r_;
   const double lead = m.lead_s(), tc = cycle_.cycle_s();
   // Delay: each sample stands for the stretch up to the next one.
   double extra = 0.0;
   for (int i = 0; i < n; ++i) {
     const double s = t_[i] + lead;
-    if (s >= qd.clear_s || !m.FreeAt(t_[i])) continue;
+    if (s >= qd.clear_s) break;  // the samples are in time order
+    if (!m.FreeAt(t_[i])) continue;
     const double dt = (i + 1 < n ? t_[i + 1] : tc) - t_[i];
     const double v = m.Arrivals(s) - m.Departures(s);
-    extra += dt * (std::max(0.0, v + g_[i]) - v);
+    const double g = smoother_rows_.col(i).dot(r_);
+    extra += dt * (std::max(0.0, v + g) - v);
   }
   out.delay_veh_s = std::max(0.0, qd.delay_veh_s + extra);
   return out;

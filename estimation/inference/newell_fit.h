@@ -194,7 +194,8 @@ class NewellQuantities {
   NewellCycle cycle_;
   const GpFactor* factor_;
   Eigen::VectorXd t_, y_;
-  mutable Eigen::VectorXd r_, g_;
+  Eigen::MatrixXd smoother_rows_;  // the smoother's transpose
+  mutable Eigen::VectorXd r_;
 };
 
 // The count residuals x^n - xi(theta) of the lane-cycles `ids` of one lane

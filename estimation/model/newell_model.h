@@ -124,9 +124,13 @@ class NewellModel {
 
   double Arrivals(double t) const { return theta_.r0 + theta_.v_n * t; }
   double lead_s() const { return lead_s_; }
+  // Both sides computed and one selected, without a branch: the count
+  // loops over the samples then vectorise.
   double Departures(double t) const {
-    if (t < 0.0) return prev_rate_ * std::max(t, -cycle_.prev_green_s);
-    return std::min(theta_.v_s * std::max(0.0, t - cycle_.red_s), Arrivals(t));
+    const double before = prev_rate_ * std::max(t, -cycle_.prev_green_s);
+    const double after =
+        std::min(theta_.v_s * std::max(0.0, t - cycle_.red_s), Arrivals(t));
+    return t < 0.0 ? before : after;
   }
   // Whether the count at t is the vehicles that entered the range rather
   // than the jam cap (the range is not jammed).
@@ -146,6 +150,15 @@ class NewellModel {
     for (int i = 0; i < n; ++i) out[i] = Count(t[i]);
   }
 
+  // D(T_c) alone, as QueueDelay().departures_veh has it (the likelihood's
+  // flow term needs only this).
+  double CycleDepartures() const {
+    const double v = theta_.v_n, s = theta_.v_s;
+    const double vg = theta_.r0 + v * cycle_.red_s;
+    const bool clears = s > v && vg <= (s - v) * cycle_.green_s;
+    return clears ? Arrivals(cycle_.cycle_s()) : s * cycle_.green_s;
+  }
+
   NewellQueueDelay QueueDelay() const {
     const double v = theta_.v_n, s = theta_.v_s, r0 = theta_.r0;
     const double Tr = cycle_.red_s, Tg = cycle_.green_s, Tc = cycle_.cycle_s();
@@ -156,7 +169,7 @@ class NewellModel {
     const double busy = clears ? vg / (s - v) : Tg;  // saturated green time
     out.delay_veh_s =
         r0 * Tr + 0.5 * v * Tr * Tr + vg * busy + 0.5 * (v - s) * busy * busy;
-    out.departures_veh = clears ? Arrivals(Tc) : s * Tg;
+    out.departures_veh = CycleDepartures();
     out.end_residual_veh = clears ? 0.0 : vg + (v - s) * Tg;
     out.oversaturated = !clears;
     out.clear_s = Tr + busy;

@@ -32,6 +32,7 @@ TEST(NewellModelTest, UndersaturatedCycleByHand) {
   // Red triangle 0.5 x 60 x 6 = 180, discharge triangle 0.5 x 15 x 6 = 45.
   EXPECT_DOUBLE_EQ(qd.delay_veh_s, 225.0);
   EXPECT_DOUBLE_EQ(qd.departures_veh, 10.0);
+  EXPECT_DOUBLE_EQ(m.CycleDepartures(), 10.0);
   EXPECT_DOUBLE_EQ(qd.end_residual_veh, 0.0);
   EXPECT_FALSE(qd.oversaturated);
   // Waves meet where 6 + 0.1 x (1/15 + 1/6) = x / 7.5: x = 6 / 0.11.
@@ -59,6 +60,7 @@ TEST(NewellModelTest, ResidualQueueRefillsTheJammedRange) {
   const NewellQueueDelay qd = m.QueueDelay();
   EXPECT_TRUE(qd.oversaturated);
   EXPECT_DOUBLE_EQ(qd.departures_veh, 0.45 * 30.0);
+  EXPECT_DOUBLE_EQ(m.CycleDepartures(), 0.45 * 30.0);
   EXPECT_DOUBLE_EQ(qd.end_residual_veh, 30.0 + 0.4 * 120.0 - 0.45 * 30.0);
   // This red's queue: the waves would meet at x = 66 / (k_j - v_n (1/u +
   // 1/w)) = 1650 m, long after the cycle: its back at the cycle's end is
