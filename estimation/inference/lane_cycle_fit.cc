@@ -27,6 +27,8 @@ void LaneCycleFitOptions::Validate() const {
     throw OptionError("rhat_threshold", "must be at least 1");
   if (!(min_ess >= 0.0)) throw OptionError("min_ess", "must be non-negative");
   if (reward_draws < 1) throw OptionError("reward_draws", "must be at least 1");
+  if (!(storage_margin_m >= 0.0))
+    throw OptionError("storage_margin_m", "must be non-negative");
 }
 
 const char* FitStatusName(FitStatus status) {
@@ -45,12 +47,12 @@ const char* FitStatusName(FitStatus status) {
 
 std::string FlagNames(unsigned flags) {
   static const char* kNames[] = {
-      "oversaturated", "beyond_range",     "rhat",
-      "low_ess",       "count_gap",        "flow_fallback",
-      "nonfinite",     "few_accepted",     "methods_disagree",
-      "ceres_failed",  "proposal_fallback"};
+      "oversaturated", "beyond_range",      "rhat",
+      "low_ess",       "count_gap",         "flow_fallback",
+      "nonfinite",     "few_accepted",      "methods_disagree",
+      "ceres_failed",  "proposal_fallback", "at_storage"};
   std::string out;
-  for (int b = 0; b < 11; ++b)
+  for (int b = 0; b < 12; ++b)
     if (flags & (1u << b))
       out += (out.empty() ? "" : ";") + std::string(kNames[b]);
   return out;
@@ -181,6 +183,9 @@ void FinishEstimate(const LaneCycle& cycle, const Lane& lane,
 
   if (e->oversaturated_share > 0.5) e->flags |= kFlagOversaturated;
   if (e->max_queue_m.q50 > lane.detection_range_m) e->flags |= kFlagBeyondRange;
+  if (std::isfinite(lane.storage_m) &&
+      e->max_queue_m.q50 >= lane.storage_m - o.storage_margin_m)
+    e->flags |= kFlagAtStorage;
   if (!(e->rhat_max <= o.rhat_threshold)) e->flags |= kFlagRhat;
   if (!(e->ess_min >= o.min_ess)) e->flags |= kFlagLowEss;
   if (cycle.count_gap) e->flags |= kFlagCountGap;

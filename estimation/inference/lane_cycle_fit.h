@@ -44,6 +44,9 @@ struct LaneCycleFitOptions {
   double min_ess = 400.0;
   // Posterior delay draws kept per lane-cycle for interval reward intervals.
   int reward_draws = 200;
+  // Flag at_storage when the median max queue is within this of the lane's
+  // storage length, m (the ground truth's lane-end margin).
+  double storage_margin_m = 20.0;
   void Validate() const;  // throws OptionError naming the field
 };
 
@@ -63,6 +66,10 @@ enum LaneCycleFlag : unsigned {
   kFlagMethodsDisagree = 1u << 8,    // MH mean and Ceres optimum > 1 sd apart
   kFlagCeresFailed = 1u << 9,        // Ceres found no usable solution
   kFlagProposalFallback = 1u << 10,  // no copula proposal could be fitted
+  // Median max queue within storage_margin_m of the lane's storage: the
+  // queue fills the link (spillback); what lies past it the counts cannot
+  // see, so queue and delay are lower bounds.
+  kFlagAtStorage = 1u << 11,
 };
 std::string FlagNames(unsigned flags);
 

@@ -172,6 +172,14 @@ TEST(LaneCycleFitTest, FlagsOversaturationAndQueueBeyondRange) {
   ASSERT_EQ(e.status, FitStatus::kOk);
   EXPECT_TRUE(e.flags & kFlagBeyondRange) << FlagNames(e.flags);
   EXPECT_GT(e.max_queue_m.q50, lane.detection_range_m);
+  EXPECT_FALSE(e.flags & kFlagAtStorage) << FlagNames(e.flags);
+  // The same queue on a link that ends within 20 m of it fills the link.
+  Lane short_link = lane;
+  short_link.storage_m = e.max_queue_m.q50 + 15.0;
+  const LaneCycleEstimate s =
+      FitLaneCycle(c, short_link, f, LaneCycleFitOptions{}, 1);
+  EXPECT_TRUE(s.flags & kFlagAtStorage) << FlagNames(s.flags);
+  EXPECT_NE(FlagNames(s.flags).find("at_storage"), std::string::npos);
 }
 
 }  // namespace

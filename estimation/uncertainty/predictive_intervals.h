@@ -15,7 +15,8 @@
 
 namespace d2tsc {
 
-// oversaturated | beyond_range | in_range, from a lane-cycle's flags.
+// at_storage | oversaturated | beyond_range | in_range, from a lane-cycle's
+// flags (in that precedence).
 std::string LaneCycleErrorClass(unsigned flags);
 // oversaturated (any of its lane-cycles is) | in_range.
 std::string IntervalErrorClass(bool any_oversaturated);
