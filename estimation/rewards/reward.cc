@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
+#include <tuple>
 
 namespace d2tsc {
 
@@ -37,12 +39,40 @@ std::vector<IntervalReward> ComputeRewards(
       continue;
     }
     std::vector<double> tot(draws, 0.0), wsum(draws, 0.0);
-    for (size_t i : members) {
-      const LaneCycleEstimate& e = estimates[i];
-      if (e.status != FitStatus::kOk) continue;
-      for (size_t j = 0; j < draws; ++j) {
-        tot[j] += e.delay_draws[j];
-        wsum[j] += e.delay_draws[j] * cycles[i].cycle_flow_veh;
+    // The fitted members lane by lane in time; each one's draws land at
+    // `slot`: their own order, or the rank order of the jam's first cycle.
+    std::vector<size_t> fitted;
+    for (size_t i : members)
+      if (estimates[i].status == FitStatus::kOk) fitted.push_back(i);
+    std::sort(fitted.begin(), fitted.end(), [&](size_t a, size_t b) {
+      return std::tie(cycles[a].lane, cycles[a].start_s) <
+             std::tie(cycles[b].lane, cycles[b].start_s);
+    });
+    std::vector<size_t> lead_rank(draws), rank(draws);
+    for (size_t k = 0; k < fitted.size(); ++k) {
+      const size_t i = fitted[k];
+      const std::vector<double>& d = estimates[i].delay_draws;
+      const bool continues_jam =
+          k > 0 && cycles[fitted[k - 1]].lane == cycles[i].lane &&
+          (estimates[fitted[k - 1]].flags & kFlagOversaturated);
+      auto by_value = [&](std::vector<size_t>* order) {
+        std::iota(order->begin(), order->end(), 0);
+        std::stable_sort(order->begin(), order->end(),
+                         [&](size_t a, size_t b) { return d[a] < d[b]; });
+      };
+      if (!continues_jam) {
+        for (size_t j = 0; j < draws; ++j) {
+          tot[j] += d[j];
+          wsum[j] += d[j] * cycles[i].cycle_flow_veh;
+        }
+        // A jam may start here: keep the rank order of these draws.
+        if (estimates[i].flags & kFlagOversaturated) by_value(&lead_rank);
+        continue;
+      }
+      by_value(&rank);
+      for (size_t r = 0; r < draws; ++r) {
+        tot[lead_rank[r]] += d[rank[r]];
+        wsum[lead_rank[r]] += d[rank[r]] * cycles[i].cycle_flow_veh;
       }
     }
     const double flow = r.flow_veh;

@@ -3,7 +3,15 @@
 //   paper's reward  r_t = sum d_{l,c} x^{f,c}_l / sum x^{f,c}_l   (veh s)
 //   per vehicle         = sum d_{l,c} / sum x^{f,c}_l             (s/veh)
 // Means use every posterior draw; the 5/95% bounds use the thinned draws,
-// summed draw by draw across lane-cycles (their posteriors are independent).
+// summed draw by draw across lanes and across a lane's cycles that do not
+// share a jam. A lane's cycles linked by a carried residual (the earlier
+// one flagged oversaturated) err together: the later one's prior is the
+// earlier one's residual, and the counts of a jammed range barely correct
+// it. Their draws are added rank by rank (comonotone: the j-th smallest
+// with the j-th smallest), in the order of the jam's first cycle's draws so
+// that the sum stays independent of other lanes'. Summed independently,
+// the 90% intervals of model-generated days' jammed 5-min totals covered
+// 0.64 of their truths.
 // RL maximises -delay; normalisation is the learner's business.
 #ifndef D2TSC_ESTIMATION_REWARDS_REWARD_H_
 #define D2TSC_ESTIMATION_REWARDS_REWARD_H_

@@ -64,3 +64,53 @@ TEST(RewardTest, PointEstimatesGiveNoInterval) {
 
 }  // namespace
 }  // namespace d2tsc
+
+namespace d2tsc {
+namespace {
+
+// Two cycles of one lane in one interval. Independent, their totals'
+// spread is sqrt(2) times one's; linked by a carried residual (the first
+// did not clear), they err together and the total's interval doubles.
+TEST(RewardTest, AJamsCyclesAddUpTogether) {
+  std::vector<LaneCycle> cycles = {Cycle(0, 10), Cycle(0, 10), Cycle(0, 10)};
+  cycles[1].start_s = 100;
+  cycles[2].lane = 1;  // another lane: independent of both
+  std::vector<double> up(200), down(200);
+  for (int j = 0; j < 200; ++j) {
+    up[j] = 100 + j;    // ascending
+    down[j] = 299 - j;  // descending: independent sums would cancel
+  }
+  std::vector<LaneCycleEstimate> est = {Estimate(up), Estimate(down),
+                                        Estimate(std::vector<double>(200, 0))};
+  const IntervalReward apart = ComputeRewards(cycles, est)[0];
+  // Draw by draw the two cancel: every total is 399.
+  EXPECT_DOUBLE_EQ(apart.total_delay_veh_s.q05, 399);
+  EXPECT_DOUBLE_EQ(apart.total_delay_veh_s.q95, 399);
+  est[0].flags = kFlagOversaturated;
+  const IntervalReward jam = ComputeRewards(cycles, est)[0];
+  // Rank by rank: totals 200, 202, ..., 598, in the first cycle's order.
+  EXPECT_DOUBLE_EQ(jam.total_delay_veh_s.mean, 399);
+  EXPECT_NEAR(jam.total_delay_veh_s.q05, 200 + 2 * 0.05 * 199, 1e-9);
+  EXPECT_NEAR(jam.total_delay_veh_s.q95, 200 + 2 * 0.95 * 199, 1e-9);
+  // The jam's total keeps its first cycle's draw order (not sorted): with
+  // the first cycle's draws shuffled and another lane's draws 300 minus
+  // them, every interval total is 300 + the first cycle's draw.
+  std::vector<double> shuffled(200), other(200);
+  for (int j = 0; j < 200; ++j) {
+    shuffled[j] = 100 + (j * 37) % 200;
+    other[j] = 300 - shuffled[j];
+  }
+  est[0] = Estimate(shuffled);
+  est[0].flags = kFlagOversaturated;
+  est[2] = Estimate(other);
+  const IntervalReward mixed = ComputeRewards(cycles, est)[0];
+  EXPECT_NEAR(mixed.total_delay_veh_s.q05, 400 + 0.05 * 199, 1e-9);
+  EXPECT_NEAR(mixed.total_delay_veh_s.q95, 400 + 0.95 * 199, 1e-9);
+  // A jam on another lane does not link to this lane's cycles.
+  est = {Estimate(up), Estimate(down), Estimate(std::vector<double>(200, 0))};
+  est[2].flags = kFlagOversaturated;
+  EXPECT_DOUBLE_EQ(ComputeRewards(cycles, est)[0].total_delay_veh_s.q95, 399);
+}
+
+}  // namespace
+}  // namespace d2tsc
