@@ -57,10 +57,10 @@ int InferCommand(const std::vector<std::string>& args) {
       "iterations", po::value(&o.fit.sampler.iterations)->default_value(1000),
       "iterations per chain, warm-up included (paper: 1000)")(
       "warmup-fraction",
-      po::value(&o.fit.sampler.warmup_fraction)->default_value(0.5),
+      DoubleValue(&o.fit.sampler.warmup_fraction, 0.5),
       "share of iterations spent adapting the random walk, discarded")(
       "laplace-inflation",
-      po::value(&o.fit.sampler.laplace_inflation)->default_value(1.2),
+      DoubleValue(&o.fit.sampler.laplace_inflation, 1.2),
       "newell model: scale of the independence proposal relative to the "
       "Laplace covariance at the Ceres MAP")(
       "laplace-independence",
@@ -116,27 +116,35 @@ int InferCommand(const std::vector<std::string>& args) {
       "gp-kernel", po::value(&kernel)->default_value("auto"),
       "smooth part of the GP kernel: se (squared exponential, the paper's), "
       "exp (exponential), or auto (exp for the newell model, se for paper)")(
+      "realised-delay", DefaultedValue(&o.priors.correct_to_counts),
+      "newell model: queue and delay of the arrivals the counts show (the "
+      "fitted rate corrected by the smooth part of the count residual); "
+      "false: of the fitted rate alone")(
+      "residual-zero-scale",
+      DefaultedValue(&o.priors.residual_zero_scale_veh),
+      "newell model: scale of the half-normal prior of a cleared cycle's "
+      "residual queue r_0, veh")(
       "gp-fixed", po::bool_switch(&fixed_kernel),
       "newell model: fit with the --gp-* kernel as given instead of learning "
       "each lane's h_0, eta and lambda from its residuals (they start from "
-      "the --gp-* values)")("gp-h0", po::value(&o.gp.h0)->default_value(0.5),
+      "the --gp-* values)")("gp-h0", DoubleValue(&o.gp.h0, 0.5),
                             "GP kernel variance h_0, veh^2")(
-      "gp-eta", po::value(&o.gp.eta)->default_value(1.0),
+      "gp-eta", DoubleValue(&o.gp.eta, 1.0),
       "GP white-noise sd eta, veh")(
-      "gp-length-scale", po::value(&o.gp.length_scale_s)->default_value(10.0),
+      "gp-length-scale", DoubleValue(&o.gp.length_scale_s, 10.0),
       "GP length scale lambda, s (paper's 2 sampling intervals = 10 s)")(
-      "v-n-max", po::value(&o.fit.bounds.v_n_max_veh_s)->default_value(0.6),
+      "v-n-max", DoubleValue(&o.fit.bounds.v_n_max_veh_s, 0.6),
       "upper bound of the arrival rate v_n, veh/s")(
-      "v-s-min", po::value(&o.fit.bounds.v_s_min_veh_s)->default_value(0.1),
+      "v-s-min", DoubleValue(&o.fit.bounds.v_s_min_veh_s, 0.1),
       "lower bound of the saturation flow v_s, veh/s")(
-      "v-s-max", po::value(&o.fit.bounds.v_s_max_veh_s)->default_value(1.0),
+      "v-s-max", DoubleValue(&o.fit.bounds.v_s_max_veh_s, 1.0),
       "upper bound of the saturation flow v_s, veh/s")(
       "method", po::value(&method)->default_value("mh"),
       "mh: MH chains with intervals and diagnostics; ceres: the smoothed Ceres "
       "fit alone (fast point estimate); both: chains started at the Ceres "
       "optimum, disagreements flagged")(
       "smoothing-width",
-      po::value(&o.ceres.smoothing_width)->default_value(0.1),
+      DoubleValue(&o.ceres.smoothing_width, 0.1),
       "Ceres fit: width of the smooth min/max/clamp, veh or s")(
       "ceres-solver", po::value(&ceres_solver)->default_value("tiny"),
       "Ceres fit: tiny (ceres::TinySolver, bounds by a sin transform, fast) "
@@ -149,9 +157,9 @@ int InferCommand(const std::vector<std::string>& args) {
       "lane-cycles with fewer 5-s samples are not fitted");
   po::options_description checks("Flags and validation");
   checks.add_options()("rhat-threshold",
-                       po::value(&o.fit.rhat_threshold)->default_value(1.01),
+                       DoubleValue(&o.fit.rhat_threshold, 1.01),
                        "flag lane-cycles whose largest R-hat exceeds this")(
-      "min-ess", po::value(&o.fit.min_ess)->default_value(400.0),
+      "min-ess", DoubleValue(&o.fit.min_ess, 400.0),
       "flag lane-cycles whose smallest bulk/tail ESS is below this, draws")(
       "reward-draws", po::value(&o.fit.reward_draws)->default_value(200),
       "thinned delay draws per lane-cycle behind the reward intervals");

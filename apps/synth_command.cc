@@ -21,21 +21,21 @@ int SynthCommand(const std::vector<std::string>& args) {
       "truth_lane_cycles.csv\n\nusage: d2tsc synth --out DIR [options]");
   all.add_options()("help,h", "show this help")(
       "out", po::value(&out_dir)->required(), "output directory (created)")(
-      "hours", po::value(&o.hours)->default_value(24.0),
+      "hours", DoubleValue(&o.hours, 24.0),
       "length of the day, h")("start",
-                              po::value(&o.start_s)->default_value(0.0),
+                              DoubleValue(&o.start_s, 0.0),
                               "first second of the data, s")(
       "seed", po::value(&o.seed)->default_value(1), "seed of all randomness")(
-      "demand-scale", po::value(&o.demand_scale)->default_value(1.0),
+      "demand-scale", DoubleValue(&o.demand_scale, 1.0),
       "multiplies every lane's arrival rate")(
       "model", po::value(&model)->default_value("newell"),
       "newell (the default estimator's model) or paper (the paper's)")(
-      "gp-h0", po::value(&o.noise.h0)->default_value(0.5),
+      "gp-h0", DoubleValue(&o.noise.h0, 0.5),
       "variance of the smooth part of the count noise, veh^2")(
-      "gp-eta", po::value(&o.noise.eta)->default_value(1.0),
+      "gp-eta", DoubleValue(&o.noise.eta, 1.0),
       "sd of the white part of the count noise, veh")(
       "gp-length-scale",
-      po::value(&o.noise.length_scale_s)->default_value(10.0),
+      DoubleValue(&o.noise.length_scale_s, 10.0),
       "length scale of the smooth part, s");
   po::variables_map vm;
   int exit_code = 0;
@@ -55,6 +55,10 @@ int SynthCommand(const std::vector<std::string>& args) {
   std::cout << "d2tsc synth: " << s.cycles << " cycles, " << s.lane_cycles
             << " lane-cycles, " << s.count_rows << " count rows, "
             << s.flow_rows << " flow rows -> " << out_dir << "\n";
+  if (o.newell)
+    std::cout << "d2tsc synth: the count noise moves no vehicle and the "
+                 "truth is the delay of the generating rate: fit with infer "
+                 "--realised-delay false\n";
   return 0;
 }
 

@@ -126,28 +126,38 @@ TEST_F(InferEndToEnd, DelaysFollowTheModelTruth) {
   EXPECT_GT(Correlation(ie, it), 0.95);
 }
 
-// A morning drawn from the Newell model itself (known theta, carried
-// residual queues): the default fit recovers its queues and delays where
-// the counts see them, and its 90% intervals cover most truths.
-TEST(InferNewell, RecoversTheQueuesOfItsOwnModel) {
+// A model-generated day in temp/name/day, fitted into name/est and
+// validated into name/val; returns the directory.
+std::string SynthInferValidate(const std::string& name,
+                               const std::string& synth_args,
+                               const std::string& infer_args) {
   const std::string dir =
-      (std::filesystem::temp_directory_path() / "d2tsc_newell_e2e").string();
+      (std::filesystem::temp_directory_path() / name).string();
   std::filesystem::remove_all(dir);
-  ASSERT_EQ(
-      RunD2tsc("synth --out " + dir + "/day --hours 1.5 --start 25200 --seed 3",
-               dir + ".synth.log"),
+  EXPECT_EQ(
+      RunD2tsc("synth --out " + dir + "/day " + synth_args, dir + ".synth.log"),
       0);
-  ASSERT_EQ(RunD2tsc("infer " + InferInputs(dir + "/day") + " --out " + dir +
-                         "/est --seed 2",
+  EXPECT_EQ(RunD2tsc("infer " + InferInputs(dir + "/day") + " --out " + dir +
+                         "/est " + infer_args,
                      dir + ".infer.log"),
             0)
       << Slurp(dir + ".infer.log");
-  EXPECT_NE(Slurp(dir + "/est/gp_kernels.csv").find("exp"), std::string::npos);
-  ASSERT_EQ(RunD2tsc("validate --estimates " + dir + "/est --truth " + dir +
+  EXPECT_EQ(RunD2tsc("validate --estimates " + dir + "/est --truth " + dir +
                          "/day --out " + dir + "/val",
                      dir + ".val.log"),
             0)
       << Slurp(dir + ".val.log");
+  return dir;
+}
+
+// A morning drawn from the Newell model itself (known theta, carried
+// residual queues): the default fit recovers its queues and delays where
+// the counts see them, and its 90% intervals cover most truths.
+TEST(InferNewell, RecoversTheQueuesOfItsOwnModel) {
+  const std::string dir = SynthInferValidate(
+      "d2tsc_newell_e2e", "--hours 1.5 --start 25200 --seed 3", "--seed 2");
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  EXPECT_NE(Slurp(dir + "/est/gp_kernels.csv").find("exp"), std::string::npos);
   // scope,group,quantity,estimator,n,mae,bias,r2,mape_n,mape,cover50,cover90
   int checked = 0;
   for (const auto& m : Rows(dir + "/val/metrics.csv")) {
@@ -161,6 +171,35 @@ TEST(InferNewell, RecoversTheQueuesOfItsOwnModel) {
       ++checked;
       EXPECT_GT(std::stod(m[11]), 0.7) << "90% coverage";
     }
+  }
+  EXPECT_EQ(checked, 3);
+}
+
+// Where the model is exact the posterior alone is the right interval, for
+// the lane-cycles and for the 5-min totals they add up to: a model-generated
+// day (night, two peaks that outgrow the cycle), fitted with the defaults.
+// synth's count noise is measurement noise, not vehicles, so the delay is
+// that of the fitted rate (--realised-delay false). Seeds 11, 12 and 21 read
+// 90% coverage 0.84-0.85 (queue), 0.86-0.87 (delay), 0.84-0.85 (5-min) and
+// 50% coverage 0.44-0.51 (ACCURACY.md).
+TEST(InferNewell, ThePosteriorCoversAModelGeneratedDay) {
+  const std::string dir = SynthInferValidate("d2tsc_newell_cover", "--seed 21",
+                                             "--realised-delay false");
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  // ... mape, cover50, cover90, cover80, cover95, posterior_cover50,
+  // posterior_cover90 (columns 9-15).
+  int checked = 0;
+  for (const auto& m : Rows(dir + "/val/metrics.csv")) {
+    if (m[0] != "overall" || m[3] != "model") continue;
+    const double c50 = std::stod(m[14]), c90 = std::stod(m[15]);
+    SCOPED_TRACE(m[2] + " over " + m[4]);
+    ++checked;
+    // 90% and 50% intervals: issue 12's bands, less a few points of slack
+    // for one day (the 5-min totals are 288 intervals, correlated).
+    EXPECT_GE(c90, m[2] == "interval_delay_veh_s" ? 0.78 : 0.82);
+    EXPECT_LE(c90, 0.96);
+    EXPECT_GE(c50, 0.36);
+    EXPECT_LE(c50, 0.64);
   }
   EXPECT_EQ(checked, 3);
 }

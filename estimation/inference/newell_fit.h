@@ -66,8 +66,12 @@ struct NewellOptions {
   // carried_sd^2 + residual_noise_veh^2 + (residual_noise_share x mean)^2).
   double residual_noise_veh = 1.0;
   double residual_noise_share = 0.1;
-  // Scale of the half-normal spike at r_0 = 0 (a cleared queue), veh.
-  double residual_zero_scale_veh = 0.5;
+  // Scale of the half-normal spike at r_0 = 0 (a cleared queue), veh. A
+  // cleared queue is 0; the counts cannot tell 0 from half a vehicle, so
+  // the spike's mean (0.8 x the scale) stays in every cleared cycle's
+  // posterior: at 0.5 it added about 15 veh s of delay to each (training
+  // days and model-generated days alike).
+  double residual_zero_scale_veh = 0.1;
   // Backward pass: log-sd of the smoothed v_n prior, and the share of a
   // cycle's arrivals taken as their sd where the fit has no posterior sd
   // (the Ceres point estimate).
