@@ -105,7 +105,10 @@ std::vector<PerformanceRow> ComputePerformance(
         a.queues.push_back(e.max_queue_m.q50);
         if (std::isfinite(lane.storage_m)) {
           ++a.with_storage;
-          a.spilled += e.max_queue_m.q50 > lane.storage_m;
+          // The Newell model caps its queue at the storage: the flag
+          // says it reached it.
+          a.spilled += (e.flags & kFlagAtStorage) ||
+                       e.max_queue_m.q50 > lane.storage_m;
         }
       }
     }
@@ -170,8 +173,9 @@ void WritePerformanceCsv(const std::string& path, const std::string& header,
          "green)\n"
       << "# queue_p50_m, queue_p95_m, queue_max_m: 50th and 95th percentile "
          "and largest of the lane-cycles' max queues (posterior medians), m\n"
-      << "# spillback_share: share of lane-cycles whose max queue exceeds "
-         "the lane's storage_m (nan where intersection.json has none)\n"
+      << "# spillback_share: share of lane-cycles whose max queue reaches "
+         "the lane's storage_m (flag at_storage, or beyond it; nan where "
+         "intersection.json has none)\n"
       << "level,group,period,start_s,end_s,start_clock,end_clock,lane_cycles,"
          "not_fitted,vehicles,delay_veh_h,control_delay_s_veh,los,v_c,"
          "queue_p50_m,queue_p95_m,queue_max_m,spillback_share\n";

@@ -59,6 +59,8 @@ TEST(PerformanceMeasuresTest, HandWorkedHour) {
       e.v_n.mean = lane == 0 ? 0.1 : 0.04;         // veh/s
       e.v_s.mean = 0.5;
       e.max_queue_m.q50 = lane == 0 ? queues_t[k] : 15;
+      // Capped at the storage and flagged: spillback too.
+      if (lane == 0 && k == 2) e.flags = kFlagAtStorage;
       if (lane == 1 && k == 3) e.status = FitStatus::kTooFewSamples;
       est.push_back(e);
     }
@@ -73,7 +75,8 @@ TEST(PerformanceMeasuresTest, HandWorkedHour) {
   };
   // Through lane, the hour: 40 veh, 1200 veh s -> 30 s/veh, C; v/c =
   // 4 x 0.1 x 100 / (4 x 0.5 x 40) = 0.5; queues 20/40/60/120: p50 50,
-  // p95 111, max 120; one of four beyond its 100 m storage.
+  // p95 111, max 120; one of four beyond its 100 m storage and one flagged
+  // at it.
   const PerformanceRow& th = find("lane", "N_T", "60min");
   EXPECT_EQ(th.lane_cycles, 4);
   EXPECT_DOUBLE_EQ(th.vehicles, 40);
@@ -83,7 +86,7 @@ TEST(PerformanceMeasuresTest, HandWorkedHour) {
   EXPECT_DOUBLE_EQ(th.queue_p50_m, 50);
   EXPECT_DOUBLE_EQ(th.queue_p95_m, 111);
   EXPECT_DOUBLE_EQ(th.queue_max_m, 120);
-  EXPECT_DOUBLE_EQ(th.spillback_share, 0.25);
+  EXPECT_DOUBLE_EQ(th.spillback_share, 0.5);
   EXPECT_EQ(th.start_s, 25200);
   // Left lane: 3 fitted (12 veh, 600 veh s -> 50 s/veh, D), 1 not fitted,
   // no storage known.

@@ -48,9 +48,13 @@ std::vector<LaneVerdict> JudgeLanes(const Intersection& x,
                      j.flags.find("low_ess") != std::string::npos;
     s.beyond += j.flags.find("beyond_range") != std::string::npos;
     s.over += j.flags.find("oversaturated") != std::string::npos;
+    // The estimate's own at_storage flag (its queue is capped at the
+    // storage, so never past it), or a queue past the storage in estimates
+    // written before the flag.
     const auto lane = x.LaneIndex(j.lane);
-    if (lane && std::isfinite(x.lanes[*lane].storage_m))
-      s.storage += j.queue_m > x.lanes[*lane].storage_m;
+    s.storage += j.flags.find("at_storage") != std::string::npos ||
+                 (lane && std::isfinite(x.lanes[*lane].storage_m) &&
+                  j.queue_m > x.lanes[*lane].storage_m);
     const double lo =
         j.delay_predictive.valid ? j.delay_predictive.at(0.05) : j.delay_q05;
     const double hi =
@@ -80,8 +84,9 @@ std::vector<LaneVerdict> JudgeLanes(const Intersection& x,
     if (v.storage_share > o.unusable_storage_share) {
       unusable = true;
       v.reasons.push_back(Percent(v.storage_share) +
-                          " of cycles queue past the lane's storage "
-                          "(spillback upstream)");
+                          " of cycles queue to the lane's storage "
+                          "(spillback upstream; queue and delay are lower "
+                          "bounds there)");
     }
     if (!std::isnan(v.cover90) && v.cover90 < o.unusable_cover90) {
       unusable = true;
@@ -118,7 +123,7 @@ std::string LaneVerdictHtml(const std::vector<LaneVerdict>& verdicts) {
   std::ostringstream o;
   o << "<table><tr><th>lane</th><th>verdict</th><th>lane-cycles</th>"
        "<th>delay, veh h</th><th>convergence flagged</th><th>beyond "
-       "range</th><th>oversaturated</th><th>past storage</th><th>90% "
+       "range</th><th>oversaturated</th><th>at storage</th><th>90% "
        "coverage (truth)</th><th>why</th></tr>";
   double total = 0.0;
   for (const LaneVerdict& v : verdicts) {

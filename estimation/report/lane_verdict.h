@@ -19,9 +19,9 @@ struct LaneVerdictOptions {
   double caution_convergence_share = 0.5;  // R-hat or ESS flagged
   double caution_beyond_range_share = 0.1;
   double caution_oversaturated_share = 0.2;
-  // Do not use above this share of lane-cycles whose median max queue
-  // exceeds the lane's storage (the queue spilled into the upstream link,
-  // where the model's queue and delay are no longer the lane's).
+  // Do not use above this share of lane-cycles flagged at_storage (the
+  // median max queue within 20 m of the lane's storage: the queue spilled
+  // into the upstream link, where the counts cannot see it).
   double unusable_storage_share = 0.05;
   // With truth: do not use when the lane's 90% intervals cover less than
   // this share of its true delays; caution outside [caution_cover_low,

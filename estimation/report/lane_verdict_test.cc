@@ -32,8 +32,14 @@ TEST(LaneVerdictTest, EachReasonLeadsToItsVerdict) {
     // Calibrated lanes: the truth outside the 90% interval on 2 of 20.
     const double t = i % 10 == 9 ? 150 : 100;
     r.lane_cycles.push_back(Row("good", "", 30, 360, t + 260));
-    // 2 of 20 past the 100 m storage: 10% > 5%.
-    r.lane_cycles.push_back(Row("spill", "", i < 2 ? 150 : 30, 100, t));
+    // 2 of 20 at the 100 m storage (flagged; one also an old estimate's
+    // queue past it): 10% > 5%.
+    r.lane_cycles.push_back(Row("spill",
+                                i < 2 ? "oversaturated;at_storage" : "",
+                                i < 1   ? 150
+                                : i < 2 ? 95
+                                        : 30,
+                                100, t));
     // 6 of 20 oversaturated: 30% > 20%.
     r.lane_cycles.push_back(
         Row("jam", i < 6 ? "oversaturated" : "", 60, 100, t));
