@@ -22,15 +22,12 @@ IntervalCalibration FitIntervalCalibration(
       flags |= kFlagOversaturated;
     if (j.flags.find("beyond_range") != std::string::npos)
       flags |= kFlagBeyondRange;
-    if (j.flags.find("at_storage") != std::string::npos)
-      flags |= kFlagAtStorage;
     const std::string c = LaneCycleErrorClass(flags);
-    // Queues at the storage keep their class without the flag (the lane
-    // end's truths, a lower bound, are left out of the queue's fit).
+    // The lane end's truths, a lower bound, are left out of the queue's fit.
     if (j.regime != "lane_end" && std::isfinite(j.queue_m))
-      rows[{"max_queue_m", LaneCycleErrorClass(flags & ~kFlagAtStorage)}]
-          .push_back({j.queue_m, std::isfinite(j.queue_sd) ? j.queue_sd : 0.0,
-                      j.true_queue_m});
+      rows[{"max_queue_m", c}].push_back(
+          {j.queue_m, std::isfinite(j.queue_sd) ? j.queue_sd : 0.0,
+           j.true_queue_m});
     if (std::isfinite(j.delay))
       rows[{"delay_veh_s", c}].push_back(
           {j.delay, std::isfinite(j.delay_sd) ? j.delay_sd : 0.0,

@@ -49,7 +49,7 @@ struct PredictiveQuantiles {
 // One quantity in one class.
 struct DiscrepancyClass {
   std::string quantity;  // max_queue_m | delay_veh_s | interval_delay_veh_s
-  std::string name;  // in_range | beyond_range | oversaturated | at_storage
+  std::string name;      // in_range | beyond_range | oversaturated
   double floor = 0.0;    // in the quantity's unit
   double slope = 0.0;    // per unit of the point estimate
   std::array<double, 9> z{};  // standardised residual quantiles

@@ -11,19 +11,12 @@ IntervalCalibration IntervalCalibration::Default() {
   // quantity, class, floor, slope, z at kPredictiveLevels, training rows.
   IntervalCalibration c;
   c.Add({"delay_veh_s",
-         "at_storage",
-         1322.18,
-         0.000429885,
-         {-0.636976, -0.221201, -0.0381066, 0.0998391, 0.226402, 0.383167,
-          1.30068, 1.811, 2.12772},
-         506});
-  c.Add({"delay_veh_s",
          "beyond_range",
-         44.8875,
-         0.0189576,
+         45.8,
+         0.0180631,
          {-1.95996, -1.64485, -1.28155, -0.67449, 0, 0.67449, 1.28155, 1.64485,
           1.95996},
-         109});
+         110});
   c.Add({"delay_veh_s",
          "in_range",
          2.7013,
@@ -33,11 +26,11 @@ IntervalCalibration IntervalCalibration::Default() {
          94290});
   c.Add({"delay_veh_s",
          "oversaturated",
-         3.94842,
-         0.169317,
-         {-1.31617, -1.16597, -0.989085, -0.628174, -0.165487, 0.178146,
-          0.660529, 1.08242, 1.5858},
-         7670});
+         3.08973,
+         0.167644,
+         {-1.331, -1.16405, -0.985282, -0.608614, -0.124988, 0.217795, 0.701318,
+          1.16884, 1.75193},
+         8175});
   c.Add({"interval_delay_veh_s",
          "in_range",
          37.4654,

@@ -138,32 +138,16 @@ TEST(IntervalCalibrationTest, PredictClampsAndRefusesUnknownClasses) {
   EXPECT_FALSE(cal.Predict("max_queue_m", "in_range", NAN, 0).valid);
 }
 
-// A queue at the lane's storage: its delay has a class of its own where the
-// calibration has one and falls back to the class without the flag where
-// it has not; its queue keeps the class without the flag.
-TEST(PredictiveIntervalsTest, AtStorageHasItsOwnDelayClassAndFallsBack) {
-  EXPECT_EQ(LaneCycleErrorClass(kFlagAtStorage | kFlagOversaturated),
-            "at_storage");
+// The error classes: oversaturated before beyond the range; at_storage is
+// a flag for the engineer, not a class (predictive_intervals.h says why).
+TEST(PredictiveIntervalsTest, ClassesFromTheFlags) {
+  EXPECT_EQ(LaneCycleErrorClass(0), "in_range");
+  EXPECT_EQ(LaneCycleErrorClass(kFlagBeyondRange), "beyond_range");
   EXPECT_EQ(LaneCycleErrorClass(kFlagOversaturated | kFlagBeyondRange),
             "oversaturated");
-  const std::array<double, 9> z = {-2, -1.6, -1.3, -0.7, 0, 0.7, 1.3, 1.6, 2};
-  IntervalCalibration cal;
-  for (const char* q : {"max_queue_m", "delay_veh_s"})
-    cal.Add({q, "oversaturated", 10.0, 0.0, z, 1000});
-  std::vector<LaneCycleEstimate> e(1);
-  e[0].status = FitStatus::kOk;
-  e[0].flags = kFlagAtStorage | kFlagOversaturated;
-  e[0].max_queue_m.q50 = 470.0;
-  e[0].delay_veh_s.mean = 9000.0;
-  std::vector<IntervalReward> none;
-  AttachPredictiveIntervals(cal, &e, &none);
-  ASSERT_TRUE(e[0].delay_predictive.valid);
-  EXPECT_DOUBLE_EQ(e[0].delay_predictive.at(0.95), 9000.0 + 1.6 * 10.0);
-  cal.Add({"delay_veh_s", "at_storage", 100.0, 0.0, z, 500});
-  cal.Add({"max_queue_m", "at_storage", 1000.0, 0.0, z, 500});
-  AttachPredictiveIntervals(cal, &e, &none);
-  EXPECT_DOUBLE_EQ(e[0].delay_predictive.at(0.95), 9000.0 + 1.6 * 100.0);
-  EXPECT_DOUBLE_EQ(e[0].max_queue_predictive.at(0.95), 470.0 + 1.6 * 10.0);
+  EXPECT_EQ(LaneCycleErrorClass(kFlagAtStorage | kFlagOversaturated),
+            "oversaturated");
+  EXPECT_EQ(LaneCycleErrorClass(kFlagAtStorage), "in_range");
 }
 
 TEST(IntervalCalibrationTest, JsonRoundTripAndTheDefaultCoversEveryClass) {
@@ -171,7 +155,6 @@ TEST(IntervalCalibrationTest, JsonRoundTripAndTheDefaultCoversEveryClass) {
   for (const char* q : {"max_queue_m", "delay_veh_s"})
     for (const char* c : {"in_range", "beyond_range", "oversaturated"})
       EXPECT_TRUE(d.Predict(q, c, 50.0, 2.0).valid) << q << " " << c;
-  EXPECT_TRUE(d.Predict("delay_veh_s", "at_storage", 5000.0, 100.0).valid);
   for (const char* c : {"in_range", "oversaturated"})
     EXPECT_TRUE(d.Predict("interval_delay_veh_s", c, 5000.0, 100.0).valid);
   const std::string path = testing::ScratchDir() + "/cal.json";

@@ -5,7 +5,6 @@
 namespace d2tsc {
 
 std::string LaneCycleErrorClass(unsigned flags) {
-  if (flags & kFlagAtStorage) return "at_storage";
   if (flags & kFlagOversaturated) return "oversaturated";
   if (flags & kFlagBeyondRange) return "beyond_range";
   return "in_range";
@@ -22,20 +21,12 @@ PredictiveIntervalSummary AttachPredictiveIntervals(
   if (cal.empty()) return s;
   for (LaneCycleEstimate& e : *estimates) {
     if (e.status != FitStatus::kOk) continue;
-    // A queue at the lane's storage is capped there and its truth is a
-    // lower bound: its queue keeps the class it has without the flag, and
-    // so does its delay where the calibration has no at_storage class (one
-    // fitted before the flag existed).
     const std::string c = LaneCycleErrorClass(e.flags);
-    const std::string without = LaneCycleErrorClass(e.flags & ~kFlagAtStorage);
     // The points validate compares: the median queue, the mean delay.
-    e.max_queue_predictive = cal.Predict("max_queue_m", without,
-                                         e.max_queue_m.q50, e.max_queue_m.sd);
+    e.max_queue_predictive =
+        cal.Predict("max_queue_m", c, e.max_queue_m.q50, e.max_queue_m.sd);
     e.delay_predictive =
         cal.Predict("delay_veh_s", c, e.delay_veh_s.mean, e.delay_veh_s.sd);
-    if (!e.delay_predictive.valid && c != without)
-      e.delay_predictive = cal.Predict("delay_veh_s", without,
-                                       e.delay_veh_s.mean, e.delay_veh_s.sd);
     s.lane_cycles += e.max_queue_predictive.valid;
   }
   for (IntervalReward& r : *rewards) {

@@ -15,8 +15,12 @@
 
 namespace d2tsc {
 
-// at_storage | oversaturated | beyond_range | in_range, from a lane-cycle's
-// flags (in that precedence).
+// oversaturated | beyond_range | in_range, from a lane-cycle's flags (in
+// that precedence). at_storage is not a class of its own: fitted as one on
+// the training days (where 96% of its lane-cycles were at the lane's end)
+// it missed the test days' false alarms (24% of them, their true delay
+// 1 500 veh s below the estimate): 90% coverage 0.69 -> 0.18 there, and no
+// gain where the queue did reach the lane's end (0.86 either way).
 std::string LaneCycleErrorClass(unsigned flags);
 // oversaturated (any of its lane-cycles is) | in_range.
 std::string IntervalErrorClass(bool any_oversaturated);
