@@ -20,6 +20,7 @@
 #include "estimation/inference/parallel_for.h"
 #include "estimation/io/csv_reader.h"
 #include "estimation/io/input_error.h"
+#include "estimation/io/output_file.h"
 
 namespace po = boost::program_options;
 
@@ -148,7 +149,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
         r.served += csv.Number(s);
       }
     }
-    std::ofstream out(out_dir + "/evaluation.csv");
+    OutputFile out(out_dir + "/evaluation.csv");
     out << ProvenanceHeader("evaluate", EffectiveOptions(vm, {"help"}))
         << "# ground truth of each closed-loop run: total_delay_veh_s = sum "
            "of (1 - v/v_free) dt over signalized lanes; total_queue_m = sum "
@@ -163,6 +164,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
       if (!by.count(r.controller)) order.push_back(r.controller);
       if (r.exit_code == 0) by[r.controller].push_back(&r);
     }
+    out.Commit();
     std::cout << std::left << std::setw(28) << "controller" << std::right
               << std::setw(6) << "days" << std::setw(16) << "delay veh s"
               << std::setw(12) << "sd" << std::setw(14) << "queue m"

@@ -5,6 +5,7 @@
 #include "apps/commands.h"
 #include "apps/program_options_util.h"
 #include "estimation/io/input_error.h"
+#include "estimation/io/output_file.h"
 #include "estimation/validation/synthetic_data.h"
 
 namespace po = boost::program_options;
@@ -21,10 +22,8 @@ int SynthCommand(const std::vector<std::string>& args) {
       "truth_lane_cycles.csv\n\nusage: d2tsc synth --out DIR [options]");
   all.add_options()("help,h", "show this help")(
       "out", po::value(&out_dir)->required(), "output directory (created)")(
-      "hours", DoubleValue(&o.hours, 24.0),
-      "length of the day, h")("start",
-                              DoubleValue(&o.start_s, 0.0),
-                              "first second of the data, s")(
+      "hours", DoubleValue(&o.hours, 24.0), "length of the day, h")(
+      "start", DoubleValue(&o.start_s, 0.0), "first second of the data, s")(
       "seed", po::value(&o.seed)->default_value(1), "seed of all randomness")(
       "demand-scale", DoubleValue(&o.demand_scale, 1.0),
       "multiplies every lane's arrival rate")(
@@ -34,8 +33,7 @@ int SynthCommand(const std::vector<std::string>& args) {
       "variance of the smooth part of the count noise, veh^2")(
       "gp-eta", DoubleValue(&o.noise.eta, 1.0),
       "sd of the white part of the count noise, veh")(
-      "gp-length-scale",
-      DoubleValue(&o.noise.length_scale_s, 10.0),
+      "gp-length-scale", DoubleValue(&o.noise.length_scale_s, 10.0),
       "length scale of the smooth part, s");
   po::variables_map vm;
   int exit_code = 0;
@@ -50,6 +48,7 @@ int SynthCommand(const std::vector<std::string>& args) {
           },
           &exit_code))
     return exit_code;
+  PrepareOutputDirectory(out_dir);
   const SyntheticDaySummary s =
       WriteSyntheticDay(FourArmIntersection(), o, out_dir);
   std::cout << "d2tsc synth: " << s.cycles << " cycles, " << s.lane_cycles

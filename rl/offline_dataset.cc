@@ -207,8 +207,10 @@ void WriteOfflineDataset(const std::string& dir, const std::string& header,
       {"phase_pooling", d.phase_pooling}, {"state_mean", d.state_mean},
       {"state_sd", d.state_sd},           {"reward_mean", d.reward_mean},
       {"reward_sd", d.reward_sd},         {"transitions", d.size()}};
-  std::ofstream(dir + "/dataset.json") << meta.dump(2) << "\n";
+  OutputFile json_file(dir + "/dataset.json");
+  json_file << meta.dump(2) << "\n";
   file.Commit();
+  json_file.Commit();
 }
 
 OfflineDataset ReadOfflineDataset(const std::string& dir) {

@@ -591,10 +591,15 @@ void OfflineLearner::Save(const std::string& dir) const {
     f.Commit();
   }
   WriteNormalisation(dir, m.norm, m.S, m.A, m.ppl, m.state_names);
-  for (auto& [name, net] : m.Networks())
-    torch::save(*net, dir + "/" + name + ".pt");
-  for (auto& [name, opt] : m.Optimisers())
-    torch::save(*opt, dir + "/" + name + ".pt");
+  // Through OutputFile: a checkpoint cut by a failed write or a kill is
+  // never left under its name.
+  auto save = [&](const auto& value, const std::string& name) {
+    OutputFile f(dir + "/" + name + ".pt");
+    torch::save(value, f.stream());
+    f.Commit();
+  };
+  for (auto& [name, net] : m.Networks()) save(*net, name);
+  for (auto& [name, opt] : m.Optimisers()) save(*opt, name);
   std::ostringstream rng;
   rng << m.rng;
   const json state = {{"step", m.step}, {"rng", rng.str()}};

@@ -132,7 +132,7 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
     CoarseState none;
     none.flow_veh.assign(L, 0.0);
     const TimingPlan plan = fixed->NextPlan(none);
-    std::ofstream add(out_dir + "/fixed_plan.add.xml");
+    OutputFile add(out_dir + "/fixed_plan.add.xml");
     add << "<additional>\n  <tlLogic id=\"" << layout.tls_id
         << "\" type=\"static\" programID=\"fixed\" offset=\"0\">\n";
     for (int p = 0; p < P; ++p) {
@@ -144,6 +144,7 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
           << "\" state=\"" << all_red << "\"/>\n";
     }
     add << "  </tlLogic>\n</additional>\n";
+    add.Commit();
   }
   // Written whole or not at all: a killed simulation leaves .partial names.
   OutputFile counts_file(out_dir + "/counts.csv"),

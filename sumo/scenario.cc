@@ -12,6 +12,7 @@
 
 #include "estimation/inference/seed_sequence.h"
 #include "estimation/io/input_error.h"
+#include "estimation/io/output_file.h"
 #include "estimation/validation/synthetic_data.h"
 
 namespace d2tsc {
@@ -103,16 +104,17 @@ void BuildScenario(const ScenarioOptions& o, const std::string& dir) {
   std::filesystem::create_directories(dir);
   const double L = o.approach_length_m;
   {
-    std::ofstream n(dir + "/plain.nod.xml");
+    OutputFile n(dir + "/plain.nod.xml");
     n << "<nodes>\n  <node id=\"C\" x=\"0\" y=\"0\" type=\"traffic_light\" "
          "tl=\"C\"/>\n";
     for (const Approach& a : kApproaches)
       n << "  <node id=\"" << a.name << "\" x=\"" << a.x * L << "\" y=\""
         << a.y * L << "\" type=\"priority\"/>\n";
     n << "</nodes>\n";
+    n.Commit();
   }
   {
-    std::ofstream e(dir + "/plain.edg.xml");
+    OutputFile e(dir + "/plain.edg.xml");
     e << "<edges>\n";
     for (const Approach& a : kApproaches) {
       e << "  <edge id=\"" << a.name << "_in\" from=\"" << a.name
@@ -123,9 +125,10 @@ void BuildScenario(const ScenarioOptions& o, const std::string& dir) {
         << "\"/>\n";
     }
     e << "</edges>\n";
+    e.Commit();
   }
   {
-    std::ofstream c(dir + "/plain.con.xml");
+    OutputFile c(dir + "/plain.con.xml");
     c << "<connections>\n";
     for (const Approach& a : kApproaches) {
       const auto& specs = kLanes.at(a.name);
@@ -144,6 +147,7 @@ void BuildScenario(const ScenarioOptions& o, const std::string& dir) {
         }
     }
     c << "</connections>\n";
+    c.Commit();
   }
   const std::string cmd =
       "netconvert --node-files " + dir + "/plain.nod.xml --edge-files " + dir +
@@ -175,7 +179,9 @@ void BuildScenario(const ScenarioOptions& o, const std::string& dir) {
                                layout.lanes[l].sumo_lane);
     x.lanes[l].storage_m = std::stod(net.substr(len + 8));
   }
-  std::ofstream(dir + "/intersection.json") << IntersectionToJson(x);
+  OutputFile json(dir + "/intersection.json");
+  json << IntersectionToJson(x);
+  json.Commit();
 }
 
 void WriteDemand(const DemandOptions& o, const std::string& path) {
@@ -204,7 +210,7 @@ void WriteDemand(const DemandOptions& o, const std::string& path) {
     return 0.12 + 0.95 * bump(8.0, 1.1) + 0.85 * bump(17.5, 1.4) +
            0.4 * bump(12.5, 2.5);
   };
-  std::ofstream r(path);
+  OutputFile r(path);
   r << "<routes>\n"
        "  <vType id=\"car\" length=\"5\" minGap=\"2.5\" accel=\"2.6\" "
        "decel=\"4.5\""
@@ -232,6 +238,7 @@ void WriteDemand(const DemandOptions& o, const std::string& path) {
       }
   }
   r << "</routes>\n";
+  r.Commit();
 }
 
 }  // namespace d2tsc

@@ -167,6 +167,25 @@ TEST_F(IoEndToEnd, AFailedWriteIsAnIoErrorAndLeavesNoResult) {
   EXPECT_FALSE(fs::exists(out + "/lane_cycles.csv.partial"));
 }
 
+// The same for synth, whose files (a day's counts run to megabytes) are
+// written whole or not at all too.
+TEST_F(IoEndToEnd, AFailedSynthWriteLeavesNoDay) {
+  const std::string out = *dir_ + "/full_synth";
+  EXPECT_EQ(RunShell("trap '' XFSZ; ulimit -f 64; " +
+                         std::string(D2TSC_BINARY) + " synth --out " + out +
+                         " --seed 4",
+                     out + ".log"),
+            74)
+      << Slurp(out + ".log");
+  EXPECT_NE(Slurp(out + ".log").find("write failed"), std::string::npos)
+      << Slurp(out + ".log");
+  for (const char* f : {"counts.csv", "flows.csv", "timing.csv",
+                        "truth_lane_cycles.csv", "intersection.json"}) {
+    EXPECT_FALSE(fs::exists(out + "/" + f)) << f;
+    EXPECT_FALSE(fs::exists(out + "/" + f + ".partial")) << f;
+  }
+}
+
 TEST_F(IoEndToEnd, AnUnusableOutStopsBeforeTheFit) {
   std::ofstream(*dir_ + "/a_file") << "x\n";
   const std::string log = *dir_ + "/unusable.log";

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <optional>
 #include <random>
@@ -13,6 +12,7 @@
 #include "estimation/io/detector_log.h"
 #include "estimation/io/estimate_writer.h"
 #include "estimation/io/input_error.h"
+#include "estimation/io/output_file.h"
 #include "estimation/model/newell_model.h"
 #include "estimation/model/queue_model.h"
 #include "estimation/model/shockwave.h"
@@ -153,7 +153,7 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
 
   // 3. Per lane, theta per cycle and the model's counts and departures.
   GpFactorCache cache(o.noise);
-  std::ofstream truth(dir + "/truth_lane_cycles.csv");
+  OutputFile truth(dir + "/truth_lane_cycles.csv");
   truth << "# d2tsc " << D2TSC_VERSION << " synth seed=" << o.seed
         << ": model truth (the generating theta) per lane-cycle\n"
         << "# max_queue_m and delay_veh_s: the shockwave formulas at the true "
@@ -164,7 +164,7 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
         << (o.newell ? "r0_veh" : "xi0_veh")
         << ",cycle_flow_veh,max_queue_m,delay_veh_s,oversaturated,cleared\n";
   const double dt = x.count_interval_s;
-  std::ofstream counts(dir + "/counts.csv");
+  OutputFile counts(dir + "/counts.csv");
   counts << "time_s,lane,count_veh\n";
   std::vector<std::vector<double>> count_grid(x.lanes.size());
   const int samples = static_cast<int>(std::floor((end_s - o.start_s) / dt));
@@ -289,7 +289,7 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
 
   // 4. Flows: rounded cumulative departures differenced per interval, so the
   // integer flows add up to the rounded total.
-  std::ofstream flows(dir + "/flows.csv");
+  OutputFile flows(dir + "/flows.csv");
   flows << "interval_start_s,lane,flow_veh\n";
   const int per_interval =
       static_cast<int>(std::llround(x.flow_interval_s / dt));
@@ -302,7 +302,7 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
       ++summary.flow_rows;
     }
 
-  std::ofstream timing(dir + "/timing.csv");
+  OutputFile timing(dir + "/timing.csv");
   const std::vector<std::string> h = TimingHeader(P);
   for (size_t i = 0; i < h.size(); ++i) timing << (i ? "," : "") << h[i];
   timing << '\n';
@@ -313,7 +313,10 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
     timing << ',' << FormatNumber(c.yellow_s) << ','
            << FormatNumber(c.all_red_s) << '\n';
   }
-  std::ofstream(dir + "/intersection.json") << IntersectionToJson(x);
+  OutputFile json(dir + "/intersection.json");
+  json << IntersectionToJson(x);
+  // Every file checked and renamed only now: a failed run leaves none.
+  for (OutputFile* f : {&truth, &counts, &flows, &timing, &json}) f->Commit();
   return summary;
 }
 
