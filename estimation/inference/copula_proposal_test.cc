@@ -81,19 +81,29 @@ TEST(CopulaProposalTest, IndependenceSamplerAcceptsMostProposals) {
   EXPECT_GT(accepted, 0.65 * n);
 }
 
-// The density a draw comes with (from its scores) is the density of the
-// point drawn (LogDensity inverts the maps): in the knots and in the tails
-// against both bounds, of both mixture components.
-TEST(CopulaProposalTest, DrawsCarryTheirOwnDensity) {
-  std::mt19937_64 rng(9);
+// A tight box with a pilot's mass against both bounds of it.
+Box TightBox() {
+  Box box;
+  box.lower = Point3(0, 0.1, 0);
+  box.upper = Point3(0.6, 1.0, 10);
+  return box;
+}
+std::vector<Point3> TightBoxPilot(std::mt19937_64& rng) {
   std::normal_distribution<double> n;
   std::vector<Point3> pilot;
   for (int i = 0; i < 400; ++i)
     pilot.emplace_back(std::abs(n(rng)) * 0.01, 1.0 - std::abs(n(rng)) * 0.02,
                        0.5 + 0.1 * n(rng));
-  Box box;
-  box.lower = Point3(0, 0.1, 0);
-  box.upper = Point3(0.6, 1.0, 10);
+  return pilot;
+}
+
+// The density a draw comes with (from its scores) is the density of the
+// point drawn (LogDensity inverts the maps): in the knots and in the tails
+// against both bounds, of both mixture components.
+TEST(CopulaProposalTest, DrawsCarryTheirOwnDensity) {
+  std::mt19937_64 rng(9);
+  const Box box = TightBox();
+  const std::vector<Point3> pilot = TightBoxPilot(rng);
   const auto q = CopulaProposal::Fit(pilot, box, {});
   ASSERT_TRUE(q.has_value());
   int tails = 0;
@@ -117,14 +127,8 @@ TEST(CopulaProposalTest, DrawsCarryTheirOwnDensity) {
 TEST(CopulaProposalTest, DrawsStayInsideTheBox) {
   // Mass against both bounds of a tight box.
   std::mt19937_64 rng(8);
-  std::normal_distribution<double> n;
-  std::vector<Point3> pilot;
-  for (int i = 0; i < 400; ++i)
-    pilot.emplace_back(std::abs(n(rng)) * 0.01, 1.0 - std::abs(n(rng)) * 0.02,
-                       0.5 + 0.1 * n(rng));
-  Box box;
-  box.lower = Point3(0, 0.1, 0);
-  box.upper = Point3(0.6, 1.0, 10);
+  const Box box = TightBox();
+  const std::vector<Point3> pilot = TightBoxPilot(rng);
   const auto q = CopulaProposal::Fit(pilot, box, {});
   ASSERT_TRUE(q.has_value());
   for (int i = 0; i < 20000; ++i) {
