@@ -96,7 +96,7 @@ ChainVariances Variances(const std::vector<double>& x, int m, int n) {
 
 // Split chains held as runs (DrawRuns) with one value per run: m chains of
 // n draws, run k filling draws split_start[k] ... + length[k] - 1. The runs
-// come in flat order, so split chain c holds runs begin[c] .. begin[c+1]-1
+// come in flat order, so split chain c holds runs begin[c] .. end[c] - 1
 // (a middle draw, in no split chain, lies between two chains' ranges).
 struct RunChains {
   const DrawRuns* runs;

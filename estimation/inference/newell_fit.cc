@@ -19,10 +19,9 @@ double LogNormalPdf(double x, double mean, double sd) {
   return -0.5 * z * z - std::log(sd) - kLogSqrt2Pi;
 }
 
-// log(sum exp(a_i)) of a few terms, -inf terms allowed.
-// log(sum exp(terms)). The largest term's exp is 1, and a term 40 below it
-// adds less than 1e-17 to the sum: neither costs an exp (this runs at every
-// step of every chain).
+// log(sum exp(a_i)) of a few terms, -inf terms allowed. The largest term's
+// exp is 1, and a term 40 below it adds less than 1e-17 to the sum: neither
+// costs an exp (this runs at every step of every chain).
 double LogSumExp(std::initializer_list<double> terms) {
   double top = -INFINITY;
   for (double a : terms) top = std::max(top, a);
