@@ -53,10 +53,9 @@ int TrainCommand(const std::vector<std::string>& args) {
       "lr", po::value(&c.net.learning_rate)->default_value(3e-5),
       "Adam learning rate of every network")(
       "batch", po::value(&c.net.batch_size)->default_value(256),
-      "transitions per step")(
-      "discount", DoubleValue(&c.net.discount, 0.99), "gamma")(
-      "alpha", DoubleValue(&c.sql.alpha, 0.01),
-      "SQL regularisation weight")(
+      "transitions per step")("discount", DoubleValue(&c.net.discount, 0.99),
+                              "gamma")("alpha", DoubleValue(&c.sql.alpha, 0.01),
+                                       "SQL regularisation weight")(
       "official-weight", po::bool_switch(&c.sql.official_policy_weight),
       "SQL: weigh the policy by max(Q - V, 0) as the official code, not the "
       "paper's (1 + (Q - V) / 2 alpha)_+")(
@@ -66,10 +65,9 @@ int TrainCommand(const std::vector<std::string>& args) {
       "SQL: sd of the state noise (normalised units)")(
       "noise-clip", DoubleValue(&c.sql.noise_clip, 0.025),
       "SQL: clip of the state noise")(
-      "expectile", DoubleValue(&c.iql.expectile, 0.7),
-      "IQL: expectile tau")("temperature",
-                            DoubleValue(&c.iql.temperature, 3.0),
-                            "IQL: advantage temperature beta")(
+      "expectile", DoubleValue(&c.iql.expectile, 0.7), "IQL: expectile tau")(
+      "temperature", DoubleValue(&c.iql.temperature, 3.0),
+      "IQL: advantage temperature beta")(
       "td3bc-alpha", DoubleValue(&c.td3bc.alpha, 2.5),
       "TD3+BC: alpha of lambda = alpha / mean |Q|")(
       "cql-penalty", DoubleValue(&c.cql.penalty, 1.0),
@@ -143,8 +141,12 @@ int TrainCommand(const std::vector<std::string>& args) {
         since = 0;
         t0 = now;
       }
-      if (s % checkpoint_every == 0) learner.Save(out_dir);
+      if (s % checkpoint_every == 0) {
+        CheckOutputStream(log, out_dir + "/train_log.csv");
+        learner.Save(out_dir);
+      }
     }
+    CheckOutputStream(log, out_dir + "/train_log.csv");
     learner.Save(out_dir);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start)

@@ -38,6 +38,7 @@ class PolicyController : public SignalController {
             OfflineAlgorithmName(policy_.config().algorithm);
     if (!decisions_csv.empty()) {
       log_ = OpenOutputFile(decisions_csv);
+      log_path_ = decisions_csv;
       log_ << "# " << name_ << " from " << dir
            << ": state s_* as the policy saw it, its action a_*, and the plan "
               "that runs from the next cycle start\n";
@@ -67,6 +68,7 @@ class PolicyController : public SignalController {
       log_ << ',' << FormatNumber(plan.cycle_s);
       for (double g : plan.green_s) log_ << ',' << FormatNumber(g);
       log_ << '\n';
+      CheckOutputStream(log_, log_path_);
     }
     return plan;
   }
@@ -77,6 +79,7 @@ class PolicyController : public SignalController {
   StateFeatureOptions features_;
   std::string name_;
   std::ofstream log_;
+  std::string log_path_;
 };
 
 }  // namespace

@@ -86,6 +86,14 @@ std::ofstream OpenOutputFile(const std::string& path, std::ios::openmode mode) {
   return out;
 }
 
+void CheckOutputStream(std::ostream& out, const std::string& path) {
+  errno = 0;
+  out.flush();
+  if (!out)
+    throw OutputError(
+        path, "write failed" + (errno ? ": " + Reason(errno) : std::string()));
+}
+
 void PrepareOutputDirectory(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;

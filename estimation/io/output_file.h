@@ -67,6 +67,10 @@ std::ofstream OpenOutputFile(const std::string& path,
                              std::ios::openmode mode = std::ios::out |
                                                        std::ios::trunc);
 
+// Flushes a stream from OpenOutputFile and throws OutputError naming `path`
+// if any write to it failed (an appended log has no commit of its own).
+void CheckOutputStream(std::ostream& out, const std::string& path);
+
 // Creates `dir` (and parents) and checks that a file can be written in it,
 // before any work is done; throws OutputError naming it and the reason.
 void PrepareOutputDirectory(const std::string& dir);
