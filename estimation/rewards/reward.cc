@@ -39,8 +39,8 @@ std::vector<IntervalReward> ComputeRewards(
       continue;
     }
     std::vector<double> tot(draws, 0.0), wsum(draws, 0.0);
-    // The fitted members lane by lane in time; each one's draws land at
-    // `slot`: their own order, or the rank order of the jam's first cycle.
+    // The fitted members lane by lane in time; each one's draws are added
+    // in their own order, or by rank onto the jam's first cycle's ranks.
     std::vector<size_t> fitted;
     for (size_t i : members)
       if (estimates[i].status == FitStatus::kOk) fitted.push_back(i);
@@ -49,27 +49,29 @@ std::vector<IntervalReward> ComputeRewards(
              std::tie(cycles[b].lane, cycles[b].start_s);
     });
     std::vector<size_t> lead_rank(draws), rank(draws);
+    // order <- indices of the first `draws` of d, by increasing value.
+    auto by_value = [](const std::vector<double>& d,
+                       std::vector<size_t>* order) {
+      std::iota(order->begin(), order->end(), 0);
+      std::stable_sort(order->begin(), order->end(),
+                       [&](size_t a, size_t b) { return d[a] < d[b]; });
+    };
     for (size_t k = 0; k < fitted.size(); ++k) {
       const size_t i = fitted[k];
       const std::vector<double>& d = estimates[i].delay_draws;
       const bool continues_jam =
           k > 0 && cycles[fitted[k - 1]].lane == cycles[i].lane &&
           (estimates[fitted[k - 1]].flags & kFlagOversaturated);
-      auto by_value = [&](std::vector<size_t>* order) {
-        std::iota(order->begin(), order->end(), 0);
-        std::stable_sort(order->begin(), order->end(),
-                         [&](size_t a, size_t b) { return d[a] < d[b]; });
-      };
       if (!continues_jam) {
         for (size_t j = 0; j < draws; ++j) {
           tot[j] += d[j];
           wsum[j] += d[j] * cycles[i].cycle_flow_veh;
         }
         // A jam may start here: keep the rank order of these draws.
-        if (estimates[i].flags & kFlagOversaturated) by_value(&lead_rank);
+        if (estimates[i].flags & kFlagOversaturated) by_value(d, &lead_rank);
         continue;
       }
-      by_value(&rank);
+      by_value(d, &rank);
       for (size_t r = 0; r < draws; ++r) {
         tot[lead_rank[r]] += d[rank[r]];
         wsum[lead_rank[r]] += d[rank[r]] * cycles[i].cycle_flow_veh;
