@@ -18,6 +18,7 @@ PACKAGES=(
   sumo-tools               # SUMO_HOME data and SUMOConfig.cmake
   libtorch-dev             # LibTorch 1.13 (CPU): the offline RL learners in rl/
   libopenblas0-pthread     # BLAS for LibTorch; the ATLAS default is ~1.7x slower
+  libopenmpi-dev openmpi-bin  # Open MPI: d2tsc label across ranks (mpirun)
   chromium                 # headless rendering test of the HTML report
   clang libclang-rt-14-dev # libFuzzer and the sanitizers (experiments/fuzz.sh)
 )

@@ -6,8 +6,14 @@ add_executable(d2tsc
   exit_codes.cc
   detector_inputs.cc
   infer_command.cc
+  infer_run.cc
+  infer_settings.cc
+  label_command.cc
+  label_manifest.cc
+  mpi_shard_schedule.cc
   program_options_util.cc
   progress_bar.cc
+  shard_schedule.cc
   simulate_command.cc
   report_command.cc
   synth_command.cc
@@ -16,3 +22,13 @@ add_executable(d2tsc
 )
 d2tsc_link_openblas_first(d2tsc)
 target_link_libraries(d2tsc PRIVATE d2tsc_estimation d2tsc_fd_calibration d2tsc_rl d2tsc_sumo Boost::program_options)
+
+# The cluster path of d2tsc label (Open MPI's C API); without MPI the
+# command runs in one process and --mpi on is refused.
+# The C API alone, from C++: no MPI-2 C++ bindings.
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  target_compile_definitions(d2tsc PRIVATE D2TSC_HAVE_MPI)
+  target_link_libraries(d2tsc PRIVATE MPI::MPI_CXX)
+endif()

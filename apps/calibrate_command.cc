@@ -45,17 +45,14 @@ int CalibrateCommand(const std::vector<std::string>& args) {
             "NLopt DIRECT-L evaluations per FD fit (first round)")(
       "local-evaluations", po::value(&o.local_evaluations)->default_value(300),
       "NLopt BOBYQA evaluations per FD fit")(
-      "capacity-sd",
-      DoubleValue(&o.objective.capacity_sd_veh_s, 0.05),
+      "capacity-sd", DoubleValue(&o.objective.capacity_sd_veh_s, 0.05),
       "spread of a cycle's v_s around the triangular capacity, veh/s")(
-      "min-discharge",
-      DoubleValue(&o.objective.min_discharge_s, 10.0),
+      "min-discharge", DoubleValue(&o.objective.min_discharge_s, 10.0),
       "a cycle's v_s counts towards capacity when its queue discharged this "
       "long, s")("free-flow-sd",
                  DoubleValue(&o.objective.free_flow_sd_veh, 1.0),
                  "sd of a free-flow count around v_n L_dr / u, veh")(
-      "free-flow-margin",
-      DoubleValue(&o.objective.free_flow_margin_s, 10.0),
+      "free-flow-margin", DoubleValue(&o.objective.free_flow_margin_s, 10.0),
       "free-flow samples start this long after the fitted queue cleared, s")(
       "min-cap-cycles", po::value(&o.min_cap_cycles)->default_value(10),
       "fit jam spacing and t^S only with this many cycles reaching N_cap")(
@@ -74,8 +71,7 @@ int CalibrateCommand(const std::vector<std::string>& args) {
       "free-speed-max", DoubleValue(&o.free_speed_max_m_s, 25.0),
       "search bound, m/s")("gp-h0", DoubleValue(&o.gp.h0, 0.5),
                            "GP kernel variance h_0, veh^2 (as in infer)")(
-      "gp-eta", DoubleValue(&o.gp.eta, 1.0),
-      "GP white-noise sd eta, veh")(
+      "gp-eta", DoubleValue(&o.gp.eta, 1.0), "GP white-noise sd eta, veh")(
       "gp-length-scale", DoubleValue(&o.gp.length_scale_s, 10.0),
       "GP length scale lambda, s")(
       "min-samples", po::value(&o.fit.min_samples)->default_value(6),

@@ -24,6 +24,9 @@ const char kUsage[] =
     "             max queue and delay with credible intervals per lane-cycle "
     "and\n"
     "             the reward per 5-min interval\n"
+    "  label      infer over a manifest of many intersection-days, "
+    "resumably; across\n"
+    "             machines with mpirun\n"
     "  calibrate  calibrate each lane's fundamental diagram (jam spacing, "
     "t^S,\n"
     "             free speed) with NLopt; write fd_lanes.json for infer --fd\n"
@@ -74,6 +77,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "infer") return Guarded(d2tsc::InferCommand);
+  if (cmd == "label") return Guarded(d2tsc::LabelCommand);
   if (cmd == "calibrate") return Guarded(d2tsc::CalibrateCommand);
   if (cmd == "dataset") return Guarded(d2tsc::DatasetCommand);
   if (cmd == "train") return Guarded(d2tsc::TrainCommand);

@@ -23,7 +23,14 @@ po::options_description DetectorInputs::InputOptions() {
       "all_red_s: one row per signal cycle as run")(
       "fd", po::value(&fd)->default_value(""),
       "fd_lanes.json of d2tsc calibrate: per-lane jam spacing, t^S and free "
-      "speed (lanes not listed keep intersection.json's)")(
+      "speed (lanes not listed keep intersection.json's)");
+  io.add(OverrideOptions());
+  return io;
+}
+
+po::options_description DetectorInputs::OverrideOptions() {
+  po::options_description io("Lane overrides");
+  io.add_options()(
       "jam-spacing", DoubleValue(&jam_spacing_m, 0.0),
       "override every lane's jam spacing 1/k_j, m/veh (0 = intersection.json "
       "or --fd)")(
@@ -34,17 +41,14 @@ po::options_description DetectorInputs::InputOptions() {
 
 po::options_description DetectorInputs::CheckOptions() {
   po::options_description checks("Input checks");
-  checks.add_options()(
-      "count-capacity-factor",
-      DoubleValue(&log.count_capacity_factor, 1.1),
-      "reject counts above this times N_cap = L_dr k_j")(
+  checks.add_options()("count-capacity-factor",
+                       DoubleValue(&log.count_capacity_factor, 1.1),
+                       "reject counts above this times N_cap = L_dr k_j")(
       "max-flow", DoubleValue(&log.max_flow_veh_per_s, 1.0),
       "reject flows above this rate, veh/s per lane")(
-      "timing-tolerance",
-      DoubleValue(&log.timing_tolerance_s, 0.5),
+      "timing-tolerance", DoubleValue(&log.timing_tolerance_s, 0.5),
       "tolerance for greens adding up to the cycle and cycle continuity, s")(
-      "max-rejected-share",
-      DoubleValue(&log.max_rejected_share, 0.5),
+      "max-rejected-share", DoubleValue(&log.max_rejected_share, 0.5),
       "stop (exit 65) when a file has a larger share of its rows rejected: "
       "most rows rejected is an export mistake");
   return checks;

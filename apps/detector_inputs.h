@@ -25,6 +25,8 @@ struct DetectorInputs {
 
   // The four input files and --fd, --jam-spacing, --starting-wave-time.
   boost::program_options::options_description InputOptions();
+  // --jam-spacing and --starting-wave-time alone.
+  boost::program_options::options_description OverrideOptions();
   // The row checks (count capacity factor, max flow, timing tolerance).
   boost::program_options::options_description CheckOptions();
   // The files given (for run.json).

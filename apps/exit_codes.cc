@@ -9,35 +9,45 @@
 
 namespace d2tsc {
 
-int RunCommandGuarded(const std::string& name,
-                      const std::function<int()>& command) {
-  const std::string prefix = "d2tsc " + name + ": ";
+int ExitCodeOfCurrentException(std::string* message) {
   try {
-    return command();
+    throw;
   } catch (const OptionError& e) {
-    std::cerr << prefix << e.what() << "\n";
+    *message = e.what();
     return kExitUsage;
   } catch (const InputError& e) {
-    std::cerr << prefix << e.what() << "\n";
+    *message = e.what();
     const bool unopened =
         e.line() == 0 &&
         std::string(e.what()).find("cannot open") != std::string::npos;
     return unopened ? kExitNoInput : kExitDataError;
   } catch (const OutputError& e) {
-    std::cerr << prefix << e.what() << "\n";
+    *message = e.what();
     return e.create() ? kExitCannotCreate : kExitIoError;
   } catch (const std::filesystem::filesystem_error& e) {
-    std::cerr << prefix << e.what() << "\n";
+    *message = e.what();
     return kExitCannotCreate;
   } catch (const std::bad_alloc&) {
-    std::cerr << prefix << "out of memory\n";
+    *message = "out of memory";
     return kExitOsError;
   } catch (const std::exception& e) {
-    std::cerr << prefix << "internal error: " << e.what() << "\n";
+    *message = std::string("internal error: ") + e.what();
     return kExitSoftware;
   } catch (...) {
-    std::cerr << prefix << "internal error: unknown exception\n";
+    *message = "internal error: unknown exception";
     return kExitSoftware;
+  }
+}
+
+int RunCommandGuarded(const std::string& name,
+                      const std::function<int()>& command) {
+  try {
+    return command();
+  } catch (...) {
+    std::string message;
+    const int code = ExitCodeOfCurrentException(&message);
+    std::cerr << "d2tsc " << name << ": " << message << "\n";
+    return code;
   }
 }
 

@@ -30,6 +30,10 @@ enum ExitCode {
   kExitIoError = 74,
 };
 
+// Inside a catch block: the exit code of the exception being handled, and
+// its message in *message.
+int ExitCodeOfCurrentException(std::string* message);
+
 // Runs `command` and returns its exit code; any exception that escapes is
 // printed as "d2tsc NAME: message" and mapped to its code above.
 int RunCommandGuarded(const std::string& name,

@@ -11,7 +11,9 @@ namespace d2tsc {
 class ProgressBar {
  public:
   ProgressBar(std::string label, std::string unit);
-  void Update(int done, int total);
+  // `fraction`: the share of the work done, when items differ in size
+  // (the rate and ETA follow it); negative: done / total.
+  void Update(int done, int total, double fraction = -1.0);
   void Finish();
 
  private:

@@ -30,8 +30,7 @@ int ScenarioCommand(const std::vector<std::string>& args) {
       "out", po::value(&out_dir)->required(), "scenario directory (created)")(
       "approach-length", DoubleValue(&o.approach_length_m, 500.0),
       "length of each approach, m (>= 450 so queues can exceed the 150 m "
-      "range)")("speed-limit",
-                DoubleValue(&o.speed_limit_m_s, 13.89),
+      "range)")("speed-limit", DoubleValue(&o.speed_limit_m_s, 13.89),
                 "speed limit, m/s");
   po::variables_map vm;
   int exit_code = 0;
@@ -80,8 +79,7 @@ int SimulateCommand(const std::vector<std::string>& args) {
       "multiplies every flow")(
       "demand-noise", DoubleValue(&o.demand_noise, 0.1),
       "day-to-day log-normal sd of each route-hour flow")(
-      "fixed-cycle",
-      DoubleValue(&o.controller_options.fixed_cycle_s, 120.0),
+      "fixed-cycle", DoubleValue(&o.controller_options.fixed_cycle_s, 120.0),
       "cycle of the fixed plan, s")(
       "target-saturation",
       DoubleValue(&o.controller_options.target_saturation, 0.9),

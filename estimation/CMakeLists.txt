@@ -54,6 +54,7 @@ set(D2TSC_TEST_LIBS d2tsc_estimation)
 d2tsc_add_test(estimation_test
   io/csv_reader_test.cc
   io/output_file_test.cc
+  io/run_record_test.cc
   report/lane_verdict_test.cc
   engineering/performance_measures_test.cc
   uncertainty/interval_calibration_test.cc

@@ -74,6 +74,10 @@ RunRecord::RunRecord(std::string command, std::string out_dir,
 
 void RunRecord::AddInput(const std::string& path) { inputs_.push_back(path); }
 
+void RunRecord::AddSummary(const std::string& key, double value) {
+  summary_[key] = value;
+}
+
 void RunRecord::Finish() {
   nlohmann::json j;
   j["command"] = command_;
@@ -89,6 +93,7 @@ void RunRecord::Finish() {
     j["inputs"].push_back(
         {{"path", p}, {"bytes", d.bytes}, {"crc32", Hex(d.crc32)}});
   }
+  if (!summary_.empty()) j["summary"] = summary_;
   j["outputs"] = nlohmann::json::array();
   for (const std::string& name : outputs_) {
     const std::string p = out_dir_ + "/" + name;
@@ -106,6 +111,76 @@ void RunRecord::Finish() {
   OutputFile out(out_dir_ + "/" + kFileName);
   out << j.dump(2) << "\n";
   out.Commit();
+}
+
+namespace {
+
+// "--name value" -> "name".
+std::string OptionName(const std::string& option) {
+  const std::size_t start = option.rfind("--", 0) == 0 ? 2 : 0;
+  return option.substr(start, option.find(' ') - start);
+}
+
+std::vector<std::string> WithoutIgnored(const std::vector<std::string>& options,
+                                        const std::set<std::string>& ignored) {
+  std::vector<std::string> kept;
+  for (const std::string& o : options)
+    if (!ignored.count(OptionName(o))) kept.push_back(o);
+  return kept;
+}
+
+}  // namespace
+
+std::string CheckRecordedRun(const std::string& out_dir,
+                             const std::string& command,
+                             const std::vector<std::string>& options,
+                             const std::vector<std::string>& inputs,
+                             const std::set<std::string>& ignored,
+                             RecordedRun* run) {
+  const std::string path = out_dir + "/" + RunRecord::kFileName;
+  std::ifstream in(path);
+  if (!in) return "no run.json";
+  nlohmann::json j;
+  try {
+    in >> j;
+    if (j.at("command").get<std::string>() != command)
+      return "run.json is of d2tsc " + j.at("command").get<std::string>();
+    if (j.at("version").get<std::string>() != D2TSC_VERSION)
+      return "run.json is of version " + j.at("version").get<std::string>();
+    run->options = j.at("options").get<std::vector<std::string>>();
+    if (WithoutIgnored(run->options, ignored) !=
+        WithoutIgnored(options, ignored))
+      return "its options differ";
+    const nlohmann::json& recorded_inputs = j.at("inputs");
+    if (recorded_inputs.size() != inputs.size()) return "its inputs differ";
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      const nlohmann::json& r = recorded_inputs[i];
+      if (r.at("path").get<std::string>() != inputs[i])
+        return "its inputs differ";
+      if (!std::filesystem::exists(inputs[i]))
+        return "input " + inputs[i] + " is missing";
+      const FileDigest d = DigestFile(inputs[i]);
+      if (r.at("bytes").get<std::uintmax_t>() != d.bytes ||
+          r.at("crc32").get<std::string>() != Hex(d.crc32))
+        return "input " + inputs[i] + " changed";
+    }
+    for (const nlohmann::json& o : j.at("outputs")) {
+      if (!o.at("written").get<bool>()) continue;
+      const std::string file = out_dir + "/" + o.at("file").get<std::string>();
+      if (!std::filesystem::exists(file))
+        return "output " + file + " is missing";
+      const FileDigest d = DigestFile(file);
+      if (o.at("bytes").get<std::uintmax_t>() != d.bytes ||
+          o.at("crc32").get<std::string>() != Hex(d.crc32))
+        return "output " + file + " changed";
+    }
+    run->summary.clear();
+    if (j.contains("summary"))
+      run->summary = j["summary"].get<std::map<std::string, double>>();
+  } catch (const nlohmann::json::exception& e) {
+    return std::string("run.json unreadable: ") + e.what();
+  }
+  return "";
 }
 
 }  // namespace d2tsc

@@ -13,6 +13,8 @@
 
 #include <chrono>
 #include <cstdint>
+#include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -36,6 +38,9 @@ class RunRecord {
             std::vector<std::string> options, std::vector<std::string> outputs);
 
   void AddInput(const std::string& path);
+  // A count the run wants on record (rows read, lane-cycles fitted), under
+  // "summary" in run.json.
+  void AddSummary(const std::string& key, double value);
   // Writes run.json (atomically) after checking every output exists; an
   // output given to the constructor but not written is listed as absent
   // (some are optional, gp_kernels.csv say).
@@ -46,8 +51,28 @@ class RunRecord {
  private:
   std::string command_, out_dir_;
   std::vector<std::string> options_, outputs_, inputs_;
+  std::map<std::string, double> summary_;
   std::chrono::system_clock::time_point started_;
 };
+
+// What a complete run.json in a directory records, as read back.
+struct RecordedRun {
+  std::vector<std::string> options;
+  std::map<std::string, double> summary;
+};
+
+// Checks that `out_dir` holds the complete result of `command` run with
+// `options` (options whose name is in `ignored`, --threads say, may differ)
+// over `inputs` as they are now, and that every output it lists is still
+// the file it wrote (bytes and CRC-32). Returns the empty string when it
+// does, and otherwise why not ("no run.json", "options differ: ...", "input
+// changed: ..."); *run gets what run.json recorded.
+std::string CheckRecordedRun(const std::string& out_dir,
+                             const std::string& command,
+                             const std::vector<std::string>& options,
+                             const std::vector<std::string>& inputs,
+                             const std::set<std::string>& ignored,
+                             RecordedRun* run);
 
 }  // namespace d2tsc
 

@@ -1,0 +1,89 @@
+#include "apps/infer_run.h"
+
+#include "apps/commands.h"
+#include "estimation/engineering/performance_measures.h"
+#include "estimation/io/estimate_writer.h"
+#include "estimation/io/input_error.h"
+#include "estimation/io/run_record.h"
+#include "estimation/uncertainty/predictive_intervals.h"
+
+namespace d2tsc {
+
+std::vector<std::string> InferInputs(const InferSettings& settings,
+                                     const DetectorInputs& inputs) {
+  std::vector<std::string> paths = inputs.Paths();
+  if (settings.interval_calibration != "none" &&
+      settings.interval_calibration != "default")
+    paths.push_back(settings.interval_calibration);
+  return paths;
+}
+
+InferRunSummary RunInfer(const InferSettings& settings,
+                         const DetectorInputs& inputs,
+                         const std::string& out_dir,
+                         const std::vector<std::string>& effective,
+                         const std::function<void(int, int)>& progress) {
+  const RewardInferenceOptions& o = settings.options;
+  std::vector<std::string> recorded;
+  for (const std::string& e : effective)
+    if (e.rfind("--threads ", 0) != 0) recorded.push_back(e);
+  const std::string header = ProvenanceHeader("infer", recorded);
+  // An unusable --out stops the run before the fit, and a rerun first
+  // removes the earlier run's results.
+  RunRecord run("infer", out_dir, effective, InferSettings::OutputFiles());
+  for (const std::string& p : InferInputs(settings, inputs)) run.AddInput(p);
+  const LoadedDetectorData d = LoadDetectorData(inputs);
+  const Intersection& x = d.intersection;
+  const std::vector<LaneCycle>& cycles = d.cycles;
+  const std::string& calibration_name = settings.interval_calibration;
+  // The default calibration was fitted on the Newell model's errors.
+  const IntervalCalibration calibration =
+      calibration_name == "none" || (calibration_name == "default" &&
+                                     o.model != QueueModelKind::kNewell)
+          ? IntervalCalibration::None()
+      : calibration_name == "default"
+          ? IntervalCalibration::Default()
+          : IntervalCalibration::ReadJson(calibration_name);
+  RewardInferenceResult r = InferRewards(x, cycles, o, progress);
+  AttachPredictiveIntervals(calibration, &r.estimates, &r.rewards);
+  // The rejects first: they explain a run that then stops for want of
+  // fitted lane-cycles.
+  d.rejects.WriteCsv(out_dir + "/rejects.csv", header);
+  if (r.summary.fitted == 0 && !settings.allow_empty)
+    throw InputError(inputs.counts, 0, "", "",
+                     "no lane-cycle could be fitted (" + d.RowsLine() + "; " +
+                         r.summary.ToString() + "); see " + out_dir +
+                         "/rejects.csv, or pass --allow-empty");
+  WriteLaneCyclesCsv(out_dir + "/lane_cycles.csv", header, x, cycles,
+                     r.estimates, o.model == QueueModelKind::kNewell);
+  WriteRewardsCsv(out_dir + "/rewards.csv", header, r.rewards);
+  const PerformanceOptions performance;
+  WritePerformanceCsv(out_dir + "/performance.csv", header,
+                      ComputePerformance(x, cycles, r.estimates, performance),
+                      performance);
+  if (!r.kernels.empty())
+    WriteGpKernelsCsv(out_dir + "/gp_kernels.csv", header, x, r.kernels);
+  const DetectorLogSummary& read = d.read;
+  run.AddSummary("rows_read",
+                 read.counts.read + read.flows.read + read.timing.read);
+  run.AddSummary("rows_kept",
+                 read.counts.kept + read.flows.kept + read.timing.kept);
+  run.AddSummary("rows_rejected", d.rejects.rejected_rows());
+  run.AddSummary("lane_cycles", r.summary.lane_cycles);
+  run.AddSummary("fitted", r.summary.fitted);
+  run.AddSummary("rerun", r.summary.rerun);
+  run.AddSummary("nonfinite_evaluations",
+                 static_cast<double>(r.summary.nonfinite_evaluations));
+  run.AddSummary("intervals", r.summary.intervals);
+  run.Finish();
+
+  InferRunSummary s;
+  s.read = d.read;
+  s.rejected_rows = d.rejects.rejected_rows();
+  s.fit = r.summary;
+  s.fallback_intervals = d.lane_cycle_summary.fallback_intervals;
+  s.rows_line = d.RowsLine();
+  return s;
+}
+
+}  // namespace d2tsc
