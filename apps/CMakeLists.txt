@@ -15,6 +15,7 @@ add_executable(d2tsc
   progress_bar.cc
   shard_schedule.cc
   simulate_command.cc
+  split_command.cc
   report_command.cc
   synth_command.cc
   train_command.cc

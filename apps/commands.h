@@ -10,6 +10,7 @@ namespace d2tsc {
 
 int InferCommand(const std::vector<std::string>& args);
 int LabelCommand(const std::vector<std::string>& args);
+int SplitCommand(const std::vector<std::string>& args);
 int SynthCommand(const std::vector<std::string>& args);
 int ScenarioCommand(const std::vector<std::string>& args);
 int SimulateCommand(const std::vector<std::string>& args);

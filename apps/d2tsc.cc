@@ -27,6 +27,8 @@ const char kUsage[] =
     "  label      infer over a manifest of many intersection-days, "
     "resumably; across\n"
     "             machines with mpirun\n"
+    "  split      cut a long field export into day shards and a manifest for "
+    "label\n"
     "  calibrate  calibrate each lane's fundamental diagram (jam spacing, "
     "t^S,\n"
     "             free speed) with NLopt; write fd_lanes.json for infer --fd\n"
@@ -52,7 +54,7 @@ const char kUsage[] =
     "\n"
     "exit codes: 0 done; 64 bad usage; 65 bad input data; 66 input cannot be\n"
     "opened; 70 internal error; 71 system failure; 73 output cannot be\n"
-    "created; 74 output write failed; 1 some work failed (evaluate)\n";
+    "created; 74 output write failed; 1 some work failed (evaluate, label)\n";
 
 }  // namespace
 
@@ -78,6 +80,7 @@ int main(int argc, char** argv) {
   }
   if (cmd == "infer") return Guarded(d2tsc::InferCommand);
   if (cmd == "label") return Guarded(d2tsc::LabelCommand);
+  if (cmd == "split") return Guarded(d2tsc::SplitCommand);
   if (cmd == "calibrate") return Guarded(d2tsc::CalibrateCommand);
   if (cmd == "dataset") return Guarded(d2tsc::DatasetCommand);
   if (cmd == "train") return Guarded(d2tsc::TrainCommand);

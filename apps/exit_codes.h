@@ -9,7 +9,7 @@
 //   71  out of memory or another system failure
 //   73  an output that cannot be created (--out unusable)
 //   74  an output write that failed (disk full, file size limit)
-//   1   some of the work failed and the rest was written (evaluate)
+//   1   some of the work failed and the rest was written (evaluate, label)
 #ifndef D2TSC_APPS_EXIT_CODES_H_
 #define D2TSC_APPS_EXIT_CODES_H_
 

@@ -51,6 +51,13 @@ int InferCommand(const std::vector<std::string>& args) {
                [&](int done, int total) { bar.Update(done, total); });
   bar.Finish();
   std::cerr << s.read.ToString();
+  // infer holds its whole input; a long export is better cut into days.
+  constexpr double kDay = 86400.0;
+  if (s.span_s > 2 * kDay)
+    std::cerr << "d2tsc infer: the input spans " << s.span_s / kDay
+              << " days: d2tsc split cuts it into day shards as a stream, "
+                 "and d2tsc label labels them in parallel, resumably, with "
+                 "the memory of one day (README, \"Labelling many days\")\n";
   std::cout << "d2tsc infer: " << s.rows_line << "; " << s.fit.ToString()
             << "; flow splits by time share " << s.fallback_intervals
             << "; out " << out_dir << "\n";

@@ -83,6 +83,8 @@ InferRunSummary RunInfer(const InferSettings& settings,
   s.fit = r.summary;
   s.fallback_intervals = d.lane_cycle_summary.fallback_intervals;
   s.rows_line = d.RowsLine();
+  if (!d.log.cycles.empty())
+    s.span_s = d.log.cycles.back().end_s() - d.log.cycles.front().start_s;
   return s;
 }
 

@@ -20,6 +20,7 @@ struct InferRunSummary {
   RewardInferenceSummary fit;
   int fallback_intervals = 0;  // flow splits by time share
   std::string rows_line;       // "rows read R = kept K + rejected J (gaps G)"
+  double span_s = 0.0;         // first cycle's start to last cycle's end
 };
 
 // The input files a run reads (run.json digests them): the detector inputs

@@ -23,6 +23,7 @@
 #include "apps/program_options_util.h"
 #include "apps/progress_bar.h"
 #include "apps/shard_schedule.h"
+#include "estimation/io/csv_field.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/output_file.h"
 #include "estimation/io/run_record.h"
@@ -93,16 +94,11 @@ void WriteSummaryCsv(const std::string& path, const std::string& header,
       << "manifest_line,out,status,exit_code,rank,seconds,rows_read,rows_kept,"
          "rows_rejected,lane_cycles,fitted,message\n";
   for (const ShardOutcome& o : outcomes) {
-    std::string message = o.message;
-    std::string quoted = "\"";
-    for (char c : message)
-      quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-    quoted += "\"";
-    out << shards[o.shard].line << ",\"" << shards[o.shard].out << "\","
+    out << shards[o.shard].line << "," << CsvField(shards[o.shard].out) << ","
         << ShardOutcome::StatusName(o.status) << "," << o.exit_code << ","
         << o.rank << "," << o.seconds << "," << o.rows_read << ","
         << o.rows_kept << "," << o.rows_rejected << "," << o.lane_cycles << ","
-        << o.fitted << "," << quoted << "\n";
+        << o.fitted << "," << CsvField(o.message) << "\n";
   }
   out.Commit();
 }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "estimation/io/csv_field.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/test_files.h"
 
@@ -42,6 +43,23 @@ TEST(CsvReaderTest, QuotedFieldsFollowRfc4180) {
   EXPECT_EQ(csv.Text(0), "plain");
   EXPECT_EQ(csv.Text(1), "spaced");
   EXPECT_EQ(csv.line(), 6);
+  EXPECT_FALSE(csv.Next());
+}
+
+// What CsvField writes, CsvReader reads back as it was.
+TEST(CsvReaderTest, CsvFieldRoundTrips) {
+  const std::vector<std::string> values = {"plain",      "a, b", "say \"hi\"",
+                                           "two\nlines", "",     "x,\"y\",\nz"};
+  std::string text = "v,end\n";
+  for (const std::string& v : values) text += CsvField(v) + ",1\n";
+  EXPECT_EQ(CsvField("plain"), "plain");
+  EXPECT_EQ(CsvField("a, b"), "\"a, b\"");
+  CsvReader csv(WriteFile(ScratchDir(), "field.csv", text));
+  for (const std::string& v : values) {
+    ASSERT_TRUE(csv.Next()) << v;
+    EXPECT_EQ(csv.Text(0), v);
+    EXPECT_EQ(csv.Number(1), 1.0);
+  }
   EXPECT_FALSE(csv.Next());
 }
 

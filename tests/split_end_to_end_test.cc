@@ -1,0 +1,157 @@
+// End-to-end: a long export cut into day shards (d2tsc split) and labelled
+// by d2tsc label. Shards of an hour (--day-s 3600) keep the runs short;
+// the cutting is the same for days.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "tests/d2tsc_runner.h"
+
+namespace d2tsc {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::InferInputs;
+using testing::Records;
+using testing::Rows;
+using testing::RunD2tsc;
+using testing::Slurp;
+
+class SplitEndToEnd : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(fs::temp_directory_path() /
+                           ("d2tsc_split_" + std::to_string(::getpid())));
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_);
+    // 2.5 h from 00:30: shards 0 and 2 are half hours, 1 a whole one.
+    ASSERT_EQ(RunD2tsc("synth --out " + *dir_ +
+                           "/export --hours 2.5 --start 1800 --seed 5",
+                       *dir_ + "/synth.log"),
+              0)
+        << Slurp(*dir_ + "/synth.log");
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static int Split(const std::string& in, const std::string& out,
+                   const std::string& extra = "") {
+    return RunD2tsc(
+        "split " + InferInputs(in) + " --day-s 3600 --out " + out + " " + extra,
+        out + ".log");
+  }
+  static std::string* dir_;
+};
+std::string* SplitEndToEnd::dir_ = nullptr;
+
+TEST_F(SplitEndToEnd, EveryRowLandsInItsDayAndTheDaysLabel) {
+  const std::string out = *dir_ + "/split";
+  ASSERT_EQ(Split(*dir_ + "/export", out), 0) << Slurp(out + ".log");
+  const auto manifest = Records(out + "/manifest.csv");
+  ASSERT_EQ(manifest.size(), 3u);
+  const nlohmann::json run = nlohmann::json::parse(Slurp(out + "/run.json"));
+  const long read = run["summary"]["counts_rows"].get<long>();
+  const long shared = run["summary"]["shared_counts_rows"].get<long>();
+  EXPECT_EQ(read, static_cast<long>(Rows(*dir_ + "/export/counts.csv").size()));
+  // 110-s cycles run past every full hour.
+  EXPECT_GT(shared, 0);
+  long written = 0, cycles = 0;
+  for (std::size_t k = 0; k < manifest.size(); ++k) {
+    EXPECT_EQ(manifest[k].at("out"), "labels/day_0000" + std::to_string(k));
+    const double begin = 3600.0 * k, end = begin + 3600.0;
+    double last_end = begin;
+    for (const auto& row : Rows(out + "/" + manifest[k].at("timing"))) {
+      const double start = std::stod(row[0]);
+      EXPECT_GE(start, begin);
+      EXPECT_LT(start, end);
+      last_end = std::max(last_end, start + std::stod(row[1]));
+      ++cycles;
+    }
+    for (const auto& row : Rows(out + "/" + manifest[k].at("counts"))) {
+      const double t = std::stod(row[0]);
+      EXPECT_TRUE(t >= begin && (t < end || t < last_end)) << k << " " << t;
+      ++written;
+    }
+  }
+  EXPECT_EQ(written, read + shared);
+  EXPECT_EQ(cycles,
+            static_cast<long>(Rows(*dir_ + "/export/timing.csv").size()));
+
+  const std::string log = *dir_ + "/label.log";
+  ASSERT_EQ(
+      RunD2tsc("label --manifest " + out + "/manifest.csv --threads 2", log), 0)
+      << Slurp(log);
+  EXPECT_NE(Slurp(log).find("shards 3 = done 3 + skipped 0 + failed 0"),
+            std::string::npos)
+      << Slurp(log);
+  for (const auto& m : manifest)
+    EXPECT_TRUE(fs::exists(out + "/" + m.at("out") + "/run.json"));
+}
+
+// Rows out of time order, across many days, cut into the same day files;
+// with three open files at most, every day's files are closed and reopened.
+TEST_F(SplitEndToEnd, AnExportOutOfTimeOrderGivesTheSameDays) {
+  const std::string sorted = *dir_ + "/sorted";
+  ASSERT_EQ(Split(*dir_ + "/export", sorted), 0) << Slurp(sorted + ".log");
+  const std::string shuffled = *dir_ + "/shuffled_export";
+  fs::remove_all(shuffled);
+  fs::copy(*dir_ + "/export", shuffled);
+  {
+    // The last hour's rows first, then the rest: each day's own rows keep
+    // their order.
+    std::ifstream in(*dir_ + "/export/counts.csv");
+    std::string header, line, early, late;
+    std::getline(in, header);
+    while (std::getline(in, line))
+      (std::stod(line.substr(0, line.find(','))) >= 7200 ? late : early) +=
+          line + "\n";
+    std::ofstream(shuffled + "/counts.csv") << header << "\n" << late << early;
+  }
+  const std::string out = *dir_ + "/from_shuffled";
+  ASSERT_EQ(Split(shuffled, out, "--max-open-files 3"), 0)
+      << Slurp(out + ".log");
+  for (const char* day : {"day_00000", "day_00001", "day_00002"})
+    for (const char* f : {"counts.csv", "flows.csv", "timing.csv"}) {
+      auto Body = [](const std::string& p) {
+        std::string body;
+        std::ifstream in(p);
+        for (std::string l; std::getline(in, l);)
+          if (l.empty() || l[0] != '#') body += l + "\n";
+        return body;
+      };
+      const std::string a = Body(sorted + "/" + day + "/" + f);
+      EXPECT_FALSE(a.empty());
+      EXPECT_EQ(a, Body(out + "/" + day + "/" + f)) << day << "/" << f;
+    }
+}
+
+TEST_F(SplitEndToEnd, ABadTimeNamesTheExportsLineAndLeavesNoDay) {
+  const std::string bad = *dir_ + "/bad_export";
+  fs::remove_all(bad);
+  fs::copy(*dir_ + "/export", bad);
+  std::string counts = Slurp(bad + "/counts.csv");
+  const std::size_t line4 =
+      counts.find('\n', counts.find('\n', counts.find('\n') + 1) + 1) + 1;
+  counts.insert(line4, "soon,N_T1,3\n");
+  std::ofstream(bad + "/counts.csv") << counts;
+  const std::string out = *dir_ + "/bad_split";
+  EXPECT_EQ(Split(bad, out), 65) << Slurp(out + ".log");
+  EXPECT_NE(Slurp(out + ".log").find("counts.csv:4: column time_s"),
+            std::string::npos)
+      << Slurp(out + ".log");
+  EXPECT_FALSE(fs::exists(out + "/manifest.csv"));
+  EXPECT_FALSE(fs::exists(out + "/run.json"));
+  // Nothing in the day directories: no day file, whole or partial.
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    EXPECT_TRUE(e.is_directory()) << e.path();
+}
+
+}  // namespace
+}  // namespace d2tsc
