@@ -26,7 +26,7 @@ for ((i = 0; i < days; i++)); do
     $d2tsc synth --out "$out/day$seed" --seed $seed > /dev/null
   echo "day$seed/intersection.json,day$seed/counts.csv,day$seed/flows.csv,day$seed/timing.csv,labels/day$seed" >> "$manifest"
 done
-mpirun=(mpirun --oversubscribe -n 2)
+mpirun=(env OMPI_MCA_plm_rsh_agent= mpirun --oversubscribe -n 2)  # no ssh needed
 [ "$(id -u)" -eq 0 ] && mpirun+=(--allow-run-as-root)
 
 run() {  # name, command...

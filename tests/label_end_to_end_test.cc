@@ -199,10 +199,11 @@ TEST_F(LabelEndToEnd, TwoMpiRanksAndTwoThreadsGiveTheOneProcessFiles) {
 
   fs::remove_all(*dir_ + "/out");
   // As root (CI's container) Open MPI needs leave to run; 2 ranks may
-  // exceed the slots a small machine advertises.
-  const std::string mpirun = std::string("mpirun --oversubscribe ") +
-                             (::geteuid() == 0 ? "--allow-run-as-root " : "") +
-                             "-n 2 ";
+  // exceed the slots a small machine advertises; an empty rsh agent keeps
+  // the launch on this machine without ssh, which a container may lack.
+  const std::string mpirun =
+      std::string("OMPI_MCA_plm_rsh_agent= mpirun --oversubscribe ") +
+      (::geteuid() == 0 ? "--allow-run-as-root " : "") + "-n 2 ";
   const std::string mpi_log = *dir_ + "/mpi.log";
   const int status = std::system((mpirun + D2TSC_BINARY +
                                   " label --mpi on --threads 1 --manifest " +
