@@ -19,26 +19,34 @@ namespace fs = std::filesystem;
 namespace d2tsc {
 namespace {
 
+// Marks an --out whose day directories a split is writing: a split killed
+// before its run.json leaves it, so a rerun knows the days are its own.
+constexpr const char* kInProgress = "split.in_progress";
+
 // An --out that holds day directories of something other than an earlier
-// split is refused; an earlier split's are removed, so no stale day is
-// left in the new manifest's directory.
+// split is refused; an earlier split's (finished or killed) are removed, so
+// no stale day is left beside the new manifest.
 void ClearEarlierSplit(const std::string& out_dir) {
-  if (!fs::is_directory(out_dir)) return;
   std::vector<fs::path> days;
   for (const fs::directory_entry& e : fs::directory_iterator(out_dir))
     if (e.is_directory() && e.path().filename().string().rfind("day_", 0) == 0)
       days.push_back(e.path());
-  if (days.empty()) return;
-  std::ifstream record(out_dir + "/" + RunRecord::kFileName);
-  std::string text((std::istreambuf_iterator<char>(record)),
-                   std::istreambuf_iterator<char>());
-  if (text.find("\"command\": \"split\"") == std::string::npos)
-    throw OutputError(out_dir,
-                      "holds day_* directories that d2tsc split did not "
-                      "write; choose an empty --out",
-                      true);
-  fs::remove(out_dir + "/" + RunRecord::kFileName);
-  for (const fs::path& d : days) fs::remove_all(d);
+  if (!days.empty()) {
+    std::ifstream record(out_dir + "/" + RunRecord::kFileName);
+    const std::string text((std::istreambuf_iterator<char>(record)),
+                           std::istreambuf_iterator<char>());
+    if (text.find("\"command\": \"split\"") == std::string::npos &&
+        !fs::exists(out_dir + "/" + kInProgress))
+      throw OutputError(out_dir,
+                        "holds day_* directories that d2tsc split did not "
+                        "write; choose an empty --out",
+                        true);
+    fs::remove(out_dir + "/" + RunRecord::kFileName);
+    for (const fs::path& d : days) fs::remove_all(d);
+  }
+  OutputFile marker(out_dir + "/" + kInProgress);
+  marker << "d2tsc split is writing the day directories here\n";
+  marker.Commit();
 }
 
 }  // namespace
@@ -131,6 +139,7 @@ int SplitCommand(const std::vector<std::string>& args) {
                  static_cast<double>(s.shared_counts_rows));
   run.AddSummary("shared_flows_rows", static_cast<double>(s.shared_flows_rows));
   run.Finish();
+  fs::remove(out_dir + "/" + kInProgress);
   std::cout << "d2tsc split: " << s.ToString() << "; manifest " << out_dir
             << "/manifest.csv\n";
   return 0;

@@ -2,13 +2,18 @@
 // by d2tsc label. Shards of an hour (--day-s 3600) keep the runs short;
 // the cutting is the same for days.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tests/d2tsc_runner.h"
@@ -148,9 +153,84 @@ TEST_F(SplitEndToEnd, ABadTimeNamesTheExportsLineAndLeavesNoDay) {
       << Slurp(out + ".log");
   EXPECT_FALSE(fs::exists(out + "/manifest.csv"));
   EXPECT_FALSE(fs::exists(out + "/run.json"));
-  // Nothing in the day directories: no day file, whole or partial.
+  // No day file, whole or partial: the marker of a split in progress alone.
   for (const auto& e : fs::recursive_directory_iterator(out))
-    EXPECT_TRUE(e.is_directory()) << e.path();
+    EXPECT_TRUE(e.is_directory() || e.path().filename() == "split.in_progress")
+        << e.path();
+}
+
+int RunShell(const std::string& cmd, const std::string& log) {
+  const int status =
+      std::system(("( " + cmd + " ) > " + log + " 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The day files' rows (not the provenance lines, which name the --out).
+std::map<std::string, std::string> DayBodies(const std::string& split) {
+  std::map<std::string, std::string> bodies;
+  for (const auto& e : fs::recursive_directory_iterator(split)) {
+    if (!e.is_regular_file()) continue;
+    std::string body;
+    std::ifstream in(e.path());
+    for (std::string l; std::getline(in, l);)
+      if (l.empty() || l[0] != '#') body += l + "\n";
+    bodies[fs::relative(e.path(), split).string()] = body;
+  }
+  return bodies;
+}
+
+// A full disk (a file size limit) is exit 74 and leaves no day file and no
+// manifest; a kill -9 at any moment, then a rerun into the same --out,
+// gives the uninterrupted split.
+TEST_F(SplitEndToEnd, AFailedOrKilledSplitLeavesNoResultAndARerunMends) {
+  const std::string full = *dir_ + "/full";
+  EXPECT_EQ(
+      RunShell("trap '' XFSZ; ulimit -f 64; " + std::string(D2TSC_BINARY) +
+                   " split " + InferInputs(*dir_ + "/export") +
+                   " --day-s 3600 --out " + full,
+               full + ".log"),
+      74)
+      << Slurp(full + ".log");
+  EXPECT_NE(Slurp(full + ".log").find("write failed"), std::string::npos)
+      << Slurp(full + ".log");
+  EXPECT_FALSE(fs::exists(full + "/manifest.csv"));
+  EXPECT_FALSE(fs::exists(full + "/run.json"));
+  for (const auto& e : fs::recursive_directory_iterator(full))
+    EXPECT_TRUE(e.is_directory() || e.path().filename() == "split.in_progress")
+        << e.path();
+
+  const std::string reference = *dir_ + "/uninterrupted";
+  ASSERT_EQ(Split(*dir_ + "/export", reference), 0);
+  const std::string out = *dir_ + "/killed";
+  std::mt19937 rng(13);
+  // A split of this export takes about 1.2 s, start-up included.
+  std::uniform_int_distribution<int> delay_us(20000, 1100000);
+  for (int kill_number = 0; kill_number < 6; ++kill_number) {
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const std::string cmd = "exec " + std::string(D2TSC_BINARY) + " split " +
+                              InferInputs(*dir_ + "/export") +
+                              " --day-s 3600 --out " + out +
+                              " > /dev/null 2>&1";
+      execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    // Killed or finished: a manifest only beside a complete run.json.
+    if (fs::exists(out + "/manifest.csv")) {
+      EXPECT_TRUE(fs::exists(out + "/run.json"));
+    }
+  }
+  ASSERT_EQ(Split(*dir_ + "/export", out), 0) << Slurp(out + ".log");
+  std::map<std::string, std::string> want = DayBodies(reference),
+                                     got = DayBodies(out);
+  want.erase("run.json");
+  got.erase("run.json");
+  EXPECT_EQ(got, want);
 }
 
 }  // namespace
