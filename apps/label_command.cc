@@ -7,9 +7,9 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <memory>
-#include <iostream>
 #include <sstream>
 #include <thread>
 
@@ -215,6 +215,7 @@ int LabelCommand(const std::vector<std::string>& args) {
   std::uintmax_t total_bytes = 0, done_bytes = 0;
   for (const LabelShard& s : shards) total_bytes += s.counts_bytes;
   ProgressBar bar("label", "shards");
+  const auto start = std::chrono::steady_clock::now();
   int finished = 0;
   auto Observe = [&](const ShardOutcome& o) {
     ++finished;
@@ -225,11 +226,26 @@ int LabelCommand(const std::vector<std::string>& args) {
                 << " failed (exit " << o.exit_code << "): " << o.message
                 << "\n";
     }
-    bar.Update(
-        finished, static_cast<int>(shards.size()),
-        total_bytes > 0 ? static_cast<double>(done_bytes) / total_bytes : -1.0);
+    const double fraction = total_bytes > 0
+                                ? static_cast<double>(done_bytes) / total_bytes
+                                : static_cast<double>(finished) / shards.size();
+    bar.Update(finished, static_cast<int>(shards.size()), fraction);
+    // A batch log (a cluster job's) has no bar: a line per shard instead.
+    if (!bar.enabled()) {
+      const double elapsed = std::chrono::duration<double>(
+                                 std::chrono::steady_clock::now() - start)
+                                 .count();
+      const double eta =
+          fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+      char line[96];
+      std::snprintf(line, sizeof line,
+                    " %s in %.1f s; elapsed %.1f min, ETA %.1f min\n",
+                    ShardOutcome::StatusName(o.status), o.seconds,
+                    elapsed / 60.0, eta / 60.0);
+      std::cerr << "d2tsc label: [" << finished << "/" << shards.size() << "] "
+                << shards[o.shard].out << line;
+    }
   };
-  const auto start = std::chrono::steady_clock::now();
   std::vector<ShardOutcome> outcomes =
       world ? world->RunShards(order, Run, Observe)
             : RunShardsInProcess(order, Run, Observe);

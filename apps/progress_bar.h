@@ -15,6 +15,8 @@ class ProgressBar {
   // (the rate and ETA follow it); negative: done / total.
   void Update(int done, int total, double fraction = -1.0);
   void Finish();
+  // Whether the bar is drawn (stderr is a terminal).
+  bool enabled() const { return enabled_; }
 
  private:
   std::string label_, unit_;
