@@ -56,6 +56,7 @@ d2tsc_add_test(estimation_test
   io/csv_reader_test.cc
   io/output_file_test.cc
   io/run_record_test.cc
+  io/export_split_test.cc
   report/lane_verdict_test.cc
   engineering/performance_measures_test.cc
   uncertainty/interval_calibration_test.cc
