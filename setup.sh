@@ -19,6 +19,7 @@ PACKAGES=(
   libtorch-dev             # LibTorch 1.13 (CPU): the offline RL learners in rl/
   libopenblas0-pthread     # BLAS for LibTorch; the ATLAS default is ~1.7x slower
   libopenmpi-dev openmpi-bin  # Open MPI: d2tsc label across ranks (mpirun)
+  python3-pandas           # tests: every CSV output reads with pandas.read_csv defaults
   chromium                 # headless rendering test of the HTML report
   clang libclang-rt-14-dev # libFuzzer and the sanitizers (experiments/fuzz.sh)
 )

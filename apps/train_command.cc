@@ -10,6 +10,7 @@
 
 #include "apps/commands.h"
 #include "apps/program_options_util.h"
+#include "estimation/io/csv_metadata.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/output_file.h"
 #include "rl/offline_learner.h"
@@ -102,9 +103,15 @@ int TrainCommand(const std::vector<std::string>& args) {
     const bool append = learner.step() > 0;
     std::ofstream log = OpenOutputFile(
         out_dir + "/train_log.csv", append ? std::ios::app : std::ios::trunc);
-    if (!append)
-      log << ProvenanceHeader("train", EffectiveOptions(vm, {"help"}))
-          << "step,value_loss,q_loss,policy_loss,steps_per_s\n";
+    if (!append) {
+      // Appended step by step: the provenance goes to the sidecar now.
+      const std::string header =
+          "step,value_loss,q_loss,policy_loss,steps_per_s";
+      WriteCsvMetadata(
+          out_dir + "/train_log.csv",
+          ProvenanceHeader("train", EffectiveOptions(vm, {"help"})), header);
+      log << header << "\n";
+    }
     std::cerr << "d2tsc train: " << OfflineAlgorithmName(c.algorithm) << " on "
               << learner.train_transitions() << " transitions from step "
               << learner.step() << " to " << steps << "\n";

@@ -16,6 +16,7 @@ add_library(d2tsc_estimation
   io/export_checks.cc
   io/input_error.cc
   io/intersection.cc
+  io/csv_metadata.cc
   io/export_split.cc
   io/output_file.cc
   io/reject_log.cc

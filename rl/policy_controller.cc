@@ -2,6 +2,7 @@
 
 #include <fstream>
 
+#include "estimation/io/csv_metadata.h"
 #include "estimation/io/estimate_writer.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/output_file.h"
@@ -39,19 +40,24 @@ class PolicyController : public SignalController {
     if (!decisions_csv.empty()) {
       log_ = OpenOutputFile(decisions_csv);
       log_path_ = decisions_csv;
-      log_ << "# " << name_ << " from " << dir
-           << ": state s_* as the policy saw it, its action a_*, and the plan "
-              "that runs from the next cycle start\n";
-      log_ << "decision_s";
+      std::string header = "decision_s";
       for (const std::string& n : StateFeatureNames(x_, features_))
-        log_ << ",s_" << n;
-      log_ << ",a_cycle";
+        header += ",s_" + n;
+      header += ",a_cycle";
       for (int p = 0; p < x_.phases_per_cycle(); ++p)
-        log_ << ",a_green_share_" << p + 1;
-      log_ << ",cycle_s";
+        header += ",a_green_share_" + std::to_string(p + 1);
+      header += ",cycle_s";
       for (int p = 0; p < x_.phases_per_cycle(); ++p)
-        log_ << ",green_s_" << p + 1;
-      log_ << '\n';
+        header += ",green_s_" + std::to_string(p + 1);
+      // The log is appended decision by decision: its notes go to the
+      // sidecar now, and the CSV stays plain.
+      WriteCsvMetadata(decisions_csv,
+                       "# " + name_ + " from " + dir +
+                           ": state s_* as the policy saw it, its action "
+                           "a_*, and the plan that runs from the next cycle "
+                           "start\n",
+                       header);
+      log_ << header << '\n';
     }
   }
   std::string name() const override { return name_; }

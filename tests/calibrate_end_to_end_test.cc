@@ -76,7 +76,7 @@ TEST(CalibrateEndToEnd, RecoversSumoJamSpacingAndFeedsInfer) {
                      d + "/infer.log"),
             0)
       << Slurp(d + "/infer.log");
-  EXPECT_NE(Slurp(d + "/est/lane_cycles.csv").find("--fd " + fd),
+  EXPECT_NE(Slurp(d + "/est/lane_cycles.csv-metadata.json").find("--fd " + fd),
             std::string::npos);
   std::string bad = Slurp(fd);
   bad.replace(bad.find("\"N_L\""), 5, "\"XX\"");
@@ -87,6 +87,11 @@ TEST(CalibrateEndToEnd, RecoversSumoJamSpacingAndFeedsInfer) {
             65);  // data error
   EXPECT_NE(Slurp(d + "/bad.log").find("/lanes/0/id"), std::string::npos)
       << Slurp(d + "/bad.log");
+  // calibrate's CSVs read with pandas' defaults.
+  bool ok = false;
+  const std::string report =
+      d2tsc::testing::PandasReadsEveryCsv({d + "/cal"}, d, &ok);
+  EXPECT_TRUE(ok) << report;
 }
 
 }  // namespace

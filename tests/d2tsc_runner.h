@@ -106,6 +106,48 @@ inline std::vector<std::vector<std::string>> ExpectFeasibleScenarioPlans(
   return rows;
 }
 
+// Reads every CSV in `dirs` (not below them) with pandas.read_csv's
+// defaults, as an engineer's notebook would: each must parse, with no '#'
+// column, and with the columns its sidecar (NAME.csv-metadata.json) lists.
+// Returns the script's report; `*ok` is false on any failure or no CSV.
+inline std::string PandasReadsEveryCsv(const std::vector<std::string>& dirs,
+                                       const std::string& scratch, bool* ok) {
+  const std::string script = scratch + "/read_every_csv.py";
+  std::ofstream(script) << R"(import glob, json, os, sys
+import pandas as pd
+bad = n = 0
+for d in sys.argv[1:]:
+    for p in sorted(glob.glob(os.path.join(d, '*.csv'))):
+        n += 1
+        try:
+            df = pd.read_csv(p)
+        except Exception as e:
+            print('cannot read', p, e)
+            bad += 1
+            continue
+        if any(str(c).startswith('#') for c in df.columns):
+            print('comment line read as a header', p)
+            bad += 1
+        meta = p + '-metadata.json'
+        if os.path.exists(meta):
+            cols = [c['name'] for c in json.load(open(meta))['tableSchema']['columns']]
+            if list(df.columns) != cols:
+                print('columns differ from the sidecar', p)
+                bad += 1
+print('read', n, 'csv files,', bad, 'failed')
+sys.exit(1 if bad or n == 0 else 0)
+)";
+  // -I: not the script's directory on sys.path (a "pandas" folder there would
+  // shadow the module).
+  // Debian's python3, where setup.sh installs python3-pandas.
+  std::string cmd = "/usr/bin/python3 -I " + script;
+  for (const std::string& d : dirs) cmd += " " + d;
+  const std::string log = scratch + "/read_every_csv.log";
+  const int status = std::system((cmd + " > " + log + " 2>&1").c_str());
+  *ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  return Slurp(log);
+}
+
 }  // namespace d2tsc::testing
 
 #endif  // D2TSC_TESTS_D2TSC_RUNNER_H_

@@ -50,15 +50,14 @@ TEST_F(InferEndToEnd, OutputIsByteIdenticalWithOneAndTwoThreads) {
     const std::string a = Slurp(dir_ + "/t1/" + f),
                       b = Slurp(dir_ + "/t2/" + f);
     ASSERT_FALSE(a.empty()) << f;
-    // The headers record the thread count; everything after them must match.
-    auto body = [](const std::string& s) {
-      return s.substr(s.find("\n# ", s.find("# options")));
-    };
-    EXPECT_EQ(body(a), body(b)) << f;
+    EXPECT_EQ(a, b) << f;
   }
+  // The provenance is in the sidecar, and the CSV is plain.
   const std::string lc = Slurp(dir_ + "/t1/lane_cycles.csv");
-  EXPECT_NE(lc.find("# d2tsc "), std::string::npos);
-  EXPECT_NE(lc.find("--seed 9"), std::string::npos);
+  const std::string meta = Slurp(dir_ + "/t1/lane_cycles.csv-metadata.json");
+  EXPECT_NE(meta.find("d2tsc "), std::string::npos);
+  EXPECT_NE(meta.find("--seed 9"), std::string::npos);
+  EXPECT_EQ(lc.find('#'), std::string::npos);
   EXPECT_NE(lc.find("\nN_T1,"), std::string::npos);
   // A model-generated day has nothing to reject.
   const std::string log = Slurp(dir_ + "/t1.log");

@@ -112,10 +112,10 @@ TEST_F(IoEndToEnd, PredictiveQuantilesAreWrittenBesideThePosterior) {
   ASSERT_FALSE(rewards.empty());
   EXPECT_NE(rewards[0].at("total_delay_veh_s_p95"), "nan");
   const std::string none = *dir_ + "/no_pred";
-  ASSERT_EQ(RunShell(Infer(*dir_ + "/day", none) +
-                         " --interval-calibration none",
-                     none + ".log"),
-            0);
+  ASSERT_EQ(
+      RunShell(Infer(*dir_ + "/day", none) + " --interval-calibration none",
+               none + ".log"),
+      0);
   for (const auto& r : testing::Records(none + "/lane_cycles.csv"))
     EXPECT_EQ(r.at("max_queue_m_p95"), "nan");
 }
@@ -130,23 +130,23 @@ TEST_F(IoEndToEnd, ReportAuditsFieldDataWithoutTruth) {
     fs::copy_file(*dir_ + "/day/" + f, field + "/" + f,
                   fs::copy_options::overwrite_existing);
   const std::string report = std::string(D2TSC_BINARY) +
-                             " report --estimates " + est + " --out " +
-                             field + "/report.html";
+                             " report --estimates " + est + " --out " + field +
+                             "/report.html";
   ASSERT_EQ(RunShell(report + " --data " + field, field + ".log"), 0)
       << Slurp(field + ".log");
   const std::string html = Slurp(field + "/report.html");
   EXPECT_NE(html.find("No truth given"), std::string::npos);
   EXPECT_NE(html.find("Can I use each lane?"), std::string::npos);
   for (const char* lane : {"N_L", "E_T1", "W_TR"})
-    EXPECT_NE(html.find(std::string("<td class=l>") + lane + "</td><td class=l "
+    EXPECT_NE(html.find(std::string("<td class=l>") + lane +
+                        "</td><td class=l "
                         "style"),
               std::string::npos)
         << lane << " has no verdict row";
   EXPECT_EQ(html.find("id=\"metrics\""), std::string::npos);
   // Both or neither of --truth and --data is a usage error.
   EXPECT_EQ(RunShell(report, field + "2.log"), 64);
-  EXPECT_EQ(RunShell(report + " --data " + field + " --truth " + *dir_ +
-                         "/day",
+  EXPECT_EQ(RunShell(report + " --data " + field + " --truth " + *dir_ + "/day",
                      field + "3.log"),
             64);
 }
@@ -171,11 +171,11 @@ TEST_F(IoEndToEnd, AFailedWriteIsAnIoErrorAndLeavesNoResult) {
 // written whole or not at all too.
 TEST_F(IoEndToEnd, AFailedSynthWriteLeavesNoDay) {
   const std::string out = *dir_ + "/full_synth";
-  EXPECT_EQ(RunShell("trap '' XFSZ; ulimit -f 64; " +
-                         std::string(D2TSC_BINARY) + " synth --out " + out +
-                         " --seed 4",
-                     out + ".log"),
-            74)
+  EXPECT_EQ(
+      RunShell("trap '' XFSZ; ulimit -f 64; " + std::string(D2TSC_BINARY) +
+                   " synth --out " + out + " --seed 4",
+               out + ".log"),
+      74)
       << Slurp(out + ".log");
   EXPECT_NE(Slurp(out + ".log").find("write failed"), std::string::npos)
       << Slurp(out + ".log");
@@ -377,4 +377,33 @@ TEST_F(IoEndToEnd, ValidateRefusesDuplicateAndNegativeTruths) {
 }
 
 }  // namespace
+// synth's, infer's and validate's CSVs read with pandas' defaults: no '#'
+// line in them, the provenance and column meanings in the sidecars.
+TEST_F(IoEndToEnd, EveryCsvOutputReadsWithPandasDefaults) {
+  const std::string out = *dir_ + "/pandas";
+  ASSERT_EQ(RunShell(Infer(*dir_ + "/day", out), out + ".log"), 0)
+      << Slurp(out + ".log");
+  ASSERT_EQ(RunD2tsc("validate --estimates " + out + " --truth " + *dir_ +
+                         "/day --out " + out + "/val",
+                     out + "/val.log"),
+            0)
+      << Slurp(out + "/val.log");
+  bool ok = false;
+  const std::string report = testing::PandasReadsEveryCsv(
+      {*dir_ + "/day", out, out + "/val"}, *dir_, &ok);
+  EXPECT_TRUE(ok) << report;
+  // The sidecar says what each column means.
+  const nlohmann::json meta =
+      nlohmann::json::parse(Slurp(out + "/lane_cycles.csv-metadata.json"));
+  EXPECT_EQ(meta["url"], "lane_cycles.csv");
+  int described = 0, columns = 0;
+  for (const auto& c : meta["tableSchema"]["columns"]) {
+    ++columns;
+    described += c.contains("dc:description");
+  }
+  EXPECT_GT(columns, 20);
+  EXPECT_GT(described, columns / 2);
+  ExpectRunRecordMatches(out);
+}
+
 }  // namespace d2tsc

@@ -286,4 +286,15 @@ TEST_F(LabelEndToEnd, AManifestMistakeNamesItsLineAndColumn) {
 }
 
 }  // namespace
+// The shards' files and the summary read with pandas' defaults.
+TEST_F(LabelEndToEnd, EveryCsvOutputReadsWithPandasDefaults) {
+  ASSERT_EQ(Label("--threads 1 --summary " + *dir_ + "/summary/label.csv",
+                  *dir_ + "/pandas.log"),
+            0);
+  bool ok = false;
+  const std::string report = testing::PandasReadsEveryCsv(
+      {*dir_ + "/out/day1", *dir_ + "/summary"}, *dir_, &ok);
+  EXPECT_TRUE(ok) << report;
+}
+
 }  // namespace d2tsc

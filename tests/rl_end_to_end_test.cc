@@ -209,4 +209,15 @@ TEST_F(RlEndToEnd, TwoPoliciesWithOneNameAreAnError) {
       << Slurp(log);
 }
 
+// The CSV outputs of dataset, train (its appended log too) and evaluate
+// read with pandas' defaults.
+TEST_F(RlEndToEnd, EveryCsvOutputReadsWithPandasDefaults) {
+  bool ok = false;
+  const std::string report = d2tsc::testing::PandasReadsEveryCsv(
+      {dir_ + "/day1", dir_ + "/day1/est", dir_ + "/ds", dir_ + "/sql",
+       dir_ + "/eval"},
+      dir_, &ok);
+  EXPECT_TRUE(ok) << report;
+}
+
 }  // namespace

@@ -204,4 +204,12 @@ TEST_F(SimulateEndToEnd, PeakQueuesSpillBeyondTheCameraRange) {
   EXPECT_LT(beyond, total * 9 / 10);
 }
 
+// simulate's files (the data and the truth) read with pandas' defaults.
+TEST_F(SimulateEndToEnd, EveryCsvOutputReadsWithPandasDefaults) {
+  bool ok = false;
+  const std::string report = d2tsc::testing::PandasReadsEveryCsv(
+      {dir_ + "/a", dir_ + "/peak"}, dir_, &ok);
+  EXPECT_TRUE(ok) << report;
+}
+
 }  // namespace

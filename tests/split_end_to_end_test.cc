@@ -169,7 +169,10 @@ int RunShell(const std::string& cmd, const std::string& log) {
 std::map<std::string, std::string> DayBodies(const std::string& split) {
   std::map<std::string, std::string> bodies;
   for (const auto& e : fs::recursive_directory_iterator(split)) {
-    if (!e.is_regular_file()) continue;
+    // Sidecars name the --out in their provenance.
+    if (!e.is_regular_file() ||
+        e.path().string().find("-metadata.json") != std::string::npos)
+      continue;
     std::string body;
     std::ifstream in(e.path());
     for (std::string l; std::getline(in, l);)
@@ -234,4 +237,14 @@ TEST_F(SplitEndToEnd, AFailedOrKilledSplitLeavesNoResultAndARerunMends) {
 }
 
 }  // namespace
+// The day files and the manifest read with pandas' defaults.
+TEST_F(SplitEndToEnd, EveryCsvOutputReadsWithPandasDefaults) {
+  const std::string out = *dir_ + "/pandas";
+  ASSERT_EQ(Split(*dir_ + "/export", out), 0) << Slurp(out + ".log");
+  bool ok = false;
+  const std::string report = testing::PandasReadsEveryCsv(
+      {*dir_ + "/export", out, out + "/day_00001"}, *dir_, &ok);
+  EXPECT_TRUE(ok) << report;
+}
+
 }  // namespace d2tsc

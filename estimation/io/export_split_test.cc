@@ -23,11 +23,8 @@ std::string Slurp(const std::string& path) {
                      std::istreambuf_iterator<char>());
 }
 
-// The day files' rows, without the provenance line.
-std::string Rows(const std::string& path) {
-  const std::string text = Slurp(path);
-  return text.substr(text.find('\n') + 1);
-}
+// A day file (plain CSV: the provenance is in its sidecar).
+std::string Rows(const std::string& path) { return Slurp(path); }
 
 // Hour shards. The cycle starting at 2160 s runs to 3960 s, past the first
 // hour: the counts at 3600 and 3780 s and the flow interval at 3600 s
@@ -89,7 +86,9 @@ TEST(ExportSplitTest, RowsGoToTheirDayAndTheDayOfTheCycleStillRunning) {
             timing_header + "360,1800,o,20,20,3,2\n2160,1800,o,20,20,3,2\n");
   EXPECT_EQ(Rows(out + "/day_00001/timing.csv"),
             timing_header + "3960,1800,o,20,20,3,2\n");
-  EXPECT_EQ(Slurp(out + "/day_00000/counts.csv").substr(0, 7), "# test\n");
+  EXPECT_NE(Slurp(out + "/day_00000/counts.csv-metadata.json")
+                .find("\"notes\": [\n    \"test\""),
+            std::string::npos);
   for (const auto& e : std::filesystem::recursive_directory_iterator(out))
     EXPECT_EQ(e.path().string().find(".unsorted"), std::string::npos);
 }

@@ -10,6 +10,8 @@
 #include <system_error>
 #include <utility>
 
+#include "estimation/io/csv_metadata.h"
+
 namespace d2tsc {
 namespace {
 
@@ -57,6 +59,21 @@ void OutputFile::Commit() {
     throw OutputError(
         path_, "write failed" +
                    (write_errno ? ": " + Reason(write_errno) : std::string()));
+  }
+  // A CSV's own '#' lines go to its sidecar: the file stays plain CSV.
+  const std::string csv = ".csv";
+  if (path_.size() > csv.size() &&
+      path_.compare(path_.size() - csv.size(), csv.size(), csv) == 0) {
+    try {
+      std::string header;
+      const std::string comments =
+          RemoveLeadingComments(partial_, path_, &header);
+      if (!comments.empty()) WriteCsvMetadata(path_, comments, header);
+    } catch (...) {
+      std::remove(partial_.c_str());
+      committed_ = true;
+      throw;
+    }
   }
   // The data on disk before the name: a crash after the rename cannot leave
   // a complete-looking name over missing blocks.

@@ -4,6 +4,9 @@
 // name, so a reader never sees a truncated result under the result's name.
 // A file not committed (an exception, a write error) is removed by the
 // destructor; after a kill -9 only the .partial name can be left behind.
+// A .csv's leading '#' lines (provenance, column meanings) are moved at the
+// commit into its sidecar NAME.csv-metadata.json (csv_metadata.h), so the
+// CSV itself is plain.
 //
 // OutputError: a file or directory the run cannot write (exit code 73 or
 // 74, apps/exit_codes.h), naming the path and the system's reason.

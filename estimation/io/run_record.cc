@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <utility>
 
+#include "estimation/io/csv_metadata.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/output_file.h"
 
@@ -60,6 +61,8 @@ RunRecord::RunRecord(std::string command, std::string out_dir,
       started_(std::chrono::system_clock::now()) {
   PrepareOutputDirectory(out_dir_);
   std::vector<std::string> stale = outputs_;
+  for (const std::string& name : outputs_)
+    stale.push_back(CsvMetadataPath(name));
   stale.push_back(kFileName);
   for (const std::string& name : stale)
     for (const std::string& p :
@@ -95,7 +98,14 @@ void RunRecord::Finish() {
   }
   if (!summary_.empty()) j["summary"] = summary_;
   j["outputs"] = nlohmann::json::array();
+  // A CSV's sidecar, where it has one, is an output too.
+  std::vector<std::string> outputs;
   for (const std::string& name : outputs_) {
+    outputs.push_back(name);
+    if (std::filesystem::exists(out_dir_ + "/" + CsvMetadataPath(name)))
+      outputs.push_back(CsvMetadataPath(name));
+  }
+  for (const std::string& name : outputs) {
     const std::string p = out_dir_ + "/" + name;
     if (!std::filesystem::exists(p)) {
       j["outputs"].push_back({{"file", name}, {"written", false}});
