@@ -3,8 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
 #include <string>
 
+#include "estimation/io/csv_metadata.h"
 #include "estimation/io/test_files.h"
 
 namespace d2tsc {
@@ -45,6 +49,57 @@ TEST(OutputFileTest, AnUncommittedFileLeavesNothing) {
   }
   EXPECT_TRUE(std::filesystem::exists(path));
   EXPECT_FALSE(std::filesystem::exists(PartialPath(path)));
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)),
+                     std::istreambuf_iterator<char>());
+}
+
+// A CSV's '#' lines leave it for its sidecar; the rows stay as written, a
+// last line without its end too, and a CSV without them gets no sidecar.
+TEST(OutputFileTest, ACsvsCommentLinesMoveToItsSidecar) {
+  const std::string dir = testing::ScratchDir();
+  {
+    OutputFile f(dir + "/a.csv");
+    f << "# d2tsc 0.1.0 infer\n# options: --seed 3\n"
+         "# lane, cycle_start_s: the lane-cycle\n# q: queue, m\n"
+         "lane,cycle_start_s,q\nA,0,1.5\nB,5,2";
+    f.Commit();
+  }
+  EXPECT_EQ(Slurp(dir + "/a.csv"), "lane,cycle_start_s,q\nA,0,1.5\nB,5,2");
+  EXPECT_EQ(
+      Slurp(dir + "/a.csv-metadata.json"),
+      CsvMetadataJson("a.csv",
+                      {"d2tsc 0.1.0 infer", "options: --seed 3",
+                       "lane, cycle_start_s: the lane-cycle", "q: queue, m"},
+                      {"lane", "cycle_start_s", "q"}));
+  const std::string meta = Slurp(dir + "/a.csv-metadata.json");
+  const nlohmann::json j = nlohmann::json::parse(meta);
+  EXPECT_EQ(j["@context"], "http://www.w3.org/ns/csvw");
+  const auto& columns = j["tableSchema"]["columns"];
+  ASSERT_EQ(columns.size(), 3u);
+  EXPECT_EQ(columns[0]["dc:description"], "the lane-cycle");
+  EXPECT_EQ(columns[1]["dc:description"], "the lane-cycle");
+  EXPECT_EQ(columns[2]["name"], "q");
+  EXPECT_EQ(columns[2]["dc:description"], "queue, m");
+  EXPECT_NE(meta.find("\"url\": \"a.csv\""), std::string::npos);
+  {
+    OutputFile f(dir + "/b.csv");
+    f << "x\n1\n";
+    f.Commit();
+  }
+  EXPECT_EQ(Slurp(dir + "/b.csv"), "x\n1\n");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/b.csv-metadata.json"));
+  {
+    OutputFile f(dir + "/c.json");  // not a CSV: kept as written
+    f << "# not moved\n{}\n";
+    f.Commit();
+  }
+  EXPECT_EQ(Slurp(dir + "/c.json"), "# not moved\n{}\n");
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(e.path().string().find(".plain"), std::string::npos);
 }
 
 }  // namespace
