@@ -29,6 +29,14 @@ inline int RunD2tsc(const std::string& args, const std::string& log) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// Runs a shell command line (ulimits, traps) with stdout and stderr to
+// `log`; returns its exit code.
+inline int RunShell(const std::string& cmd, const std::string& log) {
+  const int status =
+      std::system(("( " + cmd + " ) > " + log + " 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 // The input options of `d2tsc infer` for a directory holding
 // intersection.json, counts.csv, flows.csv and timing.csv.
 inline std::string InferInputs(const std::string& dir) {

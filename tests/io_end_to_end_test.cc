@@ -23,13 +23,8 @@ namespace {
 namespace fs = std::filesystem;
 using testing::InferInputs;
 using testing::RunD2tsc;
+using testing::RunShell;
 using testing::Slurp;
-
-int RunShell(const std::string& cmd, const std::string& log) {
-  const int status =
-      std::system(("( " + cmd + " ) > " + log + " 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 class IoEndToEnd : public ::testing::Test {
  protected:

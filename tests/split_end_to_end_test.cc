@@ -26,6 +26,7 @@ using testing::InferInputs;
 using testing::Records;
 using testing::Rows;
 using testing::RunD2tsc;
+using testing::RunShell;
 using testing::Slurp;
 
 class SplitEndToEnd : public ::testing::Test {
@@ -157,12 +158,6 @@ TEST_F(SplitEndToEnd, ABadTimeNamesTheExportsLineAndLeavesNoDay) {
   for (const auto& e : fs::recursive_directory_iterator(out))
     EXPECT_TRUE(e.is_directory() || e.path().filename() == "split.in_progress")
         << e.path();
-}
-
-int RunShell(const std::string& cmd, const std::string& log) {
-  const int status =
-      std::system(("( " + cmd + " ) > " + log + " 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 // The day files' rows (not the provenance lines, which name the --out).
