@@ -63,23 +63,22 @@ InferRunSummary RunInfer(const InferSettings& settings,
                       performance);
   if (!r.kernels.empty())
     WriteGpKernelsCsv(out_dir + "/gp_kernels.csv", header, x, r.kernels);
+  InferRunSummary s;
   const DetectorLogSummary& read = d.read;
-  run.AddSummary("rows_read",
-                 read.counts.read + read.flows.read + read.timing.read);
-  run.AddSummary("rows_kept",
-                 read.counts.kept + read.flows.kept + read.timing.kept);
-  run.AddSummary("rows_rejected", d.rejects.rejected_rows());
-  run.AddSummary("lane_cycles", r.summary.lane_cycles);
-  run.AddSummary("fitted", r.summary.fitted);
-  run.AddSummary("rerun", r.summary.rerun);
-  run.AddSummary("nonfinite_evaluations",
-                 static_cast<double>(r.summary.nonfinite_evaluations));
-  run.AddSummary("intervals", r.summary.intervals);
+  s.recorded = {
+      {"rows_read", read.counts.read + read.flows.read + read.timing.read},
+      {"rows_kept", read.counts.kept + read.flows.kept + read.timing.kept},
+      {"rows_rejected", d.rejects.rejected_rows()},
+      {"lane_cycles", r.summary.lane_cycles},
+      {"fitted", r.summary.fitted},
+      {"rerun", r.summary.rerun},
+      {"nonfinite_evaluations",
+       static_cast<double>(r.summary.nonfinite_evaluations)},
+      {"intervals", r.summary.intervals}};
+  for (const auto& [key, value] : s.recorded) run.AddSummary(key, value);
   run.Finish();
 
-  InferRunSummary s;
   s.read = d.read;
-  s.rejected_rows = d.rejects.rejected_rows();
   s.fit = r.summary;
   s.fallback_intervals = d.lane_cycle_summary.fallback_intervals;
   s.rows_line = d.RowsLine();

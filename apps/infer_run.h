@@ -5,6 +5,7 @@
 #define D2TSC_APPS_INFER_RUN_H_
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -16,8 +17,11 @@ namespace d2tsc {
 
 struct InferRunSummary {
   DetectorLogSummary read;
-  int rejected_rows = 0;
   RewardInferenceSummary fit;
+  // The counts run.json records under "summary" (rows_read, rows_kept,
+  // rows_rejected, lane_cycles, fitted, ...), as a finished run's are read
+  // back (RecordedRun::summary).
+  std::map<std::string, double> recorded;
   int fallback_intervals = 0;  // flow splits by time share
   std::string rows_line;       // "rows read R = kept K + rejected J (gaps G)"
   double span_s = 0.0;         // first cycle's start to last cycle's end

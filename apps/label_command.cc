@@ -51,6 +51,8 @@ std::vector<std::string> ShardOptions(const std::vector<std::string>& common,
   return o;
 }
 
+// A shard's outcome from the counts its run.json records (or, for a shard
+// just fitted, has just recorded).
 ShardOutcome FromSummary(int shard, ShardOutcome::Status status,
                          const std::map<std::string, double>& summary) {
   ShardOutcome o;
@@ -190,15 +192,7 @@ int LabelCommand(const std::vector<std::string>& args) {
       }
       if (!redo_reason.empty()) {
         const InferRunSummary s = RunInfer(settings, in, shard.out, options);
-        o.shard = i;
-        o.status = ShardOutcome::Status::kDone;
-        o.rows_read =
-            s.read.counts.read + s.read.flows.read + s.read.timing.read;
-        o.rows_kept =
-            s.read.counts.kept + s.read.flows.kept + s.read.timing.kept;
-        o.rows_rejected = s.rejected_rows;
-        o.lane_cycles = s.fit.lane_cycles;
-        o.fitted = s.fit.fitted;
+        o = FromSummary(i, ShardOutcome::Status::kDone, s.recorded);
         if (redo_reason != "no run.json") o.message = "redone: " + redo_reason;
       }
     } catch (...) {
