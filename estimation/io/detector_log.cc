@@ -47,6 +47,14 @@ std::string DetectorLogSummary::ToString() const {
   return s.str();
 }
 
+std::vector<std::string> CountsHeader() {
+  return {"time_s", "lane", "count_veh"};
+}
+
+std::vector<std::string> FlowsHeader() {
+  return {"interval_start_s", "lane", "flow_veh"};
+}
+
 std::vector<std::string> TimingHeader(int phases) {
   std::vector<std::string> h = {"cycle_start_s", "cycle_s", "phase_order"};
   for (int p = 1; p <= phases; ++p)
@@ -108,7 +116,7 @@ void ReadCounts(const Intersection& x, const std::string& path,
                 const DetectorLogOptions& o, DetectorLog* log,
                 RejectLog* rejects, FileReadSummary* s) {
   CsvReader csv(path);
-  csv.RequireHeader({"time_s", "lane", "count_veh"});
+  csv.RequireHeader(CountsHeader());
   std::vector<double> last(x.lanes.size(), -INFINITY);
   std::vector<int> last_line(x.lanes.size(), 0);
   s->file = path;
@@ -142,7 +150,7 @@ void ReadFlows(const Intersection& x, const std::string& path,
                const DetectorLogOptions& o, DetectorLog* log,
                RejectLog* rejects, FileReadSummary* s) {
   CsvReader csv(path);
-  csv.RequireHeader({"interval_start_s", "lane", "flow_veh"});
+  csv.RequireHeader(FlowsHeader());
   std::vector<double> last(x.lanes.size(), -INFINITY);
   s->file = path;
   const int before = rejects->rejected_rows();

@@ -100,6 +100,9 @@ DetectorLog ReadDetectorLog(const Intersection& intersection,
 
 // Header of timing.csv for an intersection with `phases` phases per cycle.
 std::vector<std::string> TimingHeader(int phases);
+// Headers of counts.csv and flows.csv.
+std::vector<std::string> CountsHeader();
+std::vector<std::string> FlowsHeader();
 
 }  // namespace d2tsc
 

@@ -250,12 +250,10 @@ ExportSplitSummary SplitExport(const Intersection& intersection,
       }
     }
   };
-  Route(counts_path, {"time_s", "lane", "count_veh"}, kCounts,
-        &summary.counts_rows, &summary.shared_counts_rows,
-        &ExportDay::counts_rows);
-  Route(flows_path, {"interval_start_s", "lane", "flow_veh"}, kFlows,
-        &summary.flows_rows, &summary.shared_flows_rows,
-        &ExportDay::flows_rows);
+  Route(counts_path, CountsHeader(), kCounts, &summary.counts_rows,
+        &summary.shared_counts_rows, &ExportDay::counts_rows);
+  Route(flows_path, FlowsHeader(), kFlows, &summary.flows_rows,
+        &summary.shared_flows_rows, &ExportDay::flows_rows);
   files.Commit();
   for (auto& [k, d] : days) {
     d.name = std::filesystem::path(files.Dir(k)).filename().string();

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "estimation/io/csv_reader.h"
+#include "estimation/io/detector_log.h"
 #include "estimation/io/estimate_writer.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/intersection.h"
@@ -190,7 +191,7 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
     std::map<std::string, std::vector<std::pair<double, double>>> counts;
     {
       CsvReader csv(truth_dir + "/counts.csv");
-      csv.RequireHeader({"time_s", "lane", "count_veh"});
+      csv.RequireHeader(CountsHeader());
       while (csv.Next())
         counts[csv.Text(1)].push_back({csv.Number(0), csv.Number(2)});
     }
