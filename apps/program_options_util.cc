@@ -29,6 +29,12 @@ std::vector<std::string> EffectiveOptions(
       s << ' ' << *v;
     else if (const auto* v = boost::any_cast<bool>(&a))
       s << ' ' << (*v ? "true" : "false");
+    else if (const auto* v = boost::any_cast<std::vector<std::string>>(&a)) {
+      // A repeated option (validate's --estimates DIR --estimates DIR): one
+      // entry per value, in order, so the run can be redone from its record.
+      for (const std::string& e : *v) out.push_back(s.str() + ' ' + e);
+      continue;
+    }
     out.push_back(s.str());
   }
   return out;

@@ -170,8 +170,10 @@ std::vector<LaneCycle> BuildLaneCycles(const Intersection& x,
       c.interval_start_s =
           std::floor(mid / x.flow_interval_s) * x.flow_interval_s;
       for (const FlowInterval& fi : log.flows[l])
-        if (fi.start_s <= mid && mid < fi.start_s + x.flow_interval_s)
+        if (fi.start_s <= mid && mid < fi.start_s + x.flow_interval_s) {
           c.interval_start_s = fi.start_s;
+          c.interval_recorded = true;
+        }
       ids.push_back(static_cast<int>(out.size()));
       out.push_back(std::move(c));
     }

@@ -28,6 +28,9 @@ struct LaneCycle {
   // Start of the flow interval holding the cycle's midpoint: the reward
   // interval this lane-cycle counts towards.
   double interval_start_s = 0.0;
+  // That interval is one the lane's flows record (false for a cycle that
+  // runs past the end of the data: its interval has no flow row).
+  bool interval_recorded = false;
   bool flow_complete = false;  // every second of the cycle has a kept flow
   bool count_gap = false;      // a gap in the counts falls inside the cycle
   bool flow_split_fallback = false;  // an interval fell back to time shares

@@ -1,5 +1,7 @@
 #include "estimation/io/csv_metadata.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +18,14 @@ std::string Trim(const std::string& s) {
   const std::size_t a = s.find_first_not_of(" \t");
   if (a == std::string::npos) return "";
   return s.substr(a, s.find_last_not_of(" \t\r") - a + 1);
+}
+
+// A column name as the toolkit writes them: letters, digits, '_'.
+bool IsColumnName(const std::string& s) {
+  if (s.empty()) return false;
+  for (char c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') return false;
+  return true;
 }
 
 // The header's column names (the toolkit's headers quote nothing).
@@ -35,15 +45,20 @@ std::string CsvMetadataPath(const std::string& csv_path) {
 std::string CsvMetadataJson(const std::string& csv_file_name,
                             const std::vector<std::string>& notes,
                             const std::vector<std::string>& columns) {
-  // "a, b: meaning" describes a and b.
+  // "a, b: meaning" describes a and b; a note whose text before the colon
+  // is not a list of names ("one row per (scope, group): ...") describes
+  // none.
   std::map<std::string, std::string> described;
   for (const std::string& note : notes) {
     const std::size_t colon = note.find(": ");
     if (colon == std::string::npos) continue;
     std::stringstream names(note.substr(0, colon));
     const std::string text = Trim(note.substr(colon + 2));
+    std::vector<std::string> list;
     for (std::string name; std::getline(names, name, ',');)
-      described.emplace(Trim(name), text);
+      list.push_back(Trim(name));
+    if (!std::all_of(list.begin(), list.end(), IsColumnName)) continue;
+    for (const std::string& name : list) described.emplace(name, text);
   }
   nlohmann::ordered_json j;
   j["@context"] = "http://www.w3.org/ns/csvw";

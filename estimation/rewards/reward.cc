@@ -12,10 +12,17 @@ std::vector<IntervalReward> ComputeRewards(
     const std::vector<LaneCycle>& cycles,
     const std::vector<LaneCycleEstimate>& estimates) {
   std::map<double, std::vector<size_t>> by_interval;
-  for (size_t i = 0; i < cycles.size(); ++i)
+  std::map<double, bool> recorded;
+  for (size_t i = 0; i < cycles.size(); ++i) {
     by_interval[cycles[i].interval_start_s].push_back(i);
+    recorded[cycles[i].interval_start_s] |= cycles[i].interval_recorded;
+  }
   std::vector<IntervalReward> out;
   for (const auto& [start, members] : by_interval) {
+    // An interval no lane's flows record lies past the data (the last
+    // cycles run over its end): no reward row; its lane-cycles stay in
+    // lane_cycles.csv as incomplete_flow.
+    if (!recorded[start]) continue;
     IntervalReward r;
     r.interval_start_s = start;
     r.lane_cycles = static_cast<int>(members.size());

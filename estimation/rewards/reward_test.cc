@@ -8,6 +8,7 @@ namespace {
 LaneCycle Cycle(double interval, double flow) {
   LaneCycle c;
   c.interval_start_s = interval;
+  c.interval_recorded = true;
   c.cycle_flow_veh = flow;
   return c;
 }
@@ -43,6 +44,23 @@ TEST(RewardTest, FlowWeightedAndPerVehicleByHand) {
   EXPECT_EQ(r[1].lane_cycles, 1);
   EXPECT_EQ(r[1].fitted, 0);
   EXPECT_TRUE(std::isnan(r[1].reward_flow_weighted.mean));
+}
+
+// The day's last cycles run past the data: their midpoints fall in an
+// interval no flow row records, which gets no reward row (it used to end
+// rewards.csv with an empty interval at 86400 s).
+TEST(RewardTest, NoRowForAnIntervalPastTheData) {
+  std::vector<LaneCycle> cycles = {Cycle(0, 10), Cycle(300, 0), Cycle(300, 0)};
+  cycles[1].interval_recorded = cycles[2].interval_recorded = false;
+  std::vector<LaneCycleEstimate> est = {Estimate({100}), Estimate({1}),
+                                        Estimate({1})};
+  est[1].status = est[2].status = FitStatus::kIncompleteFlow;
+  const std::vector<IntervalReward> r = ComputeRewards(cycles, est);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].interval_start_s, 0);
+  // One recorded member is enough for the interval to be reported.
+  cycles[2].interval_recorded = true;
+  ASSERT_EQ(ComputeRewards(cycles, est).size(), 2u);
 }
 
 }  // namespace
