@@ -11,6 +11,7 @@
 #include "estimation/io/output_file.h"
 #include "estimation/io/run_record.h"
 #include "estimation/report/audit_report.h"
+#include "estimation/report/svg_plot.h"
 #include "fd_calibration/calibration_report.h"
 #include "fd_calibration/estimated_thetas.h"
 #include "fd_calibration/fd_calibration.h"
@@ -24,14 +25,19 @@ int CalibrateCommand(const std::vector<std::string>& args) {
   FdCalibrationOptions o;
   DetectorInputs in;
   std::string estimates, out_dir;
+  std::vector<std::string> holdouts;
   po::options_description io = in.InputOptions();
   io.add_options()("estimates", po::value(&estimates)->default_value(""),
                    "output directory of a d2tsc infer run on the same data: "
                    "its posterior means start the thetas (default: a Ceres "
                    "fit under the prior FD)")(
+      "holdout", po::value(&holdouts)->composing(),
+      "a held-out day of the same intersection, a directory with counts.csv, "
+      "flows.csv and timing.csv (repeatable): the count fit under the prior "
+      "and the calibrated FD there, the check before using fd_lanes.json")(
       "out", po::value(&out_dir)->required(),
       "output directory (created): fd_lanes.json, fd_calibration.csv, "
-      "calibration.html, rejects.csv");
+      "fd_points.csv, calibration.html, rejects.csv");
   po::options_description fit("Calibration");
   fit.add_options()("rounds", po::value(&o.rounds)->default_value(3),
                     "alternations of theta refit and FD fit")(
@@ -97,9 +103,19 @@ int CalibrateCommand(const std::vector<std::string>& args) {
     const std::vector<std::string> effective = EffectiveOptions(vm, {"help"});
     const std::string header = ProvenanceHeader("calibrate", effective);
     RunRecord run("calibrate", out_dir, effective,
-                  {"fd_lanes.json", "fd_calibration.csv", "rejects.csv",
-                   "calibration.html"});
+                  {"fd_lanes.json", "fd_calibration.csv", "fd_points.csv",
+                   "rejects.csv", "calibration.html"});
     for (const std::string& p : in.Paths()) run.AddInput(p);
+    std::vector<DetectorInputs> held_out;
+    for (const std::string& dir : holdouts) {
+      DetectorInputs h = in;
+      h.counts = dir + "/counts.csv";
+      h.flows = dir + "/flows.csv";
+      h.timing = dir + "/timing.csv";
+      for (const std::string& p : {h.counts, h.flows, h.timing})
+        run.AddInput(p);
+      held_out.push_back(h);
+    }
     if (!estimates.empty()) run.AddInput(estimates + "/lane_cycles.csv");
     const LoadedDetectorData d = LoadDetectorData(in);
     std::vector<std::optional<Theta>> start;
@@ -107,16 +123,34 @@ int CalibrateCommand(const std::vector<std::string>& args) {
     if (!estimates.empty())
       start = ReadEstimatedThetas(estimates + "/lane_cycles.csv",
                                   d.intersection, d.cycles, &matched);
-    const FdCalibrationResult r = CalibrateFundamentalDiagrams(
+    FdCalibrationResult r = CalibrateFundamentalDiagrams(
         d.intersection, d.cycles, o, estimates.empty() ? nullptr : &start);
+    if (!held_out.empty()) {
+      std::vector<LaneCycle> cycles;
+      for (const DetectorInputs& h : held_out) {
+        // Each day's cycles indexed by the same lanes; a day's rejects are
+        // counted in its own summary line.
+        const LoadedDetectorData day = LoadDetectorData(h);
+        std::cerr << h.counts << ": held out, " << day.RowsLine() << "\n";
+        cycles.insert(cycles.end(), day.cycles.begin(), day.cycles.end());
+      }
+      EvaluateFdOnHoldout(d.intersection, cycles, o, &r);
+    }
+    const FdObservedPoints points = ObservedFdPoints(d.intersection, d.cycles);
     WriteFdLanesJson(out_dir + "/fd_lanes.json", header, r);
     WriteFdCalibrationCsv(out_dir + "/fd_calibration.csv", header, r);
+    WriteFdPointsCsv(out_dir + "/fd_points.csv", header, points);
     d.rejects.WriteCsv(out_dir + "/rejects.csv", header);
     {
       OutputFile html(out_dir + "/calibration.html");
+      std::string sources = "calibrated on " + HtmlEscape(in.counts);
+      for (const DetectorInputs& h : held_out)
+        sources += "; held out: " + HtmlEscape(h.counts);
       html << HtmlReportPage("D2TSC FD calibration",
-                             "<h1>D2TSC fundamental-diagram calibration</h1>" +
-                                 FdCalibrationSection(r.lanes));
+                             "<h1>D2TSC calibration report</h1><p "
+                             "class=note>d2tsc " D2TSC_VERSION "; " +
+                                 sources + "</p>" +
+                                 FdCalibrationSection(r.lanes, points));
       html.Commit();
     }
     run.Finish();

@@ -70,7 +70,8 @@ int ReportCommand(const std::vector<std::string>& args) {
     const ValidationResult r = ValidateEstimates({run}, v);
     if (!calibration.empty())
       o.extra_sections.push_back(FdCalibrationSection(
-          ReadFdCalibrationCsv(calibration + "/fd_calibration.csv")));
+          ReadFdCalibrationCsv(calibration + "/fd_calibration.csv"),
+          ReadFdPointsCsv(calibration + "/fd_points.csv")));
     const std::filesystem::path p(out);
     if (p.has_parent_path())
       std::filesystem::create_directories(p.parent_path());

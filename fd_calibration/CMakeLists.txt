@@ -1,5 +1,6 @@
 add_library(d2tsc_fd_calibration
   calibration_report.cc
+  fd_observed_points.cc
   estimated_thetas.cc
   fd_calibration.cc
   fd_lanes_file.cc

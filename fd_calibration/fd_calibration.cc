@@ -40,8 +40,40 @@ void FdCalibrationOptions::Validate() const {
     throw OptionError("min_cap_cycles", "must be at least 1");
   if (min_free_samples < 1)
     throw OptionError("min_free_samples", "must be at least 1");
+  if (!(bound_margin >= 0 && bound_margin < 0.5))
+    throw OptionError("bound_margin", "must be in [0, 0.5)");
+  if (!(max_interval_share > 0))
+    throw OptionError("max_interval_share", "must be positive");
   if (bootstrap < 0) throw OptionError("bootstrap", "must be >= 0");
   if (threads < 0) throw OptionError("threads", "must be >= 0 (0 = all)");
+}
+
+const char* FdParameterStatusName(FdParameterStatus s) {
+  switch (s) {
+    case FdParameterStatus::kIdentified:
+      return "identified";
+    case FdParameterStatus::kTooFewData:
+      return "too_few_data";
+    case FdParameterStatus::kAtBound:
+      return "at_bound";
+    case FdParameterStatus::kNoGain:
+      return "no_gain";
+    case FdParameterStatus::kNotIdentifiable:
+      return "not_identifiable";
+  }
+  return "unknown";
+}
+
+bool ParseFdParameterStatus(const std::string& name, FdParameterStatus* s) {
+  for (FdParameterStatus v :
+       {FdParameterStatus::kIdentified, FdParameterStatus::kTooFewData,
+        FdParameterStatus::kAtBound, FdParameterStatus::kNoGain,
+        FdParameterStatus::kNotIdentifiable})
+    if (name == FdParameterStatusName(v)) {
+      *s = v;
+      return true;
+    }
+  return false;
 }
 
 std::string FdCalibrationSummary::ToString() const {
@@ -57,6 +89,10 @@ std::string FdCalibrationSummary::ToString() const {
 namespace {
 
 constexpr int kJam = 0, kWave = 1, kFree = 2;
+
+const char* ParameterName(int p) {
+  return p == kJam ? "jam spacing" : p == kWave ? "t^S" : "free speed";
+}
 
 double Get(const FundamentalDiagram& fd, int p) {
   return p == kJam    ? fd.jam_spacing_m
@@ -211,45 +247,165 @@ LaneFdCalibration CalibrateLane(const Intersection& x, int lane_index,
       all_started = false;
   }
   if (!all_started) RefitThetas(&objective, lane, prior, o, &r.ceres_failures);
-  const FdObjectiveTerms at_prior = objective.Evaluate(prior);
-  r.cap_cycles = at_prior.cap_cycles;
+  const FdObjectiveTerms at_start = objective.Evaluate(prior);
+  r.cap_cycles = at_start.cap_cycles;
+  // The misfit to beat: thetas refit under the prior by the same Ceres fit
+  // that follows every FD fit, so before and after compare like with like
+  // (an infer run's posterior means are not that fit's optimum).
+  FdObjective at_prior_fit = objective;
+  if (all_started)
+    RefitThetas(&at_prior_fit, lane, prior, o, &r.ceres_failures);
+  const FdObjectiveTerms at_prior = at_prior_fit.Evaluate(prior);
   r.count_rmse_prior = Rmse(at_prior);
   r.objective_prior = at_prior.total();
 
+  FdParameterEstimate* est[3] = {&r.jam_spacing_m, &r.starting_wave_time_s,
+                                 &r.free_speed_m_s};
+  for (int p = 0; p < 3; ++p) {
+    est[p]->prior = est[p]->value = Get(prior, p);
+    est[p]->status = FdParameterStatus::kTooFewData;
+  }
   std::vector<int> free;
   std::ostringstream note;
-  if (at_prior.cap_cycles >= o.min_cap_cycles) {
+  if (at_start.cap_cycles >= o.min_cap_cycles) {
     free.push_back(kJam);
     free.push_back(kWave);
   } else {
-    note << "jam spacing and t^S kept: " << at_prior.cap_cycles
+    note << "jam spacing and t^S kept: " << at_start.cap_cycles
          << " cycles reach N_cap (need " << o.min_cap_cycles << "); ";
   }
-  if (at_prior.free_samples >= o.min_free_samples) {
+  if (at_start.free_samples >= o.min_free_samples) {
     free.push_back(kFree);
   } else {
-    note << "free speed kept: " << at_prior.free_samples
+    note << "free speed kept: " << at_start.free_samples
          << " free-flow samples (need " << o.min_free_samples << "); ";
   }
-  r.note = note.str();
 
   const Box box = SearchBox(o, lane.detection_range_m);
-  FundamentalDiagram fd = prior;
-  for (r.rounds = 1; r.rounds <= o.rounds && !free.empty(); ++r.rounds) {
-    const FundamentalDiagram next =
-        FitFd(objective, fd, free, box, nullptr, /*global=*/r.rounds == 1, o,
-              &r.nlopt_result, &r.evaluations, &r.nlopt_failures);
-    double moved = 0.0;
-    for (int p : free)
-      moved = std::max(moved, std::abs(Get(next, p) / Get(fd, p) - 1.0));
-    fd = next;
-    RefitThetas(&objective, lane, fd, o, &r.ceres_failures);
-    if (moved < o.round_tolerance) {
-      r.converged = true;
-      break;
+  // Block descent over `params` from `base`: the prior, with any parameter
+  // held at a search bound held there.
+  FundamentalDiagram base = prior;
+  bool held = false;  // base holds a parameter at a bound
+  auto fit_rounds = [&](const std::vector<int>& params) {
+    FundamentalDiagram fd = base;
+    r.converged = false;
+    for (r.rounds = 1; r.rounds <= o.rounds; ++r.rounds) {
+      const FundamentalDiagram next =
+          FitFd(objective, fd, params, box, nullptr, /*global=*/r.rounds == 1,
+                o, &r.nlopt_result, &r.evaluations, &r.nlopt_failures);
+      double moved = 0.0;
+      for (int p : params)
+        moved = std::max(moved, std::abs(Get(next, p) / Get(fd, p) - 1.0));
+      fd = next;
+      r.last_move = moved;
+      RefitThetas(&objective, lane, fd, o, &r.ceres_failures);
+      if (moved < o.round_tolerance) {
+        r.converged = true;
+        break;
+      }
     }
+    r.rounds = std::min(r.rounds, o.rounds);
+    return fd;
+  };
+  FundamentalDiagram fd = prior;
+  auto record = [&](int p, FdParameterStatus status) {
+    est[p]->status = status;
+    est[p]->fitted = Get(fd, p);
+    note << FdParameterStatusName(status) << ": " << ParameterName(p) << " "
+         << Get(fd, p) << "; ";
+  };
+  // Sends the parameters of `free` that `bad` picks back to the prior with
+  // `status` and refits the rest; false when none was picked.
+  auto drop = [&](FdParameterStatus status, auto bad) {
+    std::vector<int> keep;
+    for (int p : free) {
+      if (bad(p))
+        record(p, status);
+      else
+        keep.push_back(p);
+    }
+    if (keep.size() == free.size()) return false;
+    free = keep;
+    if (free.empty()) {
+      fd = base;
+      if (!held) objective = at_prior_fit;
+    } else {
+      fd = fit_rounds(free);
+    }
+    return true;
+  };
+  auto at_bound = [&](int p) {
+    const double margin = o.bound_margin * (box.hi[p] - box.lo[p]);
+    return Get(fd, p) <= box.lo[p] + margin || Get(fd, p) >= box.hi[p] - margin;
+  };
+  if (!free.empty()) fd = fit_rounds(free);
+  // A bound hit is no calibration. When every fitted parameter hits one the
+  // fit says nothing and the lane keeps its prior; otherwise the hits stay
+  // at their bound (the data push them there; the prior would sit further
+  // off, and the others were fitted with them there), reported as such.
+  if (!free.empty() && std::all_of(free.begin(), free.end(), at_bound)) {
+    drop(FdParameterStatus::kAtBound, [](int) { return true; });
+  } else if (!free.empty()) {
+    std::vector<int> keep;
+    for (int p : free) {
+      if (at_bound(p)) {
+        record(p, FdParameterStatus::kAtBound);
+        est[p]->value = Get(fd, p);
+        Set(&base, p, Get(fd, p));
+        held = true;
+      } else {
+        keep.push_back(p);
+      }
+    }
+    free = keep;
   }
-  r.rounds = free.empty() ? 0 : std::min(r.rounds, o.rounds);
+  // A fit that does not lower the misfit is no calibration.
+  if (!free.empty() && !(objective.Evaluate(fd).total() < r.objective_prior)) {
+    base = prior;
+    held = false;
+    for (int p = 0; p < 3; ++p)
+      if (est[p]->status == FdParameterStatus::kAtBound) {
+        est[p]->status = FdParameterStatus::kNoGain;
+        est[p]->value = est[p]->prior;
+      }
+    drop(FdParameterStatus::kNoGain, [](int) { return true; });
+  }
+
+  // Bootstrap over cycles: local refits from the estimate, thetas held.
+  std::vector<std::vector<double>> boot(3);
+  auto bootstrap = [&] {
+    for (auto& b : boot) b.clear();
+    if (free.empty() || o.bootstrap <= 0 || r.cycles == 0) return;
+    std::vector<int> weights(r.cycles);
+    for (int b = 0; b < o.bootstrap; ++b) {
+      std::mt19937_64 rng(
+          StreamSeed({o.seed, static_cast<std::uint64_t>(lane_index),
+                      static_cast<std::uint64_t>(b)}));
+      std::uniform_int_distribution<int> pick(0, r.cycles - 1);
+      std::fill(weights.begin(), weights.end(), 0);
+      for (int i = 0; i < r.cycles; ++i) ++weights[pick(rng)];
+      int evals = 0;
+      const FundamentalDiagram bfd =
+          FitFd(objective, fd, free, box, &weights, /*global=*/false, o,
+                nullptr, &evals, &r.nlopt_failures);
+      for (int p : free) boot[p].push_back(Get(bfd, p));
+    }
+  };
+  bootstrap();
+  auto too_wide = [&](int p) {
+    if (boot[p].empty()) return false;
+    const PosteriorSummary s = Summarize(boot[p]);
+    return s.q95 - s.q05 > o.max_interval_share * (box.hi[p] - box.lo[p]);
+  };
+  if (drop(FdParameterStatus::kNotIdentifiable, too_wide)) {
+    // What is left is refitted; a bound hit now is reported, not chased.
+    for (int p : free)
+      if (at_bound(p)) est[p]->status = FdParameterStatus::kAtBound;
+    bootstrap();
+  }
+  r.note = note.str();
+  if (free.empty()) r.rounds = 0, r.converged = false, r.last_move = NAN;
+
   r.fd = fd;
   const FdObjectiveTerms fitted = objective.Evaluate(fd);
   r.count_rmse = Rmse(fitted);
@@ -270,40 +426,21 @@ LaneFdCalibration CalibrateLane(const Intersection& x, int lane_index,
     }
     r.median_v_s = vs.empty() ? NAN : Summarize(vs).q50;
   }
-
-  // Bootstrap over cycles: local refits from the estimate, thetas held.
-  std::vector<std::vector<double>> boot(3);
-  if (!free.empty() && o.bootstrap > 0 && r.cycles > 0) {
-    std::vector<int> weights(r.cycles);
-    for (int b = 0; b < o.bootstrap; ++b) {
-      std::mt19937_64 rng(
-          StreamSeed({o.seed, static_cast<std::uint64_t>(lane_index),
-                      static_cast<std::uint64_t>(b)}));
-      std::uniform_int_distribution<int> pick(0, r.cycles - 1);
-      std::fill(weights.begin(), weights.end(), 0);
-      for (int i = 0; i < r.cycles; ++i) ++weights[pick(rng)];
-      int evals = 0;
-      const FundamentalDiagram bfd =
-          FitFd(objective, fd, free, box, &weights, /*global=*/false, o,
-                nullptr, &evals, &r.nlopt_failures);
-      for (int p : free) boot[p].push_back(Get(bfd, p));
-    }
-  }
-  FdParameterEstimate* est[3] = {&r.jam_spacing_m, &r.starting_wave_time_s,
-                                 &r.free_speed_m_s};
-  for (int p = 0; p < 3; ++p) {
+  for (int p : free) {
     FdParameterEstimate& e = *est[p];
-    e.prior = Get(prior, p);
-    e.value = Get(fd, p);
-    e.calibrated = std::find(free.begin(), free.end(), p) != free.end();
-    e.sd = e.q05 = e.q50 = e.q95 = NAN;
-    if (!boot[p].empty()) {
-      const PosteriorSummary s = Summarize(boot[p]);
-      e.sd = s.sd;
-      e.q05 = s.q05;
-      e.q50 = s.q50;
-      e.q95 = s.q95;
+    if (e.status == FdParameterStatus::kAtBound) {
+      e.value = e.fitted = Get(fd, p);
+      continue;
     }
+    e.status = FdParameterStatus::kIdentified;
+    e.calibrated = true;
+    e.value = e.fitted = Get(fd, p);
+    if (boot[p].empty()) continue;
+    const PosteriorSummary s = Summarize(boot[p]);
+    e.sd = s.sd;
+    e.boot_bias = s.q50 - e.value;
+    e.lo90 = std::max(box.lo[p], e.value - (s.q50 - s.q05));
+    e.hi90 = std::min(box.hi[p], e.value + (s.q95 - s.q50));
   }
   return r;
 }
@@ -351,6 +488,51 @@ FdCalibrationResult CalibrateFundamentalDiagrams(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
           .count();
   return result;
+}
+
+bool FdWorseOnHoldout(const LaneFdCalibration& r) {
+  return r.holdout_cycles > 0 && std::isfinite(r.holdout_count_rmse) &&
+         std::isfinite(r.holdout_count_rmse_prior) &&
+         r.holdout_count_rmse >
+             (1 + kFdHoldoutSameShare) * r.holdout_count_rmse_prior;
+}
+
+bool FdAnyCalibrated(const LaneFdCalibration& r) {
+  return r.jam_spacing_m.calibrated || r.starting_wave_time_s.calibrated ||
+         r.free_speed_m_s.calibrated;
+}
+
+void EvaluateFdOnHoldout(const Intersection& x,
+                         const std::vector<LaneCycle>& holdout,
+                         const FdCalibrationOptions& o,
+                         FdCalibrationResult* result) {
+  o.Validate();
+  std::vector<std::vector<const LaneCycle*>> by_lane(x.lanes.size());
+  for (const LaneCycle& c : holdout)
+    if (PrecheckLaneCycle(c, o.fit) == FitStatus::kOk)
+      by_lane[c.lane].push_back(&c);
+  const int threads = o.threads > 0
+                          ? o.threads
+                          : std::max(1u, std::thread::hardware_concurrency());
+  ParallelFor(static_cast<int>(result->lanes.size()), threads, [&](int i) {
+    LaneFdCalibration& r = result->lanes[i];
+    const auto l = x.LaneIndex(r.lane);
+    if (!l) return;
+    const Lane& lane = x.lanes[*l];
+    GpFactorCache cache(o.gp);
+    std::vector<FdCycle> fcs;
+    for (const LaneCycle* c : by_lane[*l])
+      fcs.push_back({c, &cache.Get(c->t_s), {}});
+    FdObjective objective(lane, std::move(fcs), o.objective);
+    r.holdout_cycles = objective.cycles();
+    if (r.holdout_cycles == 0) return;
+    int failures = 0;
+    RefitThetas(&objective, lane, lane.fd, o, &failures);
+    r.holdout_count_rmse_prior = Rmse(objective.Evaluate(lane.fd));
+    RefitThetas(&objective, lane, r.fd, o, &failures);
+    r.holdout_count_rmse = Rmse(objective.Evaluate(r.fd));
+    r.ceres_failures += failures;
+  });
 }
 
 }  // namespace d2tsc

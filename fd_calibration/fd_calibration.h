@@ -12,6 +12,7 @@
 #ifndef D2TSC_FD_CALIBRATION_FD_CALIBRATION_H_
 #define D2TSC_FD_CALIBRATION_FD_CALIBRATION_H_
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -53,20 +54,47 @@ struct FdCalibrationOptions {
   int min_cap_cycles = 10;
   // u is fitted only with at least this many free-flow samples.
   int min_free_samples = 30;
+  // A fitted value within this share of its search range of a bound is "at
+  // the bound": the data push it past what the search allows, so it is not
+  // a calibration and the parameter keeps its prior.
+  double bound_margin = 0.01;
+  // A parameter whose 90% bootstrap interval spans more than this share of
+  // its search range is not identifiable from the data and keeps its prior.
+  double max_interval_share = 0.5;
   int bootstrap = 100;     // bootstrap resamples of the lane's cycles
   std::uint64_t seed = 1;  // seed of the bootstrap
   int threads = 0;         // worker threads over lanes (0 = all cores)
   void Validate() const;   // throws OptionError naming the field
 };
 
+// What became of one parameter. Only kIdentified is a calibration; every
+// other status keeps the prior.
+enum class FdParameterStatus {
+  kIdentified,       // fitted inside its search range, interval narrow enough
+  kTooFewData,       // not fitted: too few cycles at N_cap or free samples
+  kAtBound,          // the fit ran into a search bound
+  kNoGain,           // the fit did not lower the misfit of the prior FD
+  kNotIdentifiable,  // the bootstrap interval spans most of the search range
+};
+// "identified", "too_few_data", "at_bound", "no_gain", "not_identifiable".
+const char* FdParameterStatusName(FdParameterStatus status);
+// The inverse; false for an unknown name.
+bool ParseFdParameterStatus(const std::string& name, FdParameterStatus* status);
+
 // One calibrated parameter.
 struct FdParameterEstimate {
   double prior = 0.0;  // intersection.json's value
-  double value = 0.0;  // calibrated (the prior when not calibrated)
-  // Bootstrap standard deviation and 5/50/95% quantiles (NaN when not
-  // calibrated).
-  double sd = 0.0, q05 = 0.0, q50 = 0.0, q95 = 0.0;
-  bool calibrated = false;
+  double value = 0.0;  // calibrated (the prior unless identified)
+  // What the fit gave before a status sent the parameter back to its prior
+  // (NaN when it was not fitted); for the report of a bound hit.
+  double fitted = NAN;
+  // Bootstrap standard deviation; the 90% interval is the bootstrap's 5-95%
+  // spread re-centred on the value, [value - (q50 - q05), value + (q95 -
+  // q50)], so that it contains the value even when the bootstrap median is
+  // off it by boot_bias = q50 - value (all NaN unless identified).
+  double sd = NAN, lo90 = NAN, hi90 = NAN, boot_bias = NAN;
+  FdParameterStatus status = FdParameterStatus::kTooFewData;
+  bool calibrated = false;  // status == kIdentified
 };
 
 struct LaneFdCalibration {
@@ -81,12 +109,16 @@ struct LaneFdCalibration {
   int cap_cycles = 0;       // of which reaching N_cap (under the prior)
   int capacity_cycles = 0;  // of which in the capacity term (calibrated fit)
   int free_samples = 0;     // free-flow samples (calibrated fit)
-  // Count RMSE with theta refit under the prior FD and under the calibrated
-  // one, veh; and the objective under each.
+  // Count RMSE with the thetas refit by the same Ceres fit under the prior
+  // FD and under the calibrated one, veh; and the objective under each.
   double count_rmse_prior = 0.0, count_rmse = 0.0;
   double objective_prior = 0.0, objective = 0.0;
+  // The same on held-out days' cycles (NaN without them; FdHoldout).
+  int holdout_cycles = 0;
+  double holdout_count_rmse_prior = NAN, holdout_count_rmse = NAN;
   int rounds = 0;            // alternations run
   bool converged = false;    // the last round moved no parameter
+  double last_move = NAN;    // largest relative change in the last round
   int evaluations = 0;       // objective evaluations, all rounds
   std::string nlopt_result;  // NLopt result of the last local fit
   int ceres_failures = 0;    // theta refits without a usable solution
@@ -115,6 +147,25 @@ FdCalibrationResult CalibrateFundamentalDiagrams(
     const Intersection& intersection, const std::vector<LaneCycle>& cycles,
     const FdCalibrationOptions& options,
     const std::vector<std::optional<Theta>>* start = nullptr);
+
+// Held-out count RMSEs within this share of each other are the same fit
+// (noise in the theta refits).
+constexpr double kFdHoldoutSameShare = 0.01;
+// The calibrated FD fits the held-out days' counts worse than the prior by
+// more than kFdHoldoutSameShare (false without held-out days).
+bool FdWorseOnHoldout(const LaneFdCalibration& lane);
+// At least one parameter identified.
+bool FdAnyCalibrated(const LaneFdCalibration& lane);
+
+// The before/after check on held-out days: per lane of `result`, the count
+// RMSE of `holdout` (lane-cycles of other days, same intersection) with the
+// thetas refit by the same Ceres fit under the prior and under the
+// calibrated FD; fills the lanes' holdout_* fields. Deterministic, and the
+// same for any options.threads.
+void EvaluateFdOnHoldout(const Intersection& intersection,
+                         const std::vector<LaneCycle>& holdout,
+                         const FdCalibrationOptions& options,
+                         FdCalibrationResult* result);
 
 }  // namespace d2tsc
 

@@ -98,7 +98,11 @@ TEST(FdCalibrationTest, RecoversTheFundamentalDiagramOfModelData) {
   for (const FdParameterEstimate* e :
        {&a.jam_spacing_m, &a.starting_wave_time_s, &a.free_speed_m_s}) {
     EXPECT_GT(e->sd, 0.0);
-    EXPECT_LE(e->q05, e->q95);
+    EXPECT_EQ(e->status, FdParameterStatus::kIdentified);
+    // The interval holds its own estimate.
+    EXPECT_LE(e->lo90, e->value);
+    EXPECT_GE(e->hi90, e->value);
+    EXPECT_LT(e->lo90, e->hi90);
   }
   EXPECT_EQ(r.summary.nlopt_failures, 0);
   // Lane B has no cycles: everything stays at the prior.
@@ -139,8 +143,52 @@ TEST(FdCalibrationTest, SameResultWithOneAndTwoThreads) {
     EXPECT_EQ(one.lanes[l].fd.starting_wave_time_s,
               two.lanes[l].fd.starting_wave_time_s);
     EXPECT_EQ(one.lanes[l].fd.free_speed_m_s, two.lanes[l].fd.free_speed_m_s);
-    EXPECT_EQ(one.lanes[l].jam_spacing_m.q95, two.lanes[l].jam_spacing_m.q95);
+    EXPECT_EQ(one.lanes[l].jam_spacing_m.hi90, two.lanes[l].jam_spacing_m.hi90);
   }
+}
+
+// Data generated with a free speed below the search range: the fit runs
+// into the bound, which is reported as such, not as a calibration; the free
+// speed stays at the bound, where the jam spacing and t^S were fitted.
+TEST(FdCalibrationTest, ABoundHitIsNotACalibration) {
+  const Intersection x = TwoLanes();
+  const FundamentalDiagram truth{7.0, 30.0, 4.0};
+  const std::vector<LaneCycle> cycles = DrawCycles(0, truth, 150, 0.4, 11);
+  FdCalibrationOptions o = FastOptions();
+  o.free_speed_min_m_s = 9.0;
+  const FdCalibrationResult r = CalibrateFundamentalDiagrams(x, cycles, o);
+  const LaneFdCalibration& a = r.lanes[0];
+  EXPECT_EQ(a.free_speed_m_s.status, FdParameterStatus::kAtBound);
+  EXPECT_FALSE(a.free_speed_m_s.calibrated);
+  EXPECT_NEAR(a.fd.free_speed_m_s, 9.0, 0.25);
+  EXPECT_NEAR(a.free_speed_m_s.fitted, 9.0, 0.25);
+  EXPECT_TRUE(a.jam_spacing_m.calibrated);
+  EXPECT_TRUE(std::isnan(a.free_speed_m_s.lo90));
+  EXPECT_NE(a.note.find("at_bound: free speed"), std::string::npos) << a.note;
+  EXPECT_EQ(r.summary.calibrated_free_speed, 0);
+}
+
+// Count noise alone, no queue reaching the range's end and a lane the prior
+// already describes: there is nothing to gain, and a fit that does not lower
+// the prior's misfit keeps the prior.
+TEST(FdCalibrationTest, NoGainKeepsThePrior) {
+  const Intersection x = TwoLanes();
+  const FundamentalDiagram prior{7.5, 25.0, 13.9};
+  const std::vector<LaneCycle> cycles = DrawCycles(0, prior, 100, 0.4, 13);
+  const FdCalibrationResult r =
+      CalibrateFundamentalDiagrams(x, cycles, FastOptions());
+  const LaneFdCalibration& a = r.lanes[0];
+  for (const FdParameterEstimate* e :
+       {&a.jam_spacing_m, &a.starting_wave_time_s, &a.free_speed_m_s}) {
+    if (e->calibrated) {
+      // Identified near the truth, and only with a lower misfit.
+      EXPECT_LT(a.objective, a.objective_prior);
+      EXPECT_NEAR(e->value, e->prior, 0.3 * e->prior);
+    } else {
+      EXPECT_DOUBLE_EQ(e->value, e->prior);
+    }
+  }
+  EXPECT_LE(a.objective, a.objective_prior);
 }
 
 TEST(FdCalibrationOptionsTest, ValidateNamesTheField) {

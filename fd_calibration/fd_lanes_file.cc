@@ -16,6 +16,9 @@ void WriteFdLanesJson(const std::string& path, const std::string& provenance,
                       const FdCalibrationResult& result) {
   json lanes = json::array();
   for (const LaneFdCalibration& r : result.lanes) {
+    // A lane with nothing identified, or worse on held-out days, keeps
+    // intersection.json's FD: infer --fd changes only lanes listed.
+    if (!FdAnyCalibrated(r) || FdWorseOnHoldout(r)) continue;
     json calibrated = json::array();
     if (r.jam_spacing_m.calibrated) calibrated.push_back("jam_spacing_m");
     if (r.starting_wave_time_s.calibrated)

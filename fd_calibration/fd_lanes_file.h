@@ -14,7 +14,9 @@
 
 namespace d2tsc {
 
-// `provenance` is recorded as the "provenance" string of the file.
+// One entry per lane with an identified parameter that is not worse on
+// held-out days (the others keep intersection.json's FD); `provenance` is
+// recorded as the "provenance" string of the file.
 void WriteFdLanesJson(const std::string& path, const std::string& provenance,
                       const FdCalibrationResult& result);
 

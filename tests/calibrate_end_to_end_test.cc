@@ -47,7 +47,12 @@ TEST(CalibrateEndToEnd, RecoversSumoJamSpacingAndFeedsInfer) {
   for (const auto& r : rows) {
     if (std::stoi(r.at("cap_cycles")) < 40) continue;
     ++checked;
-    EXPECT_EQ(r.at("jam_spacing_calibrated"), "1") << r.at("lane");
+    EXPECT_EQ(r.at("jam_spacing_status"), "identified") << r.at("lane");
+    // Its interval holds it.
+    EXPECT_LE(std::stod(r.at("jam_spacing_lo90_m")),
+              std::stod(r.at("jam_spacing_m")));
+    EXPECT_GE(std::stod(r.at("jam_spacing_hi90_m")),
+              std::stod(r.at("jam_spacing_m")));
     EXPECT_NEAR(std::stod(r.at("jam_spacing_m")), 7.5, 0.15) << r.at("lane");
     // The starting wave of SUMO's Krauss drivers: 4-7 m/s over 150 m.
     const double t_s = std::stod(r.at("starting_wave_time_s"));
@@ -63,7 +68,7 @@ TEST(CalibrateEndToEnd, RecoversSumoJamSpacingAndFeedsInfer) {
   }
   EXPECT_GE(checked, 8);
   const std::string html = Slurp(d + "/cal/calibration.html");
-  EXPECT_NE(html.find("<section id=\"calibration\">"), std::string::npos);
+  EXPECT_NE(html.find("<section id=\"fd_calibration\">"), std::string::npos);
 
   // infer takes the file: the run succeeds and records it; an unknown lane
   // is an error naming the JSON pointer.
