@@ -59,6 +59,7 @@ d2tsc_add_test(estimation_test
   io/run_record_test.cc
   io/export_split_test.cc
   report/lane_verdict_test.cc
+  report/svg_plot_test.cc
   engineering/performance_measures_test.cc
   uncertainty/interval_calibration_test.cc
   io/detector_log_test.cc

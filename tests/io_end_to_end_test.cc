@@ -16,6 +16,7 @@
 
 #include "estimation/io/run_record.h"
 #include "tests/d2tsc_runner.h"
+#include "tests/svg_legend_check.h"
 
 namespace d2tsc {
 namespace {
@@ -139,6 +140,35 @@ TEST_F(IoEndToEnd, ReportAuditsFieldDataWithoutTruth) {
               std::string::npos)
         << lane << " has no verdict row";
   EXPECT_EQ(html.find("id=\"metrics\""), std::string::npos);
+  // Its navigation links only sections it has, and its legends are off the
+  // data.
+  for (size_t p = html.find("href=\"#"); p != std::string::npos;
+       p = html.find("href=\"#", p + 1)) {
+    const std::string id = html.substr(p + 7, html.find('"', p + 7) - p - 7);
+    EXPECT_NE(html.find("id=\"" + id + "\""), std::string::npos)
+        << "link to nothing: #" << id;
+  }
+  int plots = 0, legends = 0;
+  EXPECT_EQ(testing::LegendOffTheData(html, &plots, &legends), "");
+  EXPECT_GE(plots, 16 * 2);
+  // The report reads the run's options from its run.json (the FD it
+  // fitted with): estimates without one are refused, naming the file.
+  const std::string bare = *dir_ + "/bare_est";
+  fs::create_directories(bare);
+  fs::copy_file(est + "/lane_cycles.csv", bare + "/lane_cycles.csv",
+                fs::copy_options::overwrite_existing);
+  fs::copy_file(est + "/rewards.csv", bare + "/rewards.csv",
+                fs::copy_options::overwrite_existing);
+  EXPECT_EQ(RunShell(std::string(D2TSC_BINARY) + " report --estimates " + bare +
+                         " --data " + field + " --out " + field + "/bare.html",
+                     field + "4.log"),
+            65);
+  EXPECT_NE(Slurp(field + "4.log").find("bare_est/run.json"), std::string::npos)
+      << Slurp(field + "4.log");
+  // Sampler options belong to infer: the report has none to disagree with.
+  EXPECT_EQ(RunShell(report + " --data " + field + " --iterations 4000",
+                     field + "5.log"),
+            64);
   // Both or neither of --truth and --data is a usage error.
   EXPECT_EQ(RunShell(report, field + "2.log"), 64);
   EXPECT_EQ(RunShell(report + " --data " + field + " --truth " + *dir_ + "/day",

@@ -6,12 +6,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "tests/d2tsc_runner.h"
+#include "tests/svg_legend_check.h"
 
 namespace {
 
@@ -118,14 +120,15 @@ TEST_F(SimulateEndToEnd, ValidateAndReportRenderInChromium) {
                      d + "/calibrate.log"),
             0)
       << Slurp(d + "/calibrate.log");
-  ASSERT_EQ(RunD2tsc("report --estimates " + d + "/est --truth " + d +
-                         " --out " + d + "/report.html --seed 4 --worst 3" +
-                         " --calibration " + d + "/cal",
-                     d + "/report.log"),
-            0)
+  ASSERT_EQ(
+      RunD2tsc("report --estimates " + d + "/est --truth " + d + " --out " + d +
+                   "/report.html --worst 3" + " --calibration " + d + "/cal",
+               d + "/report.log"),
+      0)
       << Slurp(d + "/report.log");
   const std::string html = Slurp(d + "/report.html");
   EXPECT_NE(html.find("<section id=\"calibration\">"), std::string::npos);
+  EXPECT_NE(html.find("<section id=\"fd_calibration\">"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_EQ(html.find("src=\"http"), std::string::npos);
   EXPECT_EQ(html.find("href=\"http"), std::string::npos);
@@ -144,8 +147,36 @@ TEST_F(SimulateEndToEnd, ValidateAndReportRenderInChromium) {
       << Slurp(d + "/chrome.log");
   const std::string rendered = Slurp(dom);
   for (const char* id :
-       {"id=\"metrics\"", "id=\"lanes\"", "id=\"cycles\"", "id=\"flagged\""})
+       {"id=\"verdict\"", "id=\"lane_verdicts\"", "id=\"calibration\"",
+        "id=\"metrics\"", "id=\"lanes\"", "id=\"cycles\"", "id=\"flagged\"",
+        "id=\"fd_calibration\""})
     EXPECT_NE(rendered.find(id), std::string::npos) << id;
+  // Navigation complete: every section is linked, every link has a target,
+  // and no id is used twice.
+  std::map<std::string, int> ids, links;
+  for (size_t p = rendered.find(" id=\""); p != std::string::npos;
+       p = rendered.find(" id=\"", p + 1))
+    ++ids[rendered.substr(p + 5, rendered.find('"', p + 5) - p - 5)];
+  for (size_t p = rendered.find("href=\"#"); p != std::string::npos;
+       p = rendered.find("href=\"#", p + 1))
+    ++links[rendered.substr(p + 7, rendered.find('"', p + 7) - p - 7)];
+  for (const auto& [id, n] : ids) EXPECT_EQ(n, 1) << "id used twice: " << id;
+  for (const auto& [link, n] : links)
+    EXPECT_EQ(ids.count(link), 1u) << "link to nothing: #" << link;
+  for (size_t p = rendered.find("<section id=\""); p != std::string::npos;
+       p = rendered.find("<section id=\"", p + 1)) {
+    const std::string id =
+        rendered.substr(p + 13, rendered.find('"', p + 13) - p - 13);
+    EXPECT_EQ(links.count(id), 1u) << "section not in the navigation: " << id;
+  }
+  // Every lane of the per-lane index has its plots.
+  for (const char* lane : {"N_L", "E_T1", "S_TR", "W_TR"})
+    EXPECT_EQ(links.count(std::string("lane-") + lane), 1u) << lane;
+  // No legend over the plotted data, on the SVG geometry as rendered.
+  int plots = 0, legends = 0;
+  EXPECT_EQ(d2tsc::testing::LegendOffTheData(rendered, &plots, &legends), "");
+  EXPECT_GE(plots, 16 * 4);
+  EXPECT_GE(legends, 16 * 2);
   size_t svgs = 0;
   for (size_t p = rendered.find("<svg"); p != std::string::npos;
        p = rendered.find("<svg", p + 1))
@@ -153,11 +184,14 @@ TEST_F(SimulateEndToEnd, ValidateAndReportRenderInChromium) {
   EXPECT_GE(svgs, 16u * 4u + 3u);  // 4 per signalized lane + detailed cycles
   EXPECT_EQ(rendered.find("parsererror"), std::string::npos);
   ASSERT_EQ(std::system((chromium + "--screenshot=" + png +
-                         " --window-size=1200,2000 file://" + d +
+                         " --window-size=1280,1000 file://" + d +
                          "/report.html 2>> " + d + "/chrome.log")
                             .c_str()),
             0);
   EXPECT_GT(std::filesystem::file_size(png), 20000u);
+  // The first screen (verdict and lane verdicts), for whoever reads the log.
+  std::cout << "report first screen: " << png << " ("
+            << std::filesystem::file_size(png) << " bytes)\n";
 }
 
 TEST_F(SimulateEndToEnd, StopLineFlowsEqualTheVehiclesThatLeft) {

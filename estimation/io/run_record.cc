@@ -141,6 +141,36 @@ std::vector<std::string> WithoutIgnored(const std::vector<std::string>& options,
 
 }  // namespace
 
+RecordedRun ReadRecordedRun(const std::string& out_dir,
+                            const std::string& command) {
+  const std::string path = out_dir + "/" + RunRecord::kFileName;
+  std::ifstream in(path);
+  if (!in)
+    throw InputError(
+        path, 0, "", "",
+        "no run.json: not the complete output of d2tsc " + command);
+  RecordedRun run;
+  try {
+    nlohmann::json j;
+    in >> j;
+    const std::string recorded = j.at("command").get<std::string>();
+    if (recorded != command)
+      throw InputError(path, 0, "command", recorded,
+                       "the output of d2tsc " + recorded + ", not " + command);
+    const std::string version = j.at("version").get<std::string>();
+    if (version != D2TSC_VERSION)
+      throw InputError(path, 0, "version", version,
+                       "written by another d2tsc version (this is " +
+                           std::string(D2TSC_VERSION) + ")");
+    run.options = j.at("options").get<std::vector<std::string>>();
+    if (j.contains("summary"))
+      run.summary = j["summary"].get<std::map<std::string, double>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, 0, "", "", std::string("unreadable: ") + e.what());
+  }
+  return run;
+}
+
 std::string CheckRecordedRun(const std::string& out_dir,
                              const std::string& command,
                              const std::vector<std::string>& options,

@@ -61,6 +61,12 @@ struct RecordedRun {
   std::map<std::string, double> summary;
 };
 
+// What the complete run.json of `command` in `out_dir` records; throws
+// InputError naming run.json when there is none, it is of another command
+// or version, or it cannot be read.
+RecordedRun ReadRecordedRun(const std::string& out_dir,
+                            const std::string& command);
+
 // Checks that `out_dir` holds the complete result of `command` run with
 // `options` (options whose name is in `ignored`, --threads say, may differ)
 // over `inputs` as they are now, and that every output it lists is still

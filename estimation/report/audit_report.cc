@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -22,8 +23,6 @@ void AuditReportOptions::Validate() const {
   if (worst_cycles < 0) throw OptionError("worst_cycles", "must be >= 0");
   if (max_flagged_rows < 0)
     throw OptionError("max_flagged_rows", "must be >= 0");
-  fit.Validate();
-  gp.Validate();
 }
 
 namespace {
@@ -35,7 +34,10 @@ const char kStyle[] =
     "6px;text-align:right}"
     "th{background:#f3f3f3}td.l{text-align:left}h2{border-bottom:1px solid "
     "#ccc}"
-    ".row{display:flex;flex-wrap:wrap;gap:8px}.note{color:#555;font-size:12px}";
+    ".row{display:flex;flex-wrap:wrap;gap:8px}.note{color:#555;font-size:12px}"
+    // Printed, the report is its summary: verdicts, calibration, metrics.
+    "@media print{body{margin:0}#lanes,#cycles,#flagged,nav{display:none}"
+    "section{break-inside:avoid-page}table{font-size:10px}}";
 
 std::string F(double v, int digits = 1) {
   if (!std::isfinite(v)) return "&ndash;";
@@ -176,10 +178,30 @@ void CalibrationSection(std::ostream& o, const ValidationResult& r) {
   o << "</table></section>";
 }
 
+const std::pair<const char*, const char*> kRegimeColors[] = {
+    {"undersaturated", "#3b6fb6"},
+    {"beyond_range", "#e08a00"},
+    {"oversaturated", "#c0392b"},
+    {"lane_end", "#7b3fa0"}};
+
+// "07:31:51" of seconds since midnight (of the day the data start in).
+std::string ClockTime(double s) {
+  const long t = std::lround(s);
+  char b[32];
+  std::snprintf(b, sizeof b, "%02ld:%02ld:%02ld", (t / 3600) % 24,
+                (t / 60) % 60, t % 60);
+  return (t >= 86400 ? "day " + std::to_string(t / 86400 + 1) + " " : "") + b;
+}
+
 void LaneSection(std::ostream& o, const ValidationResult& r) {
   std::map<std::string, std::vector<const JoinedLaneCycle*>> by_lane;
   for (const JoinedLaneCycle& j : r.lane_cycles) by_lane[j.lane].push_back(&j);
-  o << "<section id=\"lanes\"><h2>Per lane over the day</h2>";
+  o << "<section id=\"lanes\"><h2>Per lane over the day</h2><p "
+       "class=note>Lanes: ";
+  for (const auto& [lane, rows] : by_lane)
+    o << "<a href=\"#lane-" << HtmlEscape(lane) << "\">" << HtmlEscape(lane)
+      << "</a> ";
+  o << "</p>";
   for (const auto& [lane, rows] : by_lane) {
     std::vector<double> t, q, qlo, qhi, qt, d, dlo, dhi, dt;
     for (const JoinedLaneCycle* j : rows) {
@@ -195,13 +217,15 @@ void LaneSection(std::ostream& o, const ValidationResult& r) {
     }
     o << "<h3 id=\"lane-" << HtmlEscape(lane) << "\">Lane " << HtmlEscape(lane)
       << "</h3><div class=row>";
-    SvgPlot pq("Max queue, " + lane, "hour of day", "m");
+    SvgPlot pq("Max queue, " + lane, "time of day", "m");
+    pq.ClockHours();
     pq.Band(t, qlo, qhi, "#3b6fb6", "90% interval");
     pq.Line(t, q, "#3b6fb6", "estimate (mean)", 1.0);
     if (r.has_truth) pq.Line(t, qt, "#d24b2a", "truth", 1.0);
     pq.HLine(150, "#777", "camera range");
     o << pq.Render();
-    SvgPlot pd("Delay, " + lane, "hour of day", "veh s per cycle");
+    SvgPlot pd("Delay, " + lane, "time of day", "veh s per cycle");
+    pd.ClockHours();
     pd.Band(t, dlo, dhi, "#3b6fb6", "90% interval");
     pd.Line(t, d, "#3b6fb6", "estimate (mean)", 1.0);
     if (r.has_truth) pd.Line(t, dt, "#d24b2a", "truth", 1.0);
@@ -210,23 +234,35 @@ void LaneSection(std::ostream& o, const ValidationResult& r) {
       o << "</div>";
       continue;
     }
-    SvgPlot sq("Max queue: estimate vs truth", "truth, m", "estimate, m", 300,
-               260);
-    sq.Points(qt, q, "#3b6fb6", "", 1.5);
-    sq.Diagonal();
-    o << sq.Render();
+    // Coloured by regime: the few jammed cycles are what an auditor looks
+    // for, and in one colour they hide under the many light ones.
+    SvgPlot sq("Max queue: estimate vs truth", "truth, m", "estimate, m", 340,
+               290);
     SvgPlot sd("Delay: estimate vs truth", "truth, veh s", "estimate, veh s",
-               300, 260);
-    sd.Points(dt, d, "#3b6fb6", "", 1.5);
+               340, 290);
+    for (const auto& [regime, color] : kRegimeColors) {
+      std::vector<double> a, b, c, e;
+      for (const JoinedLaneCycle* j : rows) {
+        if (j->regime != regime) continue;
+        a.push_back(j->true_queue_m);
+        b.push_back(j->queue_m);
+        c.push_back(j->true_delay_veh_s);
+        e.push_back(j->delay);
+      }
+      if (a.empty()) continue;
+      sq.Points(a, b, color, regime, 1.5);
+      sd.Points(c, e, color, regime, 1.5);
+    }
+    sq.Diagonal();
     sd.Diagonal();
-    o << sd.Render() << "</div>";
+    o << sq.Render() << sd.Render() << "</div>";
   }
   o << "</section>";
 }
 
 void CycleSection(std::ostream& o, const ValidationResult& r,
-                  const std::string& truth_dir, const AuditReportOptions& opt) {
-  const Intersection x = ReadIntersection(truth_dir + "/intersection.json");
+                  const Intersection& x, const std::string& truth_dir,
+                  const AuditReportOptions& opt) {
   std::vector<const JoinedLaneCycle*> chosen;
   std::map<std::string, const JoinedLaneCycle*> by_key;
   for (const JoinedLaneCycle& j : r.lane_cycles)
@@ -265,10 +301,9 @@ void CycleSection(std::ostream& o, const ValidationResult& r,
                     : " with the largest delay (no truth)")
     << ". Red shading: the lane's effective red. "
        "Points: observed "
-       "5-s counts; line and band: median and 5&ndash;95% of xi_t over the "
-       "posterior draws (the Newell model: xi_t at the posterior means); "
-       "dashed: the detection capacity N_cap.</p><div class=row>";
-  GpFactorCache cache(opt.gp);
+       "5-s counts; line: the modelled count xi_t at the posterior means "
+       "of the stored estimates, with the lanes' FD as the infer run had "
+       "it; dashed: the detection capacity N_cap.</p><div class=row>";
   for (const JoinedLaneCycle* j : chosen) {
     const auto li = x.LaneIndex(j->lane);
     if (!li) continue;
@@ -285,11 +320,12 @@ void CycleSection(std::ostream& o, const ValidationResult& r,
         c.t_s.push_back(t - c.start_s);
         c.count_veh.push_back(n);
       }
-    if (static_cast<int>(c.t_s.size()) < opt.fit.min_samples) continue;
-    std::vector<double> grid, lo, mid, hi;
+    if (c.t_s.empty()) continue;
+    // xi_t at the posterior means, from the stored estimates: the report
+    // never re-samples (the Newell model's chains also depend on the lane's
+    // earlier cycles, so they could not be redrawn one cycle at a time).
+    std::vector<double> grid, mid;
     if (j->residual_model) {
-      // The Newell model's count at the posterior means (its chains depend
-      // on the lane's earlier cycles, so they are not redrawn here).
       const NewellModel m(NewellLaneOf(lane, NewellLane{}.halt_time_s),
                           {c.red_s, c.green_s, c.green_s},
                           {j->v_n, j->v_s, j->third});
@@ -298,36 +334,19 @@ void CycleSection(std::ostream& o, const ValidationResult& r,
         mid.push_back(m.Count(t));
       }
     } else {
-      const GpFactor& f = cache.Get(c.t_s);
-      std::vector<Point3> draws;
-      for (int ch = 0; ch < opt.fit.sampler.chains; ++ch) {
-        const ChainOutput out =
-            RunLaneCycleChain(c, lane, f, opt.fit, opt.seed, ch);
-        draws.insert(draws.end(), out.draws.begin(), out.draws.end());
-      }
       const CycleGeometry g{c.red_s, c.green_s, std::max(0.0, c.cycle_flow_veh),
                             lane.capacity_veh(), lane.fd.starting_wave_time_s};
-      const size_t stride = std::max<size_t>(1, draws.size() / 200);
+      const QueueModel m(g, {j->v_n, j->v_s, j->third});
       for (double t = 0; t <= c.cycle_s(); t += 1.0) {
-        std::vector<double> v;
-        for (size_t k = 0; k < draws.size(); k += stride)
-          v.push_back(
-              QueueModel(g, {draws[k][0], draws[k][1], draws[k][2]}).Count(t));
-        std::sort(v.begin(), v.end());
-        if (v.empty()) continue;
         grid.push_back(t);
-        lo.push_back(v[v.size() * 5 / 100]);
-        mid.push_back(v[v.size() / 2]);
-        hi.push_back(v[std::min(v.size() - 1, v.size() * 95 / 100)]);
+        mid.push_back(m.Count(t));
       }
     }
-    SvgPlot p(
-        j->lane + " @ " + FormatNumber(j->start_s) + " s (" + j->regime + ")",
-        "seconds from the start of red", "vehicles in range", 420, 240);
+    SvgPlot p(j->lane + " at " + ClockTime(j->start_s) + " (" +
+                  FormatNumber(j->start_s) + " s, " + j->regime + ")",
+              "seconds from the start of red", "vehicles in range", 420, 260);
     p.Span(0, c.red_s, "#d22");
-    if (!lo.empty()) p.Band(grid, lo, hi, "#3b6fb6", "xi_t 90%");
-    p.Line(grid, mid, "#3b6fb6",
-           j->residual_model ? "xi_t at the posterior mean" : "xi_t median");
+    p.Line(grid, mid, "#3b6fb6", "xi_t at the posterior means");
     p.Points(c.t_s, c.count_veh, "#222", "counts", 2.5);
     p.HLine(lane.capacity_veh(), "#777", "N_cap");
     o << "<figure>" << p.Render() << "<figcaption class=note>queue "
@@ -351,17 +370,19 @@ void FlaggedSection(std::ostream& o, const ValidationResult& r, int max_rows) {
     << std::min<size_t>(rows.size(), max_rows)
     << (r.has_truth ? " with the largest delay error"
                     : " with the largest delay")
-    << " are listed.</p><table><tr><th>lane</th><th>start, s</th>"
+    << " are listed.</p><table><tr><th>lane</th><th>time</th><th>start, "
+       "s</th>"
        "<th>regime</th><th>flags</th><th>queue, m</th><th>true "
        "queue</th><th>delay, veh s</th>"
        "<th>true delay</th></tr>";
   for (size_t k = 0; k < rows.size() && static_cast<int>(k) < max_rows; ++k) {
     const JoinedLaneCycle& j = *rows[k];
     o << "<tr><td class=l>" << HtmlEscape(j.lane) << "</td><td>"
-      << FormatNumber(j.start_s) << "</td><td class=l>" << j.regime
-      << "</td><td class=l>" << HtmlEscape(j.flags) << "</td><td>"
-      << F(j.queue_m) << "</td><td>" << F(j.true_queue_m) << "</td><td>"
-      << F(j.delay) << "</td><td>" << F(j.true_delay_veh_s) << "</td></tr>";
+      << ClockTime(j.start_s) << "</td><td>" << FormatNumber(j.start_s)
+      << "</td><td class=l>" << j.regime << "</td><td class=l>"
+      << HtmlEscape(j.flags) << "</td><td>" << F(j.queue_m) << "</td><td>"
+      << F(j.true_queue_m) << "</td><td>" << F(j.delay) << "</td><td>"
+      << F(j.true_delay_veh_s) << "</td></tr>";
   }
   o << "</table></section>";
 }
@@ -372,32 +393,40 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
                       const std::string& truth_dir,
                       const AuditReportOptions& opt) {
   opt.Validate();
+  const Intersection x =
+      opt.intersection ? *opt.intersection
+                       : ReadIntersection(truth_dir + "/intersection.json");
   std::ostringstream o;
   o << "<h1>D2TSC audit report</h1><p class=note>d2tsc " << D2TSC_VERSION
     << (r.has_truth ? "; truth: " + HtmlEscape(truth_dir)
                     : "; field data, no truth: " + HtmlEscape(truth_dir))
-    << ". Sections: <a href=\"#verdict\">verdict</a>, <a "
-       "href=\"#lane_verdicts\">lanes to use</a>, <a "
-       "href=\"#calibration\">intervals</a>, <a href=\"#metrics\">metrics</a>, "
-       "<a href=\"#lanes\">lanes</a>, "
+    << ".</p><nav class=note>Sections: <a href=\"#verdict\">verdict</a>, <a "
+       "href=\"#lane_verdicts\">lanes to use</a>, "
+    << (r.has_truth ? "<a href=\"#calibration\">intervals</a>, <a "
+                      "href=\"#metrics\">metrics</a>, "
+                    : "")
+    << "<a href=\"#lanes\">lanes</a>, "
        "<a href=\"#cycles\">lane-cycles</a>, <a "
-       "href=\"#flagged\">flagged</a>.</p>";
+       "href=\"#flagged\">flagged</a>"
+    << (opt.extra_sections.empty() ? ""
+                                   : ", <a href=\"#fd_calibration\">FD "
+                                     "calibration</a>")
+    << ". Printed, the report keeps its summary (verdicts, intervals, "
+       "metrics, calibration) and leaves out the plots.</nav>";
   VerdictSection(o, r);
   o << "<section id=\"lane_verdicts\"><h2>Can I use each lane?</h2><p "
        "class=note>good: nothing found against the lane's estimates; "
        "caution: read them with the reasons given; do-not-use: they do not "
        "describe the lane's traffic (spillback past its storage, or "
        "intervals that miss the truth).</p>"
-    << LaneVerdictHtml(
-           JudgeLanes(ReadIntersection(truth_dir + "/intersection.json"), r,
-                      r.has_truth, LaneVerdictOptions{}))
+    << LaneVerdictHtml(JudgeLanes(x, r, r.has_truth, LaneVerdictOptions{}))
     << "</section>";
   if (r.has_truth) {
     CalibrationSection(o, r);
     MetricsSection(o, r);
   }
   LaneSection(o, r);
-  CycleSection(o, r, truth_dir, opt);
+  CycleSection(o, r, x, truth_dir, opt);
   FlaggedSection(o, r, opt.max_flagged_rows);
   for (const std::string& section : opt.extra_sections) o << section;
   OutputFile file(path);

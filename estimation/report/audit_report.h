@@ -3,17 +3,17 @@
 // the validation tables; per lane, estimated and true max queue and delay
 // over the day with the credible band, and estimate-vs-truth scatters; per
 // selected or worst lane-cycle, the observed 5-s counts with the fitted
-// xi_t and its band, the detection capacity and the red/green timing; and
-// the table of flagged lane-cycles.
+// xi_t at the stored posterior means, the detection capacity and the
+// red/green timing; and the table of flagged lane-cycles. Everything comes
+// from the stored outputs: the report never re-samples.
 #ifndef D2TSC_ESTIMATION_REPORT_AUDIT_REPORT_H_
 #define D2TSC_ESTIMATION_REPORT_AUDIT_REPORT_H_
 
-#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "estimation/inference/lane_cycle_fit.h"
-#include "estimation/model/gp_likelihood.h"
+#include "estimation/io/intersection.h"
 #include "estimation/validation/validation.h"
 
 namespace d2tsc {
@@ -25,11 +25,9 @@ struct AuditReportOptions {
   int worst_cycles = 8;
   // Flagged lane-cycles listed in the table (most severe first).
   int max_flagged_rows = 300;
-  // Sampler and GP settings for redrawing the fitted xi_t band of the
-  // detailed cycles; with the run's seed and options the draws are the run's.
-  LaneCycleFitOptions fit;
-  GpKernelOptions gp;
-  std::uint64_t seed = 1;
+  // The lanes as the infer run fitted them (its --fd and FD overrides
+  // applied); unset: truth_dir's intersection.json as it is.
+  std::optional<Intersection> intersection;
   // Further sections appended after the built-in ones, each a complete
   // <section id="..."> element (for example the FD calibration's).
   std::vector<std::string> extra_sections;

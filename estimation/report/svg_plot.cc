@@ -63,6 +63,7 @@ void SvgPlot::HLine(double y, const std::string& color,
   hline_labels_.push_back(label);
 }
 void SvgPlot::Diagonal() { diagonal_ = true; }
+void SvgPlot::ClockHours() { clock_hours_ = true; }
 
 namespace {
 
@@ -94,6 +95,49 @@ std::string Tick(double v) {
   return b;
 }
 
+// Whole hours every 1, 2, 3 or 6 h, about six of them over [lo, hi].
+std::vector<double> HourTicks(double lo, double hi) {
+  double step = 6;
+  for (double s : {1.0, 2.0, 3.0})
+    if ((hi - lo) / s <= 8) {
+      step = s;
+      break;
+    }
+  std::vector<double> t;
+  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9; v += step)
+    t.push_back(v);
+  return t;
+}
+
+std::string Clock(double hours) {
+  const int minutes = static_cast<int>(std::lround(hours * 60));
+  char b[16];
+  std::snprintf(b, sizeof b, "%02d:%02d", minutes / 60, minutes % 60);
+  return b;
+}
+
+// A legend entry's swatch, 14 x 8 at (x, y) (top left).
+std::string Swatch(int kind, const std::string& color, double width, double x,
+                   double y) {
+  std::ostringstream o;
+  if (kind == 0)  // line
+    o << "<line class=\"legend-swatch\" x1=\"" << x << "\" x2=\"" << x + 14
+      << "\" y1=\"" << y + 4 << "\" y2=\"" << y + 4 << "\" stroke=\"" << color
+      << "\" stroke-width=\"" << std::max(1.5, width) << "\"/>";
+  else if (kind == 1)  // band
+    o << "<rect class=\"legend-swatch\" x=\"" << x << "\" y=\"" << y
+      << "\" width=\"14\" height=\"8\" "
+      << "fill=\"" << color << "\" opacity=\"0.25\"/>";
+  else if (kind == 2)  // points
+    o << "<circle class=\"legend-swatch\" cx=\"" << x + 7 << "\" cy=\"" << y + 4
+      << "\" r=\"2.5\" fill=\"" << color << "\"/>";
+  else  // reference line
+    o << "<line class=\"legend-swatch\" x1=\"" << x << "\" x2=\"" << x + 14
+      << "\" y1=\"" << y + 4 << "\" y2=\"" << y + 4 << "\" stroke=\"" << color
+      << "\" stroke-dasharray=\"4 2\"/>";
+  return o.str();
+}
+
 }  // namespace
 
 std::string SvgPlot::Render() const {
@@ -119,7 +163,40 @@ std::string SvgPlot::Render() const {
   if (x1 <= x0) x1 = x0 + 1;
   if (y1 <= y0) y1 = y0 + 1;
   y1 += 0.05 * (y1 - y0);
-  const double left = 56, right = 12, top = 26, bottom = 40;
+  // Legend entries (kind: 0 line, 1 band, 2 points, 3 reference line),
+  // laid out in rows of the plot's width under the title.
+  struct Entry {
+    int kind;
+    std::string color, label;
+    double width;
+  };
+  std::vector<Entry> entries;
+  for (const Series& sr : series_)
+    if (!sr.label.empty())
+      entries.push_back({sr.kind == Series::kLine   ? 0
+                         : sr.kind == Series::kBand ? 1
+                                                    : 2,
+                         sr.color, sr.label, sr.size});
+  for (size_t k = 0; k < hlines_.size(); ++k)
+    if (!hline_labels_[k].empty())
+      entries.push_back({3, hlines_[k].second, hline_labels_[k], 1.0});
+  const double left = 56, right = 12, bottom = 40;
+  // About 5.6 px per character at font-size 10.
+  auto entry_width = [](const Entry& e) {
+    return 20 + 5.6 * static_cast<double>(e.label.size()) + 12;
+  };
+  int legend_rows = entries.empty() ? 0 : 1;
+  {
+    double x = left;
+    for (const Entry& e : entries) {
+      if (x > left && x + entry_width(e) > width_ - right) {
+        ++legend_rows;
+        x = left;
+      }
+      x += entry_width(e);
+    }
+  }
+  const double top = 26 + 14.0 * legend_rows;
   const double pw = width_ - left - right, ph = height_ - top - bottom;
   auto X = [&](double v) { return left + (v - x0) / (x1 - x0) * pw; };
   auto Y = [&](double v) { return top + ph - (v - y0) / (y1 - y0) * ph; };
@@ -138,14 +215,14 @@ std::string SvgPlot::Render() const {
         << Num(X(b) - X(a)) << "\" height=\"" << ph << "\" fill=\""
         << span_colors_[k] << "\" opacity=\"0.15\"/>";
   }
-  o << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << pw
-    << "\" height=\"" << ph << "\" fill=\"none\" stroke=\"#888\"/>";
-  for (double t : Ticks(x0, x1))
+  o << "<rect class=\"frame\" x=\"" << left << "\" y=\"" << top << "\" width=\""
+    << pw << "\" height=\"" << ph << "\" fill=\"none\" stroke=\"#888\"/>";
+  for (double t : clock_hours_ ? HourTicks(x0, x1) : Ticks(x0, x1))
     o << "<line x1=\"" << Num(X(t)) << "\" x2=\"" << Num(X(t)) << "\" y1=\""
       << top + ph << "\" y2=\"" << top + ph + 4
       << "\" stroke=\"#888\"/><text x=\"" << Num(X(t)) << "\" y=\""
       << top + ph + 16 << "\" font-size=\"10\" text-anchor=\"middle\">"
-      << Tick(t) << "</text>";
+      << (clock_hours_ ? Clock(t) : Tick(t)) << "</text>";
   for (double t : Ticks(y0, y1))
     o << "<line x1=\"" << left - 4 << "\" x2=\"" << left + pw << "\" y1=\""
       << Num(Y(t)) << "\" y2=\"" << Num(Y(t))
@@ -162,15 +239,21 @@ std::string SvgPlot::Render() const {
     o << "<line x1=\"" << Num(X(x0)) << "\" y1=\"" << Num(Y(x0)) << "\" x2=\""
       << Num(X(x1)) << "\" y2=\"" << Num(Y(x1))
       << "\" stroke=\"#999\" stroke-dasharray=\"4 3\"/>";
-  int legend = 0;
-  auto add_legend = [&](const std::string& label, const std::string& color) {
-    if (label.empty()) return;
-    o << "<rect x=\"" << left + pw - 150 << "\" y=\"" << top + 6 + 14 * legend
-      << "\" width=\"10\" height=\"8\" fill=\"" << color << "\"/><text x=\""
-      << left + pw - 136 << "\" y=\"" << top + 14 + 14 * legend
-      << "\" font-size=\"10\">" << HtmlEscape(label) << "</text>";
-    ++legend;
-  };
+  if (!entries.empty()) {
+    o << "<g class=\"legend\">";
+    double x = left, y = 22;
+    for (const Entry& e : entries) {
+      if (x > left && x + entry_width(e) > width_ - right) {
+        x = left;
+        y += 14;
+      }
+      o << Swatch(e.kind, e.color, e.width, x, y)
+        << "<text class=\"legend-text\" x=\"" << x + 18 << "\" y=\"" << y + 8
+        << "\" font-size=\"10\">" << HtmlEscape(e.label) << "</text>";
+      x += entry_width(e);
+    }
+    o << "</g>";
+  }
   for (const Series& s : series_) {
     if (s.kind == Series::kBand) {
       o << "<path d=\"";
@@ -193,13 +276,11 @@ std::string SvgPlot::Render() const {
             << "\" r=\"" << s.size << "\" fill=\"" << s.color
             << "\" opacity=\"0.6\"/>";
     }
-    add_legend(s.label, s.color);
   }
   for (size_t k = 0; k < hlines_.size(); ++k) {
     o << "<line x1=\"" << left << "\" x2=\"" << left + pw << "\" y1=\""
       << Num(Y(hlines_[k].first)) << "\" y2=\"" << Num(Y(hlines_[k].first))
       << "\" stroke=\"" << hlines_[k].second << "\" stroke-dasharray=\"6 3\"/>";
-    add_legend(hline_labels_[k], hlines_[k].second);
   }
   o << "</svg>";
   return o.str();

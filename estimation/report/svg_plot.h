@@ -1,6 +1,10 @@
 // SvgPlot: a small inline-SVG chart (lines, bands, points, spans, reference
 // lines) with axes and ticks, for the self-contained HTML report: no
-// scripts, no network.
+// scripts, no network. The legend sits in its own row between the title
+// and the plotting frame (never on the data), each entry with a swatch of
+// its own kind: a line, a shaded box, a dot or a dashed line. The frame is
+// the <rect class="frame">, the legend's elements carry class
+// "legend-swatch" or "legend-text", so a test can check their geometry.
 #ifndef D2TSC_ESTIMATION_REPORT_SVG_PLOT_H_
 #define D2TSC_ESTIMATION_REPORT_SVG_PLOT_H_
 
@@ -30,6 +34,8 @@ class SvgPlot {
   void HLine(double y, const std::string& color, const std::string& label);
   // The y = x diagonal (for estimate-vs-truth scatters).
   void Diagonal();
+  // x values are hours of the day: ticks on whole hours, labelled 06:00.
+  void ClockHours();
 
   std::string Render() const;
 
@@ -48,6 +54,7 @@ class SvgPlot {
   std::vector<std::pair<double, std::string>> hlines_;
   std::vector<std::string> hline_labels_;
   bool diagonal_ = false;
+  bool clock_hours_ = false;
 };
 
 // Escapes &, <, > and quotes for HTML text and attributes.
