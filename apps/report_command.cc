@@ -110,6 +110,8 @@ int ReportCommand(const std::vector<std::string>& args) {
   {
     ValidationRun run{estimates, truth.empty() ? data : truth, ""};
     o.intersection = FittedLanes(estimates, run.truth_dir);
+    if (std::filesystem::exists(estimates + "/performance.csv"))
+      o.performance_csv = estimates + "/performance.csv";
     run.has_truth = !truth.empty();
     const ValidationResult r = ValidateEstimates({run}, v);
     if (!calibration.empty())

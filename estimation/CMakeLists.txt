@@ -44,6 +44,7 @@ add_library(d2tsc_estimation
   validation/synthetic_data.cc
   validation/validation.cc
   report/audit_report.cc
+  report/engineering_section.cc
   report/lane_verdict.cc
   report/svg_plot.cc
 )
@@ -60,6 +61,7 @@ d2tsc_add_test(estimation_test
   io/export_split_test.cc
   report/lane_verdict_test.cc
   report/svg_plot_test.cc
+  report/engineering_section_test.cc
   engineering/performance_measures_test.cc
   uncertainty/interval_calibration_test.cc
   io/detector_log_test.cc

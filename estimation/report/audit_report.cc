@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "estimation/engineering/performance_measures.h"
 #include "estimation/io/csv_reader.h"
 #include "estimation/io/estimate_writer.h"
 #include "estimation/io/input_error.h"
@@ -14,6 +15,7 @@
 #include "estimation/io/output_file.h"
 #include "estimation/model/newell_model.h"
 #include "estimation/model/queue_model.h"
+#include "estimation/report/engineering_section.h"
 #include "estimation/report/lane_verdict.h"
 #include "estimation/report/svg_plot.h"
 
@@ -183,15 +185,6 @@ const std::pair<const char*, const char*> kRegimeColors[] = {
     {"beyond_range", "#e08a00"},
     {"oversaturated", "#c0392b"},
     {"lane_end", "#7b3fa0"}};
-
-// "07:31:51" of seconds since midnight (of the day the data start in).
-std::string ClockTime(double s) {
-  const long t = std::lround(s);
-  char b[32];
-  std::snprintf(b, sizeof b, "%02ld:%02ld:%02ld", (t / 3600) % 24,
-                (t / 60) % 60, t % 60);
-  return (t >= 86400 ? "day " + std::to_string(t / 86400 + 1) + " " : "") + b;
-}
 
 void LaneSection(std::ostream& o, const ValidationResult& r) {
   std::map<std::string, std::vector<const JoinedLaneCycle*>> by_lane;
@@ -405,6 +398,9 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
     << (r.has_truth ? "<a href=\"#calibration\">intervals</a>, <a "
                       "href=\"#metrics\">metrics</a>, "
                     : "")
+    << (opt.performance_csv.empty()
+            ? ""
+            : "<a href=\"#engineering\">engineering measures</a>, ")
     << "<a href=\"#lanes\">lanes</a>, "
        "<a href=\"#cycles\">lane-cycles</a>, <a "
        "href=\"#flagged\">flagged</a>"
@@ -421,6 +417,7 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
        "intervals that miss the truth).</p>"
     << LaneVerdictHtml(JudgeLanes(x, r, r.has_truth, LaneVerdictOptions{}))
     << "</section>";
+  if (!opt.performance_csv.empty()) o << EngineeringSection(opt.performance_csv);
   if (r.has_truth) {
     CalibrationSection(o, r);
     MetricsSection(o, r);

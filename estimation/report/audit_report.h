@@ -28,6 +28,9 @@ struct AuditReportOptions {
   // The lanes as the infer run fitted them (its --fd and FD overrides
   // applied); unset: truth_dir's intersection.json as it is.
   std::optional<Intersection> intersection;
+  // The estimates' performance.csv, for the engineering section (empty:
+  // none).
+  std::string performance_csv;
   // Further sections appended after the built-in ones, each a complete
   // <section id="..."> element (for example the FD calibration's).
   std::vector<std::string> extra_sections;
