@@ -61,6 +61,7 @@ d2tsc_add_test(estimation_test
   io/export_split_test.cc
   report/lane_verdict_test.cc
   report/svg_plot_test.cc
+  report/audit_report_test.cc
   report/engineering_section_test.cc
   engineering/performance_measures_test.cc
   uncertainty/interval_calibration_test.cc

@@ -94,9 +94,49 @@ const MetricRow* FindRow(const ValidationResult& r, const std::string& scope,
   return nullptr;
 }
 
+// Values no traffic can produce, listed rather than left among the numbers:
+// a queue past the lane's storage (the model caps it there, so one means a
+// storage the estimates did not know), a negative or non-finite queue or
+// delay, and a delay per vehicle past 15 minutes.
+void ImplausibleValues(std::ostream& o, const ValidationResult& r,
+                       const Intersection& x) {
+  struct Finding {
+    const JoinedLaneCycle* j;
+    std::string what;
+  };
+  std::vector<Finding> found;
+  for (const JoinedLaneCycle& j : r.lane_cycles) {
+    const auto li = x.LaneIndex(j.lane);
+    const double storage = li ? x.lanes[*li].storage_m : INFINITY;
+    if (!std::isfinite(j.queue_m) || !std::isfinite(j.delay))
+      found.push_back({&j, "a non-finite estimate"});
+    else if (j.queue_m < 0 || j.delay < 0)
+      found.push_back({&j, "a negative queue or delay"});
+    else if (j.queue_m > storage + 1.0)
+      found.push_back({&j, "max queue " + F(j.queue_m) +
+                               " m past the lane's storage " + F(storage) +
+                               " m"});
+    else if (j.cycle_flow_veh >= 1 && j.delay / j.cycle_flow_veh > 900)
+      found.push_back({&j, "delay " + F(j.delay / j.cycle_flow_veh) +
+                               " s per vehicle"});
+  }
+  o << "<li>Implausible values: ";
+  if (found.empty()) {
+    o << "none (no queue past its lane's storage, no negative or "
+         "non-finite estimate, no delay past 15 min per vehicle).</li>";
+    return;
+  }
+  o << "<b>" << found.size() << " lane-cycles</b>";
+  for (size_t k = 0; k < found.size() && k < 10; ++k)
+    o << (k ? "; " : ": ") << HtmlEscape(found[k].j->lane) << " at "
+      << ClockTime(found[k].j->start_s) << ", " << found[k].what;
+  o << (found.size() > 10 ? "; &hellip;" : "") << ".</li>";
+}
+
 // What to trust on this day, from the overall rows: accuracy against the
 // naive estimator and the 90% intervals against their nominal coverage.
-void VerdictSection(std::ostream& o, const ValidationResult& r) {
+void VerdictSection(std::ostream& o, const ValidationResult& r,
+                    const Intersection& x) {
   o << "<section id=\"verdict\"><h2>Verdict</h2><ul>";
   if (!r.has_truth)
     o << "<li>No truth given (field data): accuracy and interval coverage "
@@ -139,7 +179,9 @@ void VerdictSection(std::ostream& o, const ValidationResult& r) {
   }
   o << "<li>Convergence: R-hat flagged on " << F(100 * r.share_rhat_flagged)
     << "% of lane-cycles, low ESS on " << F(100 * r.share_ess_flagged)
-    << "%.</li></ul></section>";
+    << "%.</li>";
+  ImplausibleValues(o, r, x);
+  o << "</ul></section>";
 }
 
 // Coverage at 50/80/90/95% and the PIT histogram per quantity and regime.
@@ -186,7 +228,8 @@ const std::pair<const char*, const char*> kRegimeColors[] = {
     {"oversaturated", "#c0392b"},
     {"lane_end", "#7b3fa0"}};
 
-void LaneSection(std::ostream& o, const ValidationResult& r) {
+void LaneSection(std::ostream& o, const ValidationResult& r,
+                 const Intersection& x) {
   std::map<std::string, std::vector<const JoinedLaneCycle*>> by_lane;
   for (const JoinedLaneCycle& j : r.lane_cycles) by_lane[j.lane].push_back(&j);
   o << "<section id=\"lanes\"><h2>Per lane over the day</h2><p "
@@ -215,7 +258,19 @@ void LaneSection(std::ostream& o, const ValidationResult& r) {
     pq.Band(t, qlo, qhi, "#3b6fb6", "90% interval");
     pq.Line(t, q, "#3b6fb6", "estimate (mean)", 1.0);
     if (r.has_truth) pq.Line(t, qt, "#d24b2a", "truth", 1.0);
-    pq.HLine(150, "#777", "camera range");
+    const auto li = x.LaneIndex(lane);
+    pq.HLine(li ? x.lanes[*li].detection_range_m : 150, "#777",
+             "camera range");
+    if (li && std::isfinite(x.lanes[*li].storage_m))
+      pq.HLine(x.lanes[*li].storage_m, "#7b3fa0", "storage (spillback above)");
+    // Cycles whose queue reached the storage: lower bounds, marked.
+    std::vector<double> st, sq_m;
+    for (const JoinedLaneCycle* j : rows)
+      if (j->flags.find("at_storage") != std::string::npos) {
+        st.push_back(j->start_s / 3600.0);
+        sq_m.push_back(j->queue_m);
+      }
+    if (!st.empty()) pq.Points(st, sq_m, "#7b3fa0", "at storage (lower bound)", 2.5);
     o << pq.Render();
     SvgPlot pd("Delay, " + lane, "time of day", "veh s per cycle");
     pd.ClockHours();
@@ -409,7 +464,7 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
                                      "calibration</a>")
     << ". Printed, the report keeps its summary (verdicts, intervals, "
        "metrics, calibration) and leaves out the plots.</nav>";
-  VerdictSection(o, r);
+  VerdictSection(o, r, x);
   o << "<section id=\"lane_verdicts\"><h2>Can I use each lane?</h2><p "
        "class=note>good: nothing found against the lane's estimates; "
        "caution: read them with the reasons given; do-not-use: they do not "
@@ -422,7 +477,7 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
     CalibrationSection(o, r);
     MetricsSection(o, r);
   }
-  LaneSection(o, r);
+  LaneSection(o, r, x);
   CycleSection(o, r, x, truth_dir, opt);
   FlaggedSection(o, r, opt.max_flagged_rows);
   for (const std::string& section : opt.extra_sections) o << section;

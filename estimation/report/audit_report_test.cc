@@ -1,0 +1,74 @@
+#include "estimation/report/audit_report.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "estimation/io/test_files.h"
+#include "tests/svg_legend_check.h"
+
+namespace d2tsc {
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A field-data report (no truth) over two lane-cycles of one lane with a
+// 100 m storage, one of them with a queue past it.
+TEST(AuditReportTest, ListsImplausibleValuesAndDrawsTheStorage) {
+  const std::string dir = testing::ScratchDir() + "/audit_report";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/counts.csv") << "time_s,lane,count_veh\n"
+                                     << "27000,N_T1,3\n";
+  Intersection x;
+  Lane lane;
+  lane.id = "N_T1";
+  lane.signalized = true;
+  lane.detection_range_m = 150;
+  lane.storage_m = 100;
+  x.lanes.push_back(lane);
+  ValidationResult r;
+  r.has_truth = false;
+  for (double q : {40.0, 180.0}) {
+    JoinedLaneCycle j;
+    j.lane = "N_T1";
+    j.start_s = q > 100 ? 27000 : 26880;
+    j.red_s = 60;
+    j.green_s = 60;
+    j.cycle_flow_veh = 10;
+    j.queue_m = j.queue_q05 = j.queue_q95 = q;
+    j.delay = j.delay_q05 = j.delay_q95 = 10 * q;
+    j.flags = q > 100 ? "at_storage" : "";
+    j.regime = "undersaturated";
+    r.lane_cycles.push_back(j);
+  }
+  AuditReportOptions o;
+  o.intersection = x;
+  o.worst_cycles = 0;
+  WriteAuditReport(dir + "/report.html", r, dir, o);
+  const std::string html = Slurp(dir + "/report.html");
+  EXPECT_NE(html.find("Implausible values: <b>1 lane-cycles</b>: N_T1 at "
+                      "07:30, max queue 180.0 m past the lane's storage "
+                      "100.0 m"),
+            std::string::npos)
+      << html.substr(0, 3000);
+  EXPECT_NE(html.find("storage (spillback above)"), std::string::npos);
+  EXPECT_NE(html.find("at storage (lower bound)"), std::string::npos);
+  int plots = 0, legends = 0;
+  EXPECT_EQ(testing::LegendOffTheData(html, &plots, &legends), "");
+  EXPECT_EQ(plots, 2);  // queue and delay over the day, no truth scatters
+  // Without a queue past storage the line says none was found.
+  r.lane_cycles.pop_back();
+  WriteAuditReport(dir + "/report2.html", r, dir, o);
+  EXPECT_NE(Slurp(dir + "/report2.html").find("Implausible values: none"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace d2tsc
