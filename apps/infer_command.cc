@@ -51,6 +51,14 @@ int InferCommand(const std::vector<std::string>& args) {
                [&](int done, int total) { bar.Update(done, total); });
   bar.Finish();
   std::cerr << s.read.ToString();
+  if (!in.fd.empty() &&
+      settings.options.model == QueueModelKind::kNewell)
+    std::cerr << "d2tsc infer: warning: --fd " << in.fd
+              << " holds d2tsc calibrate's FD, fitted under the paper's "
+                 "model; on held-out SUMO days it made the default (newell) "
+                 "model's 5-min delays worse (MAPE 3.5% -> 21.9%, "
+                 "experiments/fd_calibration.sh, ACCURACY.md): use it with "
+                 "--model paper\n";
   // infer holds its whole input; a long export is better cut into days.
   constexpr double kDay = 86400.0;
   if (s.span_s > 2 * kDay)

@@ -316,7 +316,10 @@ std::string FdCalibrationSection(const std::vector<LaneFdCalibration>& lanes,
     << kinds[FdRecommendation::kEither] << ", <b>do not use it on "
     << kinds[FdRecommendation::kDoNotUse] << "</b> (worse on held-out days), "
     << "keep the defaults on " << kinds[FdRecommendation::kKeepDefaults]
-    << ". Only an <i>identified</i> parameter is a "
+    << ". The calibration fits the FD of the paper's model (infer --model "
+       "paper); with the default Newell model a calibrated FD made held-out "
+       "SUMO days' 5-min delays worse (MAPE 3.5% &rarr; 21.9%, "
+       "ACCURACY.md), so use fd_lanes.json with --model paper. Only an <i>identified</i> parameter is a "
        "calibration: one that ran into a search bound, did not lower the "
        "misfit, or whose interval spans most of the search range keeps its "
        "prior, with the fitted value shown for the record.</p>"
