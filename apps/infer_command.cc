@@ -51,8 +51,7 @@ int InferCommand(const std::vector<std::string>& args) {
                [&](int done, int total) { bar.Update(done, total); });
   bar.Finish();
   std::cerr << s.read.ToString();
-  if (!in.fd.empty() &&
-      settings.options.model == QueueModelKind::kNewell)
+  if (!in.fd.empty() && settings.options.model == QueueModelKind::kNewell)
     std::cerr << "d2tsc infer: warning: --fd " << in.fd
               << " holds d2tsc calibrate's FD, fitted under the paper's "
                  "model; on held-out SUMO days it made the default (newell) "

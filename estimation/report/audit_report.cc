@@ -117,8 +117,8 @@ void ImplausibleValues(std::ostream& o, const ValidationResult& r,
                                " m past the lane's storage " + F(storage) +
                                " m"});
     else if (j.cycle_flow_veh >= 1 && j.delay / j.cycle_flow_veh > 900)
-      found.push_back({&j, "delay " + F(j.delay / j.cycle_flow_veh) +
-                               " s per vehicle"});
+      found.push_back(
+          {&j, "delay " + F(j.delay / j.cycle_flow_veh) + " s per vehicle"});
   }
   o << "<li>Implausible values: ";
   if (found.empty()) {
@@ -259,8 +259,7 @@ void LaneSection(std::ostream& o, const ValidationResult& r,
     pq.Line(t, q, "#3b6fb6", "estimate (mean)", 1.0);
     if (r.has_truth) pq.Line(t, qt, "#d24b2a", "truth", 1.0);
     const auto li = x.LaneIndex(lane);
-    pq.HLine(li ? x.lanes[*li].detection_range_m : 150, "#777",
-             "camera range");
+    pq.HLine(li ? x.lanes[*li].detection_range_m : 150, "#777", "camera range");
     if (li && std::isfinite(x.lanes[*li].storage_m))
       pq.HLine(x.lanes[*li].storage_m, "#7b3fa0", "storage (spillback above)");
     // Cycles whose queue reached the storage: lower bounds, marked.
@@ -270,7 +269,8 @@ void LaneSection(std::ostream& o, const ValidationResult& r,
         st.push_back(j->start_s / 3600.0);
         sq_m.push_back(j->queue_m);
       }
-    if (!st.empty()) pq.Points(st, sq_m, "#7b3fa0", "at storage (lower bound)", 2.5);
+    if (!st.empty())
+      pq.Points(st, sq_m, "#7b3fa0", "at storage (lower bound)", 2.5);
     o << pq.Render();
     SvgPlot pd("Delay, " + lane, "time of day", "veh s per cycle");
     pd.ClockHours();
@@ -456,12 +456,12 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
     << (opt.performance_csv.empty()
             ? ""
             : "<a href=\"#engineering\">engineering measures</a>, ")
+    << (opt.extra_sections.empty()
+            ? ""
+            : "<a href=\"#fd_calibration\">FD calibration</a>, ")
     << "<a href=\"#lanes\">lanes</a>, "
        "<a href=\"#cycles\">lane-cycles</a>, <a "
        "href=\"#flagged\">flagged</a>"
-    << (opt.extra_sections.empty() ? ""
-                                   : ", <a href=\"#fd_calibration\">FD "
-                                     "calibration</a>")
     << ". Printed, the report keeps its summary (verdicts, intervals, "
        "metrics, calibration) and leaves out the plots.</nav>";
   VerdictSection(o, r, x);
@@ -472,15 +472,17 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
        "intervals that miss the truth).</p>"
     << LaneVerdictHtml(JudgeLanes(x, r, r.has_truth, LaneVerdictOptions{}))
     << "</section>";
-  if (!opt.performance_csv.empty()) o << EngineeringSection(opt.performance_csv);
+  if (!opt.performance_csv.empty())
+    o << EngineeringSection(opt.performance_csv);
   if (r.has_truth) {
     CalibrationSection(o, r);
     MetricsSection(o, r);
   }
+  // The summary sections (the FD calibration's) before the detail.
+  for (const std::string& section : opt.extra_sections) o << section;
   LaneSection(o, r, x);
   CycleSection(o, r, x, truth_dir, opt);
   FlaggedSection(o, r, opt.max_flagged_rows);
-  for (const std::string& section : opt.extra_sections) o << section;
   OutputFile file(path);
   std::ostream& out = file.stream();
   out << HtmlReportPage("D2TSC audit report", o.str());

@@ -31,8 +31,9 @@ struct AuditReportOptions {
   // The estimates' performance.csv, for the engineering section (empty:
   // none).
   std::string performance_csv;
-  // Further sections appended after the built-in ones, each a complete
-  // <section id="..."> element (for example the FD calibration's).
+  // Further summary sections, placed after the metrics and before the
+  // per-lane detail, each a complete <section id="..."> element (for
+  // example the FD calibration's).
   std::vector<std::string> extra_sections;
   void Validate() const;
 };

@@ -14,8 +14,8 @@ namespace {
 
 struct Row {
   std::string level, group, period, start_clock, end_clock, los;
-  double start_s = 0, vehicles = 0, delay_veh_h = 0, control_delay = 0,
-         v_c = 0, queue_p50 = 0, queue_p95 = 0, spillback = 0;
+  double start_s = 0, vehicles = 0, delay_veh_h = 0, control_delay = 0, v_c = 0,
+         queue_p50 = 0, queue_p95 = 0, spillback = 0;
 };
 
 std::string F(double v, int digits) {
@@ -37,11 +37,10 @@ void Table(std::ostream& o, const std::vector<const Row*>& rows,
     o << "<tr><td class=l>"
       << (clock ? r->start_clock + "&ndash;" + r->end_clock
                 : HtmlEscape(r->level + " " + r->group))
-      << "</td><td>" << F(r->vehicles, 0) << "</td><td>"
-      << F(r->delay_veh_h, 1) << "</td><td>" << F(r->control_delay, 1)
-      << "</td><td>" << HtmlEscape(r->los) << "</td><td>" << F(r->v_c, 2)
-      << "</td><td>" << F(r->queue_p50, 0) << "</td><td>"
-      << F(r->queue_p95, 0) << "</td><td>"
+      << "</td><td>" << F(r->vehicles, 0) << "</td><td>" << F(r->delay_veh_h, 1)
+      << "</td><td>" << F(r->control_delay, 1) << "</td><td>"
+      << HtmlEscape(r->los) << "</td><td>" << F(r->v_c, 2) << "</td><td>"
+      << F(r->queue_p50, 0) << "</td><td>" << F(r->queue_p95, 0) << "</td><td>"
       << (std::isfinite(r->spillback) ? F(100 * r->spillback, 1) + "%"
                                       : "&ndash;")
       << "</td></tr>";
@@ -52,11 +51,20 @@ void Table(std::ostream& o, const std::vector<const Row*>& rows,
 
 std::string EngineeringSection(const std::string& path) {
   CsvReader csv(path);
-  const char* names[] = {"level",      "group",          "period",
-                         "start_s",    "start_clock",    "end_clock",
-                         "vehicles",   "delay_veh_h",    "control_delay_s_veh",
-                         "los",        "v_c",            "queue_p50_m",
-                         "queue_p95_m", "spillback_share"};
+  const char* names[] = {"level",
+                         "group",
+                         "period",
+                         "start_s",
+                         "start_clock",
+                         "end_clock",
+                         "vehicles",
+                         "delay_veh_h",
+                         "control_delay_s_veh",
+                         "los",
+                         "v_c",
+                         "queue_p50_m",
+                         "queue_p95_m",
+                         "spillback_share"};
   int col[14];
   for (int i = 0; i < 14; ++i) col[i] = csv.ColumnIndex(names[i]);
   std::vector<Row> rows;
@@ -111,8 +119,8 @@ std::string EngineeringSection(const std::string& path) {
   Table(o, day, "group", false);
   SvgPlot plot("Control delay by hour", "time of day", "s/veh", 620, 280);
   plot.ClockHours();
-  const char* colors[] = {"#222222", "#3b6fb6", "#d24b2a", "#2a9d4b",
-                          "#7b3fa0", "#e08a00"};
+  const char* colors[] = {"#222222", "#3b6fb6", "#d24b2a",
+                          "#2a9d4b", "#7b3fa0", "#e08a00"};
   int k = 0;
   for (const auto& [group, series] : hourly)
     plot.Line(series.first, series.second, colors[k++ % 6], group,

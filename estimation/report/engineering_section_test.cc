@@ -31,7 +31,8 @@ TEST(EngineeringSectionTest, DayTablesIntersectionFirstAndHoursInClockTime) {
   const std::string html = EngineeringSection(path);
   EXPECT_NE(html.find("<section id=\"engineering\">"), std::string::npos);
   // The intersection's day row comes before the lane's.
-  const size_t all = html.find("intersection all"), lane = html.find("lane N_T1");
+  const size_t all = html.find("intersection all"),
+               lane = html.find("lane N_T1");
   ASSERT_NE(all, std::string::npos);
   ASSERT_NE(lane, std::string::npos);
   EXPECT_LT(all, lane);
