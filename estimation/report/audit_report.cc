@@ -450,12 +450,12 @@ void WriteAuditReport(const std::string& path, const ValidationResult& r,
                     : "; field data, no truth: " + HtmlEscape(truth_dir))
     << ".</p><nav class=note>Sections: <a href=\"#verdict\">verdict</a>, <a "
        "href=\"#lane_verdicts\">lanes to use</a>, "
-    << (r.has_truth ? "<a href=\"#calibration\">intervals</a>, <a "
-                      "href=\"#metrics\">metrics</a>, "
-                    : "")
     << (opt.performance_csv.empty()
             ? ""
             : "<a href=\"#engineering\">engineering measures</a>, ")
+    << (r.has_truth ? "<a href=\"#calibration\">intervals</a>, <a "
+                      "href=\"#metrics\">metrics</a>, "
+                    : "")
     << (opt.extra_sections.empty()
             ? ""
             : "<a href=\"#fd_calibration\">FD calibration</a>, ")
