@@ -71,15 +71,6 @@ std::string Num(double v) {
   return s.str();
 }
 
-std::string F(double v, int digits) {
-  if (!std::isfinite(v)) return "&ndash;";
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 void WriteFdCalibrationCsv(const std::string& path, const std::string& header,
@@ -229,7 +220,7 @@ const FdParameterEstimate& Parameter(const LaneFdCalibration& r, int p) {
 }
 
 // "1.2%" of a relative move.
-std::string Percent(double v) { return F(100 * v, 2) + "%"; }
+std::string Percent(double v) { return HtmlNumber(100 * v, 2) + "%"; }
 
 }  // namespace
 
@@ -252,7 +243,7 @@ FdRecommendation RecommendFd(const LaneFdCalibration& r) {
       const FdParameterEstimate& e = Parameter(r, p);
       if (e.status == FdParameterStatus::kAtBound)
         o << "The " << ParameterName(p) << " ran into its search bound ("
-          << F(e.fitted, 2)
+          << HtmlNumber(e.fitted, 2)
           << "): check the lane's detection range and speed limit before "
              "widening the bound. ";
       else if (e.status == FdParameterStatus::kNotIdentifiable)
@@ -274,8 +265,8 @@ FdRecommendation RecommendFd(const LaneFdCalibration& r) {
   if (FdWorseOnHoldout(r)) {
     o << "Do not use: on the held-out days the calibrated FD fits the counts "
          "worse than the defaults ("
-      << F(r.holdout_count_rmse_prior, 3) << " &rarr; "
-      << F(r.holdout_count_rmse, 3)
+      << HtmlNumber(r.holdout_count_rmse_prior, 3) << " &rarr; "
+      << HtmlNumber(r.holdout_count_rmse, 3)
       << " veh RMSE); fd_lanes.json leaves the lane out.";
     return {FdRecommendation::kDoNotUse, o.str()};
   }
@@ -288,16 +279,16 @@ FdRecommendation RecommendFd(const LaneFdCalibration& r) {
       r.holdout_count_rmse >= (1 - kSame) * r.holdout_count_rmse_prior) {
     o << "Either: on the held-out days the calibrated " << names
       << " fit the counts as well as the defaults ("
-      << F(r.holdout_count_rmse_prior, 3) << " &rarr; "
-      << F(r.holdout_count_rmse, 3) << " veh RMSE).";
+      << HtmlNumber(r.holdout_count_rmse_prior, 3) << " &rarr; "
+      << HtmlNumber(r.holdout_count_rmse, 3) << " veh RMSE).";
     return {FdRecommendation::kEither, o.str()};
   }
   o << "Use the calibrated " << names << " (fd_lanes.json): count RMSE "
-    << F(r.count_rmse_prior, 3) << " &rarr; " << F(r.count_rmse, 3)
-    << " veh on these days";
+    << HtmlNumber(r.count_rmse_prior, 3) << " &rarr; "
+    << HtmlNumber(r.count_rmse, 3) << " veh on these days";
   if (holdout)
-    o << ", " << F(r.holdout_count_rmse_prior, 3) << " &rarr; "
-      << F(r.holdout_count_rmse, 3) << " veh on the held-out days.";
+    o << ", " << HtmlNumber(r.holdout_count_rmse_prior, 3) << " &rarr; "
+      << HtmlNumber(r.holdout_count_rmse, 3) << " veh on the held-out days.";
   else
     o << "; check it on a held-out day (--holdout) before relying on it.";
   if (!r.converged && r.rounds > 0)
@@ -341,28 +332,30 @@ std::string FdCalibrationSection(const std::vector<LaneFdCalibration>& lanes,
   auto param = [](const FdParameterEstimate& e, int digits) {
     std::string s;
     if (e.calibrated) {
-      s = "<b>" + F(e.value, digits) + "</b>";
+      s = "<b>" + HtmlNumber(e.value, digits) + "</b>";
       if (std::isfinite(e.lo90))
-        s += " [" + F(e.lo90, digits) + ", " + F(e.hi90, digits) + "]";
+        s += " [" + HtmlNumber(e.lo90, digits) + ", " +
+             HtmlNumber(e.hi90, digits) + "]";
     } else {
-      s = F(e.value, digits) + " <i>" + FdParameterStatusName(e.status) +
-          "</i>";
-      if (std::isfinite(e.fitted)) s += " (fit " + F(e.fitted, digits) + ")";
+      s = HtmlNumber(e.value, digits) + " <i>" +
+          FdParameterStatusName(e.status) + "</i>";
+      if (std::isfinite(e.fitted))
+        s += " (fit " + HtmlNumber(e.fitted, digits) + ")";
     }
-    return s + " <span class=note>" + F(e.prior, digits) + "</span>";
+    return s + " <span class=note>" + HtmlNumber(e.prior, digits) + "</span>";
   };
   for (const LaneFdCalibration& r : lanes) {
     o << "<tr><td class=l>" << HtmlEscape(r.lane) << "</td><td>" << r.cycles
       << "</td><td>" << r.cap_cycles << "</td><td>" << param(r.jam_spacing_m, 2)
       << "</td><td>" << param(r.starting_wave_time_s, 1) << "</td><td>"
       << param(r.free_speed_m_s, 1) << "</td><td>"
-      << F(3600 * r.prior_capacity_veh_s, 0) << " &rarr; "
-      << F(3600 * r.capacity_veh_s, 0) << "</td><td>"
-      << F(r.count_rmse_prior, 3) << " &rarr; " << F(r.count_rmse, 3)
-      << "</td><td>";
+      << HtmlNumber(3600 * r.prior_capacity_veh_s, 0) << " &rarr; "
+      << HtmlNumber(3600 * r.capacity_veh_s, 0) << "</td><td>"
+      << HtmlNumber(r.count_rmse_prior, 3) << " &rarr; "
+      << HtmlNumber(r.count_rmse, 3) << "</td><td>";
     if (r.holdout_cycles > 0)
-      o << F(r.holdout_count_rmse_prior, 3) << " &rarr; "
-        << F(r.holdout_count_rmse, 3);
+      o << HtmlNumber(r.holdout_count_rmse_prior, 3) << " &rarr; "
+        << HtmlNumber(r.holdout_count_rmse, 3);
     else
       o << "&ndash;";
     o << "</td><td class=l>" << HtmlEscape(FdConvergenceText(r))

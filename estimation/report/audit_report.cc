@@ -41,21 +41,13 @@ const char kStyle[] =
     "@media print{body{margin:0}#lanes,#cycles,#flagged,nav{display:none}"
     "section{break-inside:avoid-page}table{font-size:10px}}";
 
-std::string F(double v, int digits = 1) {
-  if (!std::isfinite(v)) return "&ndash;";
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
-
 void MetricsSection(std::ostream& o, const ValidationResult& r) {
   o << "<section id=\"metrics\"><h2>Validation metrics</h2><p "
        "class=\"note\">Lane-cycles fitted "
     << r.estimates_fitted << " (without a truth row: " << r.estimates_unmatched
-    << "); flagged R-hat &gt; threshold " << F(100 * r.share_rhat_flagged)
-    << "%, low ESS " << F(100 * r.share_ess_flagged)
+    << "); flagged R-hat &gt; threshold "
+    << HtmlNumber(100 * r.share_rhat_flagged) << "%, low ESS "
+    << HtmlNumber(100 * r.share_ess_flagged)
     << "%. Regimes from the truth: oversaturated = the queue never cleared "
        "during the green; "
        "beyond_range = true max queue beyond the camera range. Naive = max "
@@ -71,9 +63,11 @@ void MetricsSection(std::ostream& o, const ValidationResult& r) {
     o << "<tr><td class=l>" << m.scope << "</td><td class=l>"
       << HtmlEscape(m.group) << "</td><td class=l>" << m.quantity
       << "</td><td class=l>" << m.estimator << "</td><td>" << m.m.n
-      << "</td><td>" << F(m.m.mae) << "</td><td>" << F(m.m.bias) << "</td><td>"
-      << F(m.m.r2, 3) << "</td><td>" << F(100 * m.m.mape) << "%</td><td>"
-      << F(m.m.cover50, 3) << "</td><td>" << F(m.m.cover90, 3) << "</td></tr>";
+      << "</td><td>" << HtmlNumber(m.m.mae) << "</td><td>"
+      << HtmlNumber(m.m.bias) << "</td><td>" << HtmlNumber(m.m.r2, 3)
+      << "</td><td>" << HtmlNumber(100 * m.m.mape) << "%</td><td>"
+      << HtmlNumber(m.m.cover50, 3) << "</td><td>" << HtmlNumber(m.m.cover90, 3)
+      << "</td></tr>";
   o << "</table></section>";
 }
 
@@ -113,12 +107,12 @@ void ImplausibleValues(std::ostream& o, const ValidationResult& r,
     else if (j.queue_m < 0 || j.delay < 0)
       found.push_back({&j, "a negative queue or delay"});
     else if (j.queue_m > storage + 1.0)
-      found.push_back({&j, "max queue " + F(j.queue_m) +
-                               " m past the lane's storage " + F(storage) +
-                               " m"});
+      found.push_back({&j, "max queue " + HtmlNumber(j.queue_m) +
+                               " m past the lane's storage " +
+                               HtmlNumber(storage) + " m"});
     else if (j.cycle_flow_veh >= 1 && j.delay / j.cycle_flow_veh > 900)
-      found.push_back(
-          {&j, "delay " + F(j.delay / j.cycle_flow_veh) + " s per vehicle"});
+      found.push_back({&j, "delay " + HtmlNumber(j.delay / j.cycle_flow_veh) +
+                               " s per vehicle"});
   }
   o << "<li>Implausible values: ";
   if (found.empty()) {
@@ -150,16 +144,17 @@ void VerdictSection(std::ostream& o, const ValidationResult& r,
     const MetricRow* m = FindRow(r, "overall", "all", names[i], "model");
     const MetricRow* n = FindRow(r, "overall", "all", names[i], "naive");
     if (!m || m->m.n == 0) continue;
-    o << "<li><b>" << titles[i] << "</b>: MAPE " << F(100 * m->m.mape)
-      << "% against the naive estimator's " << F(100 * (n ? n->m.mape : NAN))
-      << "% &mdash; "
+    o << "<li><b>" << titles[i] << "</b>: MAPE " << HtmlNumber(100 * m->m.mape)
+      << "% against the naive estimator's "
+      << HtmlNumber(100 * (n ? n->m.mape : NAN)) << "% &mdash; "
       << (n && m->m.mape < n->m.mape ? "beats it" : "<b>does not beat it</b>")
       << ". ";
     const double c90 = m->m.cover90;
     if (std::isnan(c90))
       o << "No intervals.";
     else
-      o << "90% intervals cover " << F(100 * c90) << "% of the truths: "
+      o << "90% intervals cover " << HtmlNumber(100 * c90)
+        << "% of the truths: "
         << (c90 >= 0.85 && c90 <= 0.95 ? "calibrated"
             : c90 < 0.85               ? "<b>too narrow</b>, do not rely on "
                                          "them"
@@ -174,12 +169,13 @@ void VerdictSection(std::ostream& o, const ValidationResult& r,
     const MetricRow* n = FindRow(r, "regime", regime, "max_queue_m", "naive");
     if (m && n && m->m.n > 0 && !(m->m.mape < n->m.mape))
       o << "<li>Max queue, " << regime << " (" << m->m.n
-        << " lane-cycles): the model's MAPE " << F(100 * m->m.mape)
-        << "% does not beat the naive " << F(100 * n->m.mape) << "%.</li>";
+        << " lane-cycles): the model's MAPE " << HtmlNumber(100 * m->m.mape)
+        << "% does not beat the naive " << HtmlNumber(100 * n->m.mape)
+        << "%.</li>";
   }
-  o << "<li>Convergence: R-hat flagged on " << F(100 * r.share_rhat_flagged)
-    << "% of lane-cycles, low ESS on " << F(100 * r.share_ess_flagged)
-    << "%.</li>";
+  o << "<li>Convergence: R-hat flagged on "
+    << HtmlNumber(100 * r.share_rhat_flagged) << "% of lane-cycles, low ESS on "
+    << HtmlNumber(100 * r.share_ess_flagged) << "%.</li>";
   ImplausibleValues(o, r, x);
   o << "</ul></section>";
 }
@@ -201,18 +197,19 @@ void CalibrationSection(std::ostream& o, const ValidationResult& r) {
       continue;
     o << "<tr><td class=l>" << m.quantity << "</td><td class=l>"
       << HtmlEscape(m.group) << "</td><td>" << m.m.n << "</td><td>"
-      << F(m.m.cover50, 2) << "</td><td>" << F(m.m.cover80, 2) << "</td><td>"
-      << F(m.m.cover90, 2) << "</td><td>" << F(m.m.cover95, 2) << "</td><td>"
-      << F(m.m.posterior_cover50, 2) << "</td><td>"
-      << F(m.m.posterior_cover90, 2) << "</td><td>";
+      << HtmlNumber(m.m.cover50, 2) << "</td><td>" << HtmlNumber(m.m.cover80, 2)
+      << "</td><td>" << HtmlNumber(m.m.cover90, 2) << "</td><td>"
+      << HtmlNumber(m.m.cover95, 2) << "</td><td>"
+      << HtmlNumber(m.m.posterior_cover50, 2) << "</td><td>"
+      << HtmlNumber(m.m.posterior_cover90, 2) << "</td><td>";
     if (!m.m.pit.empty()) {
       // Ten bars, 0.1 (calibrated) at a third of the height.
       o << "<svg width=\"80\" height=\"24\">";
       for (int i = 0; i < 10; ++i) {
         const double h = std::min(24.0, 80.0 * m.m.pit[i]);
-        o << "<rect x=\"" << 8 * i << "\" y=\"" << F(24 - h)
+        o << "<rect x=\"" << 8 * i << "\" y=\"" << HtmlNumber(24 - h)
           << "\" width=\"7\" "
-          << "height=\"" << F(h) << "\" fill=\"#4a7\"/>";
+          << "height=\"" << HtmlNumber(h) << "\" fill=\"#4a7\"/>";
       }
       o << "<line x1=\"0\" x2=\"80\" y1=\"16\" y2=\"16\" stroke=\"#999\" "
            "stroke-dasharray=\"2\"/></svg>";
@@ -398,8 +395,9 @@ void CycleSection(std::ostream& o, const ValidationResult& r,
     p.Points(c.t_s, c.count_veh, "#222", "counts", 2.5);
     p.HLine(lane.capacity_veh(), "#777", "N_cap");
     o << "<figure>" << p.Render() << "<figcaption class=note>queue "
-      << F(j->queue_m) << " m (truth " << F(j->true_queue_m) << "), delay "
-      << F(j->delay) << " veh s (truth " << F(j->true_delay_veh_s)
+      << HtmlNumber(j->queue_m) << " m (truth " << HtmlNumber(j->true_queue_m)
+      << "), delay " << HtmlNumber(j->delay) << " veh s (truth "
+      << HtmlNumber(j->true_delay_veh_s)
       << "); flags: " << (j->flags.empty() ? "none" : HtmlEscape(j->flags))
       << "</figcaption></figure>";
   }
@@ -428,9 +426,10 @@ void FlaggedSection(std::ostream& o, const ValidationResult& r, int max_rows) {
     o << "<tr><td class=l>" << HtmlEscape(j.lane) << "</td><td>"
       << ClockTime(j.start_s) << "</td><td>" << FormatNumber(j.start_s)
       << "</td><td class=l>" << j.regime << "</td><td class=l>"
-      << HtmlEscape(j.flags) << "</td><td>" << F(j.queue_m) << "</td><td>"
-      << F(j.true_queue_m) << "</td><td>" << F(j.delay) << "</td><td>"
-      << F(j.true_delay_veh_s) << "</td></tr>";
+      << HtmlEscape(j.flags) << "</td><td>" << HtmlNumber(j.queue_m)
+      << "</td><td>" << HtmlNumber(j.true_queue_m) << "</td><td>"
+      << HtmlNumber(j.delay) << "</td><td>" << HtmlNumber(j.true_delay_veh_s)
+      << "</td></tr>";
   }
   o << "</table></section>";
 }

@@ -12,13 +12,6 @@
 namespace d2tsc {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // A field-data report (no truth) over two lane-cycles of one lane with a
 // 100 m storage, one of them with a queue past it.
 TEST(AuditReportTest, ListsImplausibleValuesAndDrawsTheStorage) {
@@ -52,7 +45,7 @@ TEST(AuditReportTest, ListsImplausibleValuesAndDrawsTheStorage) {
   o.intersection = x;
   o.worst_cycles = 0;
   WriteAuditReport(dir + "/report.html", r, dir, o);
-  const std::string html = Slurp(dir + "/report.html");
+  const std::string html = testing::ReadFileText(dir + "/report.html");
   EXPECT_NE(html.find("Implausible values: <b>1 lane-cycles</b>: N_T1 at "
                       "07:30, max queue 180.0 m past the lane's storage "
                       "100.0 m"),
@@ -66,7 +59,8 @@ TEST(AuditReportTest, ListsImplausibleValuesAndDrawsTheStorage) {
   // Without a queue past storage the line says none was found.
   r.lane_cycles.pop_back();
   WriteAuditReport(dir + "/report2.html", r, dir, o);
-  EXPECT_NE(Slurp(dir + "/report2.html").find("Implausible values: none"),
+  EXPECT_NE(testing::ReadFileText(dir + "/report2.html")
+                .find("Implausible values: none"),
             std::string::npos);
 }
 

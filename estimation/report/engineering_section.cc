@@ -18,15 +18,6 @@ struct Row {
          queue_p50 = 0, queue_p95 = 0, spillback = 0;
 };
 
-std::string F(double v, int digits) {
-  if (!std::isfinite(v)) return "&ndash;";
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
-
 void Table(std::ostream& o, const std::vector<const Row*>& rows,
            const char* first_column, bool clock) {
   o << "<table><tr><th>" << first_column
@@ -37,11 +28,13 @@ void Table(std::ostream& o, const std::vector<const Row*>& rows,
     o << "<tr><td class=l>"
       << (clock ? r->start_clock + "&ndash;" + r->end_clock
                 : HtmlEscape(r->level + " " + r->group))
-      << "</td><td>" << F(r->vehicles, 0) << "</td><td>" << F(r->delay_veh_h, 1)
-      << "</td><td>" << F(r->control_delay, 1) << "</td><td>"
-      << HtmlEscape(r->los) << "</td><td>" << F(r->v_c, 2) << "</td><td>"
-      << F(r->queue_p50, 0) << "</td><td>" << F(r->queue_p95, 0) << "</td><td>"
-      << (std::isfinite(r->spillback) ? F(100 * r->spillback, 1) + "%"
+      << "</td><td>" << HtmlNumber(r->vehicles, 0) << "</td><td>"
+      << HtmlNumber(r->delay_veh_h, 1) << "</td><td>"
+      << HtmlNumber(r->control_delay, 1) << "</td><td>" << HtmlEscape(r->los)
+      << "</td><td>" << HtmlNumber(r->v_c, 2) << "</td><td>"
+      << HtmlNumber(r->queue_p50, 0) << "</td><td>"
+      << HtmlNumber(r->queue_p95, 0) << "</td><td>"
+      << (std::isfinite(r->spillback) ? HtmlNumber(100 * r->spillback, 1) + "%"
                                       : "&ndash;")
       << "</td></tr>";
   o << "</table>";

@@ -30,6 +30,15 @@ std::string HtmlEscape(const std::string& t) {
   return out;
 }
 
+std::string HtmlNumber(double v, int digits) {
+  if (!std::isfinite(v)) return "&ndash;";
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
 SvgPlot::SvgPlot(std::string title, std::string x_label, std::string y_label,
                  int width, int height)
     : title_(std::move(title)),

@@ -59,6 +59,9 @@ class SvgPlot {
 
 // Escapes &, <, > and quotes for HTML text and attributes.
 std::string HtmlEscape(const std::string& text);
+// v with `digits` fixed decimals for an HTML table; "&ndash;" when v is not
+// finite.
+std::string HtmlNumber(double v, int digits = 1);
 
 }  // namespace d2tsc
 
