@@ -14,6 +14,7 @@ add_executable(d2tsc
   program_options_util.cc
   progress_bar.cc
   shard_schedule.cc
+  record_command.cc
   simulate_command.cc
   split_command.cc
   report_command.cc

@@ -13,6 +13,7 @@ int LabelCommand(const std::vector<std::string>& args);
 int SplitCommand(const std::vector<std::string>& args);
 int SynthCommand(const std::vector<std::string>& args);
 int ScenarioCommand(const std::vector<std::string>& args);
+int RecordCommand(const std::vector<std::string>& args);
 int SimulateCommand(const std::vector<std::string>& args);
 int ValidateCommand(const std::vector<std::string>& args);
 int ReportCommand(const std::vector<std::string>& args);

@@ -34,7 +34,12 @@ const char kUsage[] =
     "             free speed) with NLopt; write fd_lanes.json for infer --fd\n"
     "  synth      write a model-generated intersection day (data and model "
     "truth)\n"
-    "  scenario   build the SUMO network of the 17-lane test intersection\n"
+    "  scenario   build the SUMO network of the 17-lane test intersection, "
+    "or\n"
+    "             describe a traffic light of your own net as "
+    "intersection.json\n"
+    "  record     record one junction of your own SUMO scenario as infer and\n"
+    "             validate read it\n"
     "  simulate   run a SUMO day in closed loop under a controller; write the "
     "coarse\n"
     "             detector data and the ground truth\n"
@@ -87,6 +92,7 @@ int main(int argc, char** argv) {
   if (cmd == "evaluate") return Guarded(d2tsc::EvaluateCommand);
   if (cmd == "synth") return Guarded(d2tsc::SynthCommand);
   if (cmd == "scenario") return Guarded(d2tsc::ScenarioCommand);
+  if (cmd == "record") return Guarded(d2tsc::RecordCommand);
   if (cmd == "simulate") return Guarded(d2tsc::SimulateCommand);
   if (cmd == "validate") return Guarded(d2tsc::ValidateCommand);
   if (cmd == "report") return Guarded(d2tsc::ReportCommand);

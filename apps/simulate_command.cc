@@ -8,35 +8,86 @@
 #include "apps/commands.h"
 #include "apps/exit_codes.h"
 #include "apps/program_options_util.h"
+#include "estimation/io/csv_field.h"
 #include "estimation/io/input_error.h"
+#include "estimation/io/output_file.h"
 #include "estimation/io/run_record.h"
 #include "rl/policy_controller.h"
 #include "sumo/closed_loop.h"
+#include "sumo/net_intersection.h"
 #include "sumo/scenario.h"
 
 namespace po = boost::program_options;
 
 namespace d2tsc {
 
+namespace {
+
+// scenario --net: intersection.json for one traffic light of the user's net.
+int DescribeNet(const NetIntersectionOptions& o, const std::string& out_dir) {
+  const NetIntersection n = DescribeTrafficLight(o);
+  PrepareOutputDirectory(out_dir);
+  {
+    OutputFile json(out_dir + "/intersection.json");
+    json << IntersectionToJson(n.intersection);
+    json.Commit();
+    OutputFile lanes(out_dir + "/sumo_lanes.csv");
+    lanes << "# d2tsc " D2TSC_VERSION " scenario: " << o.net_path
+          << ", traffic light " << o.tls_id << "\n"
+          << "# lane: the estimator's lane id in intersection.json\n"
+          << "# sumo_lane: the SUMO lane it stands for\n"
+          << "lane,sumo_lane\n";
+    for (const SumoLane& l : n.layout.lanes)
+      lanes << CsvField(l.lane_id) << ',' << CsvField(l.sumo_lane) << '\n';
+    lanes.Commit();
+  }
+  std::cout << "d2tsc scenario: traffic light " << o.tls_id << " of "
+            << o.net_path << ": " << n.summary.ToString() << "\nwrote "
+            << out_dir << "/intersection.json, " << out_dir
+            << "/sumo_lanes.csv\n";
+  return 0;
+}
+
+}  // namespace
+
 int ScenarioCommand(const std::vector<std::string>& args) {
   ScenarioOptions o;
+  NetIntersectionOptions net;
   std::string out_dir;
   po::options_description all(
       "d2tsc scenario: build the SUMO network of the 4-arm, 17-lane, 4-phase\n"
       "intersection with netconvert from plain XML, and its "
-      "intersection.json\n\n"
-      "usage: d2tsc scenario --out DIR [options]");
+      "intersection.json;\nor, with --net and --tls, describe one traffic "
+      "light of your own SUMO\nnetwork as intersection.json (saying what "
+      "the format cannot describe)\n\n"
+      "usage: d2tsc scenario --out DIR [options]\n"
+      "       d2tsc scenario --net NET.xml --tls ID --out DIR [options]");
   all.add_options()("help,h", "show this help")(
       "out", po::value(&out_dir)->required(), "scenario directory (created)")(
       "approach-length", DoubleValue(&o.approach_length_m, 500.0),
       "length of each approach, m (>= 450 so queues can exceed the 150 m "
       "range)")("speed-limit", DoubleValue(&o.speed_limit_m_s, 13.89),
-                "speed limit, m/s");
+                "speed limit, m/s")(
+      "net", po::value(&net.net_path)->default_value(""),
+      "a SUMO network (.net.xml) to describe instead of building the test "
+      "intersection")("tls", po::value(&net.tls_id)->default_value(""),
+                      "with --net: the traffic light's id")(
+      "program", po::value(&net.program_id)->default_value(""),
+      "with --net: its signal program (default: the one the net starts "
+      "with)")("detection-range", DoubleValue(&net.detection_range_m, 150.0),
+               "with --net: the camera range, m (capped at each lane's "
+               "length)");
   po::variables_map vm;
   int exit_code = 0;
   if (!ParseCommandLine(
-          "scenario", all, args, &vm, [&] { o.Validate(); }, &exit_code))
+          "scenario", all, args, &vm,
+          [&] {
+            o.Validate();
+            if (!net.net_path.empty() || !net.tls_id.empty()) net.Validate();
+          },
+          &exit_code))
     return exit_code;
+  if (!net.net_path.empty()) return DescribeNet(net, out_dir);
   try {
     BuildScenario(o, out_dir);
   } catch (const std::runtime_error& e) {  // netconvert failed

@@ -1,0 +1,277 @@
+#include "sumo/junction_recorder.h"
+
+#include <libsumo/libsumo.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <unordered_map>
+
+#include "estimation/io/detector_log.h"
+#include "estimation/io/estimate_writer.h"
+#include "estimation/io/input_error.h"
+#include "estimation/io/output_file.h"
+#include "sumo/lane_cycle_truth.h"
+#include "sumo/lane_observer.h"
+
+namespace d2tsc {
+
+void JunctionRecorderOptions::Validate() const {
+  if (sumocfg.empty()) throw OptionError("sumocfg", "must be given");
+  if (junction.tls_id.empty())
+    throw OptionError("junction.tls_id", "must be given");
+  if (!(end_s >= 0)) throw OptionError("end_s", "must be >= 0");
+  queue_truth.Validate();
+}
+
+std::string JunctionRecorderSummary::ToString() const {
+  std::ostringstream s;
+  s << "simulated " << begin_s << "-" << end_s << " s; cycles " << cycles
+    << ", lane-cycles " << lane_cycles << ", crossed " << crossed << "; "
+    << seconds << " s";
+  return s.str();
+}
+
+namespace {
+
+bool IsGreen(char c) { return c == 'G' || c == 'g'; }
+bool IsYellow(char c) { return c == 'y' || c == 'Y'; }
+
+void HeaderRow(std::ostream& out, const std::vector<std::string>& names) {
+  for (size_t i = 0; i < names.size(); ++i) out << (i ? "," : "") << names[i];
+  out << "\n";
+}
+
+}  // namespace
+
+JunctionRecorderSummary RecordJunction(const JunctionRecorderOptions& o,
+                                       const std::string& out_dir) {
+  o.Validate();
+  const auto wall0 = std::chrono::steady_clock::now();
+  if (!std::filesystem::exists(o.sumocfg))
+    throw InputError(o.sumocfg, 0, "", "", "cannot open file");
+  PrepareOutputDirectory(out_dir);
+  setenv("SUMO_HOME", "/usr/share/sumo", 0);
+  std::vector<std::string> args = {"sumo",    "-c",
+                                   o.sumocfg, "--no-step-log",
+                                   "true",    "--no-warnings",
+                                   "true",    "--duration-log.disable",
+                                   "true"};
+  if (o.end_s > 0) {
+    args.push_back("--end");
+    args.push_back(FormatNumber(o.end_s));
+  }
+  try {
+    libsumo::Simulation::start(args);
+  } catch (const std::exception& e) {
+    throw InputError(
+        o.sumocfg, 0, "", "",
+        std::string("SUMO refused the configuration: ") + e.what());
+  }
+  struct Close {
+    ~Close() { libsumo::Simulation::close(); }
+  } close;
+  if (libsumo::Simulation::getDeltaT() != 1.0)
+    throw InputError(o.sumocfg, 0, "step-length",
+                     FormatNumber(libsumo::Simulation::getDeltaT()),
+                     "the recorder needs 1-s steps");
+  NetIntersectionOptions jo = o.junction;
+  jo.net_path = o.sumocfg;
+  const NetIntersection n = DescribeRunningTrafficLight(jo);
+  const Intersection& x = n.intersection;
+  const int L = static_cast<int>(x.lanes.size());
+  const int P = static_cast<int>(x.phases.size());
+  const std::string& tls = o.junction.tls_id;
+
+  std::unordered_map<std::string, int> lane_of_sumo;
+  for (int l = 0; l < L; ++l) lane_of_sumo[n.layout.lanes[l].sumo_lane] = l;
+  std::vector<std::vector<int>> links_of(L);
+  {
+    const auto links = libsumo::TrafficLight::getControlledLinks(tls);
+    for (int k = 0; k < static_cast<int>(links.size()); ++k)
+      for (const libsumo::TraCILink& link : links[k]) {
+        const auto it = lane_of_sumo.find(link.fromLane);
+        if (it != lane_of_sumo.end()) links_of[it->second].push_back(k);
+      }
+  }
+  std::vector<LaneObserver> observers;
+  std::vector<std::string> approach_edge(L);
+  for (int l = 0; l < L; ++l) {
+    observers.emplace_back(l, n.layout.lanes[l].sumo_lane,
+                           x.lanes[l].detection_range_m);
+    approach_edge[l] = libsumo::Lane::getEdgeID(n.layout.lanes[l].sumo_lane);
+  }
+
+  {
+    OutputFile json(out_dir + "/intersection.json");
+    json << IntersectionToJson(x);
+    json.Commit();
+  }
+  OutputFile counts_file(out_dir + "/counts.csv"),
+      flows_file(out_dir + "/flows.csv"), timing_file(out_dir + "/timing.csv"),
+      truth_file(out_dir + "/truth_lane_cycles.csv"),
+      truth_int_file(out_dir + "/truth_intervals.csv");
+  std::ostream &counts = counts_file.stream(), &flows = flows_file.stream(),
+               &timing = timing_file.stream(), &truth = truth_file.stream(),
+               &truth_int = truth_int_file.stream();
+  const std::string prov = "# d2tsc " + std::string(D2TSC_VERSION) +
+                           " simulate: " + o.sumocfg + ", traffic light " +
+                           tls + ", program " + n.program_id + "\n";
+  counts << prov
+         << "# count_veh: vehicles whose front is within the lane's "
+            "detection range (intersection.json) before the stop line, "
+            "sampled every 5 s\n";
+  HeaderRow(counts, CountsHeader());
+  flows << prov
+        << "# flow_veh: vehicles that crossed the lane's stop line in the "
+           "interval (whole intervals only)\n";
+  HeaderRow(flows, FlowsHeader());
+  timing << prov
+         << "# one row per cycle of the program as run: greens measured per "
+            "phase, the cycle's mean yellow and all-red\n";
+  HeaderRow(timing, TimingHeader(P));
+  WriteLaneCycleTruthHeader(truth, prov, o.queue_truth);
+  truth_int << prov
+            << "# per whole interval, signalized lanes: total delay (veh s), "
+               "vehicles served, sum over lanes of the max queue (m)\n"
+            << "interval_start_s,total_delay_veh_s,served_veh,sum_max_queue_"
+               "m\n";
+
+  JunctionRecorderSummary summary;
+  summary.junction = n.summary;
+  const double interval = x.flow_interval_s;
+  const double begin = libsumo::Simulation::getTime();
+  summary.begin_s = begin;
+  // Only whole intervals are written: the first starts here.
+  const double first_interval = std::ceil(begin / interval) * interval;
+  // The cycle being measured: seconds per phase, and of those without a
+  // green link, yellow or all-red.
+  double cycle_start = -1;
+  std::vector<double> length(P, 0.0), yellow(P, 0.0), red(P, 0.0);
+  int prev_phase = -1;
+  std::vector<bool> was_green(L, false);
+  std::vector<double> lane_red(L, 0.0);
+  std::vector<LaneCycleTruth> open(L);
+  std::vector<LaneSecond> lane_now(L);
+  std::vector<double> flow_acc(L, 0.0), int_queue(L, 0.0);
+  double int_delay = 0.0, int_served = 0.0;
+  std::unordered_map<std::string, int> on_lane, on_lane_next;
+  ObservedVehicles vehicles;
+  PendingInsertions pending;
+  const double end = o.end_s > 0 ? o.end_s : INFINITY;
+  for (double t = begin;
+       t < end && libsumo::Simulation::getMinExpectedNumber() > 0; t += 1) {
+    // The signal for [t, t + 1).
+    const std::string state =
+        libsumo::TrafficLight::getRedYellowGreenState(tls);
+    const int phase = n.program_phase[libsumo::TrafficLight::getPhase(tls) %
+                                      n.program_phase.size()];
+    if (phase == 0 && prev_phase != 0) {
+      if (cycle_start >= 0) {
+        double y = 0, r = 0;
+        for (int p = 0; p < P; ++p) y += yellow[p] / P, r += red[p] / P;
+        timing << FormatNumber(cycle_start) << ','
+               << FormatNumber(t - cycle_start) << ',' << x.phase_orders[0].id;
+        for (int p = 0; p < P; ++p)
+          timing << ',' << FormatNumber(std::max(0.0, length[p] - y - r));
+        timing << ',' << FormatNumber(y) << ',' << FormatNumber(r) << '\n';
+        ++summary.cycles;
+      }
+      cycle_start = t;
+      std::fill(length.begin(), length.end(), 0.0);
+      std::fill(yellow.begin(), yellow.end(), 0.0);
+      std::fill(red.begin(), red.end(), 0.0);
+    }
+    prev_phase = phase;
+    if (phase >= 0) {
+      length[phase] += 1;
+      if (!std::any_of(state.begin(), state.end(), IsGreen))
+        (std::any_of(state.begin(), state.end(), IsYellow) ? yellow
+                                                           : red)[phase] += 1;
+    }
+    // Lane-cycles: a lane's red starts where its own green ends.
+    std::vector<bool> green_now(L, false);
+    for (int l = 0; l < L; ++l) {
+      for (int k : links_of[l])
+        green_now[l] = green_now[l] || IsGreen(state[k]);
+      if (!x.lanes[l].signalized) continue;
+      LaneCycleTruth& c = open[l];
+      if (was_green[l] && !green_now[l]) {
+        if (c.start_s >= 0 && lane_red[l] > 0) {
+          WriteLaneCycleTruthRow(truth, x.lanes[l].id, lane_red[l],
+                                 t - c.start_s - lane_red[l], c);
+          ++summary.lane_cycles;
+        }
+        c = LaneCycleTruth{};
+        c.start_s = t;
+        c.start_queue_m = lane_now[l].queue.length_m;
+        c.start_vehicles = lane_now[l].vehicles;
+        lane_red[l] = 0;
+      }
+      if (!was_green[l] && green_now[l] && c.start_s >= 0)
+        lane_red[l] = t - c.start_s;
+      was_green[l] = green_now[l];
+    }
+    libsumo::Simulation::step();
+    const double now = t + 1;
+    on_lane_next.clear();
+    const bool sample = std::fmod(now, x.count_interval_s) == 0.0;
+    pending.Update();
+    for (int l = 0; l < L; ++l) {
+      lane_now[l] =
+          observers[l].Observe(o.queue_truth, &vehicles, &on_lane_next);
+      const LaneSecond& s = lane_now[l];
+      if (sample)
+        counts << FormatNumber(now) << ',' << x.lanes[l].id << ','
+               << s.count_in_range << '\n';
+      if (x.lanes[l].signalized) {
+        open[l].AddSecond(s, pending.OnEdge(approach_edge[l]),
+                          open[l].start_s >= 0 && green_now[l],
+                          observers[l].length_m(), o.queue_truth.max_gap_m);
+        int_delay += s.delay_veh_s;
+        int_queue[l] = std::max(int_queue[l], s.queue.length_m);
+      }
+    }
+    for (const auto& [v, l] : on_lane)
+      if (!on_lane_next.count(v)) {
+        auto it = vehicles.find(v);
+        flow_acc[l] += 1;
+        ++summary.crossed;
+        if (x.lanes[l].signalized) {
+          open[l].AddServed(it->second);
+          int_served += 1;
+        }
+        vehicles.erase(it);
+      }
+    std::swap(on_lane, on_lane_next);
+    if (std::fmod(now, interval) == 0.0) {
+      const double start = now - interval;
+      if (start >= first_interval) {
+        double sum_q = 0.0;
+        for (int l = 0; l < L; ++l) {
+          flows << FormatNumber(start) << ',' << x.lanes[l].id << ','
+                << flow_acc[l] << '\n';
+          sum_q += int_queue[l];
+        }
+        truth_int << FormatNumber(start) << ',' << FormatNumber(int_delay)
+                  << ',' << int_served << ',' << FormatNumber(sum_q) << '\n';
+      }
+      std::fill(flow_acc.begin(), flow_acc.end(), 0.0);
+      std::fill(int_queue.begin(), int_queue.end(), 0.0);
+      int_delay = int_served = 0.0;
+    }
+    summary.end_s = now;
+  }
+  for (OutputFile* f :
+       {&counts_file, &flows_file, &timing_file, &truth_file, &truth_int_file})
+    f->Commit();
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0)
+          .count();
+  return summary;
+}
+
+}  // namespace d2tsc

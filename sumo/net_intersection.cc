@@ -1,0 +1,359 @@
+#include "sumo/net_intersection.h"
+
+#include <libsumo/libsumo.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "estimation/io/input_error.h"
+
+namespace d2tsc {
+
+void NetIntersectionOptions::Validate() const {
+  if (net_path.empty()) throw OptionError("net_path", "must be given");
+  if (tls_id.empty()) throw OptionError("tls_id", "must be given");
+  if (!(detection_range_m > 0))
+    throw OptionError("detection_range_m", "must be positive");
+  if (!(jam_spacing_m > 0))
+    throw OptionError("jam_spacing_m", "must be positive");
+  if (!(starting_wave_speed_m_s > 0))
+    throw OptionError("starting_wave_speed_m_s", "must be positive");
+}
+
+std::string NetIntersectionSummary::ToString() const {
+  std::ostringstream s;
+  s << incoming_lanes << " incoming lanes, " << described << " described ("
+    << signalized << " signalized), " << green_phases << " green phases, cycle "
+    << cycle_s << " s";
+  if (!problems.empty()) {
+    s << "; not described or approximated:";
+    for (const std::string& p : problems) s << "\n  - " << p;
+  }
+  return s.str();
+}
+
+namespace {
+
+bool IsGreen(char c) { return c == 'G' || c == 'g'; }
+bool IsYellow(char c) { return c == 'y' || c == 'Y'; }
+bool IsRed(char c) { return c == 'r' || c == 's' || c == 'u'; }
+
+// The compass side traffic on `lane` comes from: the reverse of its heading
+// where it meets the junction.
+std::string ApproachSide(const std::string& lane) {
+  const auto shape = libsumo::Lane::getShape(lane).value;
+  if (shape.size() < 2) return "X";
+  const double dx = shape.back().x - shape[shape.size() - 2].x,
+               dy = shape.back().y - shape[shape.size() - 2].y;
+  if (std::abs(dy) >= std::abs(dx)) return dy < 0 ? "N" : "S";
+  return dx < 0 ? "E" : "W";
+}
+
+// Movement and its code in the lane id, from the lane's connections.
+std::pair<std::string, std::string> Movement(const std::string& lane) {
+  bool l = false, s = false, r = false;
+  for (const libsumo::TraCIConnection& c : libsumo::Lane::getLinks(lane)) {
+    const std::string& d = c.direction;
+    l |= d == "l" || d == "L" || d == "t";
+    s |= d == "s";
+    r |= d == "r" || d == "R";
+  }
+  if (l && s && r) return {"left_through_right", "LTR"};
+  if (l && s) return {"left_through", "LT"};
+  if (s && r) return {"through_right", "TR"};
+  if (l) return {"left", "L"};
+  if (r) return {"right", "R"};
+  return {"through", "T"};
+}
+
+}  // namespace
+
+NetIntersection DescribeTrafficLight(const NetIntersectionOptions& o) {
+  o.Validate();
+  if (!std::filesystem::exists(o.net_path))
+    throw InputError(o.net_path, 0, "", "", "cannot open file");
+  setenv("SUMO_HOME", "/usr/share/sumo", 0);
+  libsumo::Simulation::start({"sumo", "-n", o.net_path, "--no-step-log", "true",
+                              "--no-warnings", "true", "--begin", "0", "--end",
+                              "1", "--duration-log.disable", "true"});
+  struct Close {
+    ~Close() { libsumo::Simulation::close(); }
+  } close;
+  return DescribeRunningTrafficLight(o);
+}
+
+NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
+  const auto ids = libsumo::TrafficLight::getIDList();
+  if (std::find(ids.begin(), ids.end(), o.tls_id) == ids.end()) {
+    std::string list;
+    for (const std::string& id : ids) list += (list.empty() ? "" : ", ") + id;
+    throw InputError(o.net_path, 0, "--tls", o.tls_id,
+                     "no such traffic light; the net has: " + list);
+  }
+  const std::string program = o.program_id.empty()
+                                  ? libsumo::TrafficLight::getProgram(o.tls_id)
+                                  : o.program_id;
+  std::vector<std::string> states;
+  std::vector<double> durations;
+  for (const libsumo::TraCILogic& logic :
+       libsumo::TrafficLight::getAllProgramLogics(o.tls_id))
+    if (logic.programID == program)
+      for (const auto& phase : logic.phases) {
+        states.push_back(phase->state);
+        durations.push_back(phase->duration);
+      }
+  if (states.empty())
+    throw InputError(o.net_path, 0, "--program", program,
+                     "traffic light " + o.tls_id + " has no such program");
+
+  NetIntersection out;
+  NetIntersectionSummary& sum = out.summary;
+  Intersection& x = out.intersection;
+  x.name = o.tls_id;
+  for (double d : durations) sum.cycle_s += d;
+
+  // Incoming lanes in link order, each with its link indices.
+  const auto links = libsumo::TrafficLight::getControlledLinks(o.tls_id);
+  std::vector<std::string> lanes;
+  std::map<std::string, std::vector<int>> link_of;
+  for (int k = 0; k < static_cast<int>(links.size()); ++k)
+    for (const libsumo::TraCILink& link : links[k]) {
+      if (!link_of.count(link.fromLane)) lanes.push_back(link.fromLane);
+      link_of[link.fromLane].push_back(k);
+    }
+  sum.incoming_lanes = static_cast<int>(lanes.size());
+
+  // A green phase (the estimator's phase) starts where a link turns green;
+  // it runs to the next such start. A link green already (g -> G, a
+  // permissive left going protected) starts nothing.
+  const int n = static_cast<int>(states.size());
+  auto green = [&](int p, int k) { return IsGreen(states[(p + n) % n][k]); };
+  std::vector<int> green_phases;  // program phase where each one starts
+  for (int p = 0; p < n; ++p)
+    for (size_t k = 0; k < states[p].size(); ++k)
+      if (green(p, k) && !green(p - 1, k)) {
+        green_phases.push_back(p);
+        break;
+      }
+  if (green_phases.empty())
+    throw InputError(o.net_path, 0, "--tls", o.tls_id,
+                     "program " + program + " has no green phase");
+  const int G = static_cast<int>(green_phases.size());
+  auto group_of = [&](int p) {  // the green phase program phase p is in
+    int g = G - 1;
+    for (int i = 0; i < G; ++i)
+      if (green_phases[i] <= p) g = i;
+    return g;
+  };
+  // Clearance of each green phase: its program phases without a green link,
+  // yellow while any link shows yellow, all-red after.
+  std::vector<double> yellow(G, 0.0), all_red(G, 0.0);
+  for (int p = 0; p < n; ++p) {
+    const std::string& st = states[p];
+    if (std::any_of(st.begin(), st.end(), IsGreen)) continue;
+    (std::any_of(st.begin(), st.end(), IsYellow) ? yellow
+                                                 : all_red)[group_of(p)] +=
+        durations[p];
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double d : v) s += d;
+    return v.empty() ? 0.0 : s / v.size();
+  };
+  auto spread = [](const std::vector<double>& v) {
+    return *std::max_element(v.begin(), v.end()) -
+           *std::min_element(v.begin(), v.end());
+  };
+  x.limits.yellow_s = mean(yellow);
+  x.limits.all_red_s = mean(all_red);
+  if (spread(yellow) > 0.5 || spread(all_red) > 0.5) {
+    std::ostringstream p;
+    p << "clearance differs between phases (yellow "
+      << *std::min_element(yellow.begin(), yellow.end()) << "-"
+      << *std::max_element(yellow.begin(), yellow.end()) << " s, all-red "
+      << *std::min_element(all_red.begin(), all_red.end()) << "-"
+      << *std::max_element(all_red.begin(), all_red.end())
+      << " s): the format has one of each per cycle; their means are used";
+    sum.problems.push_back(p.str());
+  }
+  double shortest_green = INFINITY;
+  for (int p : green_phases)
+    shortest_green = std::min(shortest_green, durations[p]);
+  x.limits.min_green_s = std::min(x.limits.min_green_s, shortest_green);
+  x.limits.min_cycle_s = std::min(x.limits.min_cycle_s, sum.cycle_s);
+  x.limits.max_cycle_s = std::max(x.limits.max_cycle_s, sum.cycle_s);
+
+  // Lanes: approach, movement, the green phases they are green in.
+  std::map<std::string, std::string> side_of_edge;
+  std::map<std::string, int> sides;
+  struct Described {
+    std::string sumo, approach, movement, code;
+    std::vector<int> greens;      // positions in green_phases
+    std::vector<double> green_s;  // how long each of those greens lasts
+    bool signalized;
+  };
+  std::vector<Described> described;
+  for (const std::string& lane : lanes) {
+    const std::string edge = libsumo::Lane::getEdgeID(lane);
+    if (!side_of_edge.count(edge)) {
+      std::string side = ApproachSide(lane);
+      const int k = ++sides[side];
+      side_of_edge[edge] = k == 1 ? side : side + std::to_string(k);
+    }
+    Described d{lane, side_of_edge[edge], "", "", {}, {}, true};
+    std::tie(d.movement, d.code) = Movement(lane);
+    bool ever_red = false;
+    auto lane_green = [&](int p) {
+      for (int k : link_of[lane])
+        if (green(p, k)) return true;
+      return false;
+    };
+    for (int p = 0; p < n; ++p) {
+      bool red = true;
+      for (int k : link_of[lane]) red &= IsRed(states[p][k]);
+      ever_red |= red;
+      if (lane_green(p) && !lane_green(p - 1)) {
+        d.greens.push_back(group_of(p));
+        // Where its green ends, to compare with the phase's other lanes.
+        double t = 0;
+        for (int q = p; lane_green(q) && t < sum.cycle_s; ++q)
+          t += durations[q % n];
+        d.green_s.push_back(t);
+      }
+    }
+    d.signalized = ever_red;
+    if (!d.signalized) {
+      described.push_back(d);
+      continue;
+    }
+    if (d.greens.empty()) {
+      sum.problems.push_back("lane " + lane + " is never green: left out");
+      continue;
+    }
+    if (d.greens.size() > 1) {
+      std::string list;
+      for (int g : d.greens)
+        list += (list.empty() ? "" : ", ") + std::to_string(green_phases[g]);
+      sum.problems.push_back(
+          "lane " + lane + " is green in " + std::to_string(d.greens.size()) +
+          " phases of the cycle (program phases " + list +
+          "): the format needs exactly one per lane; left out");
+      continue;
+    }
+    described.push_back(d);
+  }
+  if (described.empty())
+    throw InputError(o.net_path, 0, "--tls", o.tls_id,
+                     "no incoming lane of this traffic light can be described");
+
+  // Phases whose lanes were all left out are dropped from the order.
+  std::vector<int> kept_phase(G, -1);
+  {
+    std::vector<bool> used(G, false);
+    for (const Described& d : described)
+      if (d.signalized) used[d.greens[0]] = true;
+    std::vector<int> starts;
+    for (int g = 0; g < G; ++g) {
+      if (used[g]) {
+        kept_phase[g] = static_cast<int>(starts.size());
+        starts.push_back(green_phases[g]);
+      } else {
+        sum.problems.push_back("the green phase starting at program phase " +
+                               std::to_string(green_phases[g]) +
+                               " serves only lanes left out: not in the "
+                               "phase order");
+      }
+    }
+    // Lanes of one phase whose greens last differently (a lagging left):
+    // the format gives a phase one green.
+    for (int g = 0; g < G; ++g) {
+      double lo = INFINITY, hi = 0;
+      for (const Described& d : described)
+        if (d.signalized && d.greens[0] == g)
+          lo = std::min(lo, d.green_s[0]), hi = std::max(hi, d.green_s[0]);
+      if (kept_phase[g] >= 0 && hi - lo > 0.5) {
+        std::ostringstream p;
+        p << "the lanes of the green phase starting at program phase "
+          << green_phases[g] << " end their green at different times (" << lo
+          << "-" << hi << " s): the format gives a phase one green";
+        sum.problems.push_back(p.str());
+      }
+    }
+  }
+
+  // Lane ids: approach_code, numbered when an approach has several.
+  std::map<std::string, int> count, seen;
+  for (const Described& d : described) ++count[d.approach + "_" + d.code];
+  int phases = 0;
+  for (int k : kept_phase) phases += k >= 0;
+  x.phases.resize(phases);
+  for (int p = 0; p < phases; ++p) x.phases[p].id = "P" + std::to_string(p + 1);
+  for (const Described& d : described) {
+    const std::string base = d.approach + "_" + d.code;
+    Lane lane;
+    lane.id = count[base] > 1 ? base + std::to_string(++seen[base]) : base;
+    lane.approach = d.approach;
+    lane.movement = d.movement;
+    lane.signalized = d.signalized;
+    const double length = libsumo::Lane::getLength(d.sumo);
+    lane.storage_m = length;
+    lane.detection_range_m = std::min(o.detection_range_m, length);
+    if (length < o.detection_range_m) {
+      std::ostringstream p;
+      p << "lane " << d.sumo << " (" << lane.id << ") is " << length
+        << " m long: its detection range is capped there";
+      sum.problems.push_back(p.str());
+    }
+    lane.fd.free_speed_m_s = libsumo::Lane::getMaxSpeed(d.sumo);
+    lane.fd.jam_spacing_m = o.jam_spacing_m;
+    lane.fd.starting_wave_time_s =
+        lane.detection_range_m / o.starting_wave_speed_m_s;
+    const int index = static_cast<int>(x.lanes.size());
+    if (d.signalized) {
+      x.phases[kept_phase[d.greens[0]]].lanes.push_back(index);
+      ++sum.signalized;
+    }
+    x.lanes.push_back(lane);
+    out.layout.lanes.push_back({lane.id, d.sumo});
+  }
+  out.layout.tls_id = o.tls_id;
+  out.program_id = program;
+  // Each program phase to the kept phase it belongs to; a dropped phase's
+  // time goes to the kept phase before it.
+  out.program_phase.assign(n, -1);
+  {
+    int last = -1;
+    for (int g = 0; g < G; ++g)
+      if (kept_phase[g] >= 0) last = kept_phase[g];  // the cycle's last
+    for (int p = 0; p < n; ++p) {
+      const int g = group_of(p);
+      int k = kept_phase[g];
+      for (int h = g; k < 0 && h >= 0; --h) k = kept_phase[h];
+      out.program_phase[p] = k >= 0 ? k : last;
+    }
+  }
+  sum.described = static_cast<int>(x.lanes.size());
+  sum.green_phases = phases;
+  PhaseOrder order;
+  order.id = "program_" + program;
+  for (size_t p = 0; p < x.phases.size(); ++p)
+    order.phases.push_back(static_cast<int>(p));
+  x.phase_orders.push_back(order);
+  // What the estimator will read: through its own checks.
+  try {
+    out.intersection = ParseIntersection(IntersectionToJson(x), o.net_path);
+  } catch (const InputError& e) {
+    throw InputError(o.net_path, 0, "--tls", o.tls_id,
+                     std::string("the description fails the format's "
+                                 "checks: ") +
+                         e.what());
+  }
+  return out;
+}
+
+}  // namespace d2tsc

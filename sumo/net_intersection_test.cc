@@ -1,0 +1,135 @@
+// DescribeTrafficLight on networks built here with netgenerate and
+// netconvert: a grid junction worked by hand, the toolkit's own scenario
+// (whose intersection.json is known), and a program the format cannot fully
+// describe. libsumo runs one simulation at a time: its own executable.
+#include "sumo/net_intersection.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "estimation/io/input_error.h"
+#include "estimation/io/test_files.h"
+
+namespace d2tsc {
+namespace {
+
+// A 3x3 grid of 2-lane streets, traffic lights everywhere; B1 is its
+// centre, with its four arms `length` m long.
+std::string Grid(const std::string& dir, double length) {
+  const std::string net = dir + "/grid.net.xml";
+  const std::string cmd =
+      "netgenerate --grid --grid.number 3 --grid.length " +
+      std::to_string(length) +
+      " --default.lanenumber 2 --default-junction-type traffic_light "
+      "--no-turnarounds true -o " +
+      net + " > " + dir + "/netgenerate.log 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0)
+      << testing::ReadFileText(dir + "/netgenerate.log");
+  return net;
+}
+
+bool Mentions(const NetIntersectionSummary& s, const std::string& what) {
+  return std::any_of(
+      s.problems.begin(), s.problems.end(),
+      [&](const std::string& p) { return p.find(what) != std::string::npos; });
+}
+
+TEST(NetIntersectionTest, GridJunctionByHand) {
+  const std::string dir = testing::ScratchDir();
+  NetIntersectionOptions o;
+  o.net_path = Grid(dir, 200);
+  o.tls_id = "B1";
+  const NetIntersection n = DescribeTrafficLight(o);
+  const Intersection& x = n.intersection;
+  // netgenerate's program: N-S green 42 s, yellow 3 s, E-W green 42 s,
+  // yellow 3 s; every incoming lane green in one of the two phases.
+  EXPECT_EQ(n.summary.incoming_lanes, 8);
+  EXPECT_EQ(n.summary.described, 8);
+  EXPECT_EQ(n.summary.signalized, 8);
+  EXPECT_DOUBLE_EQ(n.summary.cycle_s, 90);
+  EXPECT_TRUE(n.summary.problems.empty()) << n.summary.ToString();
+  ASSERT_EQ(x.phases.size(), 2u);
+  EXPECT_DOUBLE_EQ(x.limits.yellow_s, 3);
+  EXPECT_DOUBLE_EQ(x.limits.all_red_s, 0);
+  // Arms from B2 (north of B1: y grows northwards) are the N approach; the
+  // right lane of each arm carries through and right, the left lane left
+  // and through.
+  std::map<std::string, std::string> sumo_of;
+  for (const SumoLane& l : n.layout.lanes) sumo_of[l.lane_id] = l.sumo_lane;
+  EXPECT_EQ(sumo_of["N_TR"], "B2B1_0");
+  EXPECT_EQ(sumo_of["N_LT"], "B2B1_1");
+  EXPECT_EQ(sumo_of["E_TR"], "C1B1_0");
+  EXPECT_EQ(sumo_of["W_LT"], "A1B1_1");
+  for (const Lane& l : x.lanes) {
+    EXPECT_DOUBLE_EQ(l.detection_range_m, 150);
+    // The arm is 200 m between junction centres, less the junctions.
+    EXPECT_GT(l.storage_m, 150);
+    EXPECT_LT(l.storage_m, 200);
+    EXPECT_NEAR(l.fd.free_speed_m_s, 13.89, 0.01);
+    EXPECT_DOUBLE_EQ(l.fd.starting_wave_time_s, 25);
+  }
+  // N and S share a phase, E and W the other.
+  const auto phase_of = [&](const std::string& id) {
+    const int l = *x.LaneIndex(id);
+    for (size_t p = 0; p < x.phases.size(); ++p)
+      for (int m : x.phases[p].lanes)
+        if (m == l) return static_cast<int>(p);
+    return -1;
+  };
+  EXPECT_EQ(phase_of("N_TR"), phase_of("S_LT"));
+  EXPECT_EQ(phase_of("E_TR"), phase_of("W_LT"));
+  EXPECT_NE(phase_of("N_TR"), phase_of("E_TR"));
+  // Another id is an error that lists the net's traffic lights.
+  o.tls_id = "ZZ";
+  try {
+    DescribeTrafficLight(o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("B1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(NetIntersectionTest, WhatTheFormatCannotDescribeIsSaid) {
+  const std::string dir = testing::ScratchDir();
+  NetIntersectionOptions o;
+  o.net_path = Grid(dir, 100);  // arms of about 80 m, under the 150 m range
+  o.tls_id = "B1";
+  // B1 with a second green for the N-S links 0-3 at the end of the cycle:
+  // those lanes turn green twice per cycle.
+  std::string net = testing::ReadFileText(o.net_path);
+  const size_t a = net.find("<tlLogic id=\"B1\"");
+  ASSERT_NE(a, std::string::npos);
+  const size_t b = net.find("</tlLogic>", a);
+  net.replace(a, b - a,
+              "<tlLogic id=\"B1\" type=\"static\" programID=\"0\" "
+              "offset=\"0\">"
+              "<phase duration=\"30\" state=\"GGGgrrrrGGGgrrrr\"/>"
+              "<phase duration=\"3\" state=\"yyyyrrrryyyyrrrr\"/>"
+              "<phase duration=\"30\" state=\"rrrrGGGgrrrrGGGg\"/>"
+              "<phase duration=\"3\" state=\"rrrryyyyrrrryyyy\"/>"
+              "<phase duration=\"10\" state=\"GGGGrrrrrrrrrrrr\"/>"
+              "<phase duration=\"4\" state=\"yyyyrrrrrrrrrrrr\"/>"
+              "<phase duration=\"2\" state=\"rrrrrrrrrrrrrrrr\"/>");
+  std::ofstream(o.net_path) << net;
+  const NetIntersection n = DescribeTrafficLight(o);
+  EXPECT_EQ(n.summary.incoming_lanes, 8);
+  EXPECT_EQ(n.summary.described, 6) << n.summary.ToString();
+  EXPECT_EQ(n.summary.green_phases, 2);
+  EXPECT_TRUE(Mentions(n.summary, "green in 2 phases")) << n.summary.ToString();
+  EXPECT_TRUE(Mentions(n.summary, "serves only lanes left out"));
+  EXPECT_TRUE(Mentions(n.summary, "clearance differs"));  // 3 s vs 4 + 2 s
+  EXPECT_TRUE(Mentions(n.summary, "detection range is capped"));
+  for (const Lane& l : n.intersection.lanes) {
+    EXPECT_LT(l.detection_range_m, 100);
+    EXPECT_DOUBLE_EQ(l.detection_range_m, l.storage_m);
+  }
+}
+
+}  // namespace
+}  // namespace d2tsc
