@@ -2,6 +2,7 @@
 #include <libsumo/libsumo.h>
 
 #include <boost/program_options.hpp>
+#include <cctype>
 #include <filesystem>
 #include <iostream>
 
@@ -48,6 +49,57 @@ int DescribeNet(const NetIntersectionOptions& o, const std::string& out_dir) {
   return 0;
 }
 
+// scenario --net --tls all: every traffic light of the net, each described
+// one in DIR/<id>/, and traffic_lights.csv saying what became of each.
+int DescribeEveryLight(const NetIntersectionOptions& o,
+                       const std::string& out_dir) {
+  const std::vector<NetTrafficLight> lights = DescribeEveryTrafficLight(o);
+  PrepareOutputDirectory(out_dir);
+  OutputFile table(out_dir + "/traffic_lights.csv");
+  table << "# d2tsc " D2TSC_VERSION " scenario: every traffic light of "
+        << o.net_path << "\n"
+        << "# tls: traffic-light id; dir: its intersection.json's directory "
+           "(empty when not described)\n"
+        << "# incoming_lanes, described_lanes, signalized, green_phases, "
+           "cycle_s: of the description\n"
+        << "# problems: what it could not describe or approximated; error: "
+           "why there is no description\n"
+        << "tls,dir,incoming_lanes,described_lanes,signalized,green_phases,"
+           "cycle_s,problems,error\n";
+  int described = 0, with_problems = 0;
+  for (const NetTrafficLight& t : lights) {
+    std::string dir;
+    if (t.described) {
+      dir = t.tls_id;
+      for (char& c : dir)
+        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' &&
+            c != '-' && c != '.')
+          c = '_';
+      std::filesystem::create_directories(out_dir + "/" + dir);
+      OutputFile json(out_dir + "/" + dir + "/intersection.json");
+      json << IntersectionToJson(t.result.intersection);
+      json.Commit();
+      ++described;
+      with_problems += !t.result.summary.problems.empty();
+    }
+    const NetIntersectionSummary& s = t.result.summary;
+    std::string problems;
+    for (const std::string& p : s.problems)
+      problems += (problems.empty() ? "" : " | ") + p;
+    table << CsvField(t.tls_id) << ',' << CsvField(dir) << ','
+          << s.incoming_lanes << ',' << s.described << ',' << s.signalized
+          << ',' << s.green_phases << ',' << s.cycle_s << ','
+          << CsvField(problems) << ',' << CsvField(t.error) << '\n';
+  }
+  table.Commit();
+  std::cout << "d2tsc scenario: " << lights.size() << " traffic lights of "
+            << o.net_path << ": " << described << " described ("
+            << with_problems << " with something not described), "
+            << lights.size() - described << " not; each one's outcome in "
+            << out_dir << "/traffic_lights.csv\n";
+  return 0;
+}
+
 }  // namespace
 
 int ScenarioCommand(const std::vector<std::string>& args) {
@@ -70,8 +122,10 @@ int ScenarioCommand(const std::vector<std::string>& args) {
                 "speed limit, m/s")(
       "net", po::value(&net.net_path)->default_value(""),
       "a SUMO network (.net.xml) to describe instead of building the test "
-      "intersection")("tls", po::value(&net.tls_id)->default_value(""),
-                      "with --net: the traffic light's id")(
+      "intersection")(
+      "tls", po::value(&net.tls_id)->default_value(""),
+      "with --net: the traffic light's id, or all: every one, each in "
+      "DIR/<id>/ with DIR/traffic_lights.csv saying what became of each")(
       "program", po::value(&net.program_id)->default_value(""),
       "with --net: its signal program (default: the one the net starts "
       "with)")("detection-range", DoubleValue(&net.detection_range_m, 150.0),
@@ -87,7 +141,9 @@ int ScenarioCommand(const std::vector<std::string>& args) {
           },
           &exit_code))
     return exit_code;
-  if (!net.net_path.empty()) return DescribeNet(net, out_dir);
+  if (!net.net_path.empty())
+    return net.tls_id == "all" ? DescribeEveryLight(net, out_dir)
+                               : DescribeNet(net, out_dir);
   try {
     BuildScenario(o, out_dir);
   } catch (const std::runtime_error& e) {  // netconvert failed

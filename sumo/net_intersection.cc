@@ -87,6 +87,38 @@ NetIntersection DescribeTrafficLight(const NetIntersectionOptions& o) {
   return DescribeRunningTrafficLight(o);
 }
 
+std::vector<NetTrafficLight> DescribeEveryTrafficLight(
+    const NetIntersectionOptions& options) {
+  NetIntersectionOptions o = options;
+  o.tls_id = "all";
+  o.Validate();
+  if (!std::filesystem::exists(o.net_path))
+    throw InputError(o.net_path, 0, "", "", "cannot open file");
+  setenv("SUMO_HOME", "/usr/share/sumo", 0);
+  libsumo::Simulation::start({"sumo", "-n", o.net_path, "--no-step-log", "true",
+                              "--no-warnings", "true", "--begin", "0", "--end",
+                              "1", "--duration-log.disable", "true"});
+  struct Close {
+    ~Close() { libsumo::Simulation::close(); }
+  } close;
+  std::vector<NetTrafficLight> out;
+  for (const std::string& id : libsumo::TrafficLight::getIDList()) {
+    NetTrafficLight t;
+    t.tls_id = id;
+    o.tls_id = id;
+    try {
+      t.result = DescribeRunningTrafficLight(o);
+      t.described = true;
+    } catch (const InputError& e) {
+      t.error = e.what();
+    } catch (const std::exception& e) {  // libsumo's own
+      t.error = std::string("libsumo: ") + e.what();
+    }
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
 NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
   const auto ids = libsumo::TrafficLight::getIDList();
   if (std::find(ids.begin(), ids.end(), o.tls_id) == ids.end()) {
@@ -107,9 +139,17 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
         states.push_back(phase->state);
         durations.push_back(phase->duration);
       }
-  if (states.empty())
+  if (states.empty()) {
+    std::string have;
+    for (const libsumo::TraCILogic& logic :
+         libsumo::TrafficLight::getAllProgramLogics(o.tls_id))
+      have += (have.empty() ? "" : ", ") + logic.programID + " (" +
+              std::to_string(logic.phases.size()) + " phases)";
     throw InputError(o.net_path, 0, "--program", program,
-                     "traffic light " + o.tls_id + " has no such program");
+                     "traffic light " + o.tls_id +
+                         " has no such program with phases; it has: " +
+                         (have.empty() ? "none" : have));
+  }
 
   NetIntersection out;
   NetIntersectionSummary& sum = out.summary;
@@ -250,6 +290,12 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
   if (described.empty())
     throw InputError(o.net_path, 0, "--tls", o.tls_id,
                      "no incoming lane of this traffic light can be described");
+  if (std::none_of(described.begin(), described.end(),
+                   [](const Described& d) { return d.signalized; }))
+    throw InputError(o.net_path, 0, "--tls", o.tls_id,
+                     "no incoming lane ever has a red in program " + program +
+                         ": the light stops no one, so there is no queue to "
+                         "estimate");
 
   // Phases whose lanes were all left out are dropped from the order.
   std::vector<int> kept_phase(G, -1);

@@ -59,6 +59,17 @@ struct NetIntersection {
 // time). Throws InputError naming the net for a missing traffic light or
 // program, and when no lane can be described.
 NetIntersection DescribeTrafficLight(const NetIntersectionOptions& options);
+// Every traffic light of the net (options.tls_id is ignored): each one's
+// description, or the reason it has none.
+struct NetTrafficLight {
+  std::string tls_id;
+  bool described = false;
+  NetIntersection result;  // when described
+  std::string error;       // when not: what could not be described
+};
+std::vector<NetTrafficLight> DescribeEveryTrafficLight(
+    const NetIntersectionOptions& options);
+
 // The same inside a simulation already running (options.net_path is only
 // named in errors).
 NetIntersection DescribeRunningTrafficLight(

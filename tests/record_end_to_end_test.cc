@@ -92,6 +92,28 @@ TEST_F(RecordEndToEnd, ScenarioDescribesTheJunctionOfTheNet) {
                      d + "/q.log"),
             65);
   EXPECT_NE(Slurp(d + "/q.log").find("A0, A1"), std::string::npos);
+  // Every light of the net: the four corners (two arms, never red) say why
+  // they have no description; the other five are described.
+  ASSERT_EQ(RunD2tsc("scenario --net " + d + "/grid.net.xml --tls all --out " +
+                         d + "/all",
+                     d + "/all.log"),
+            0)
+      << Slurp(d + "/all.log");
+  const auto lights = Records(d + "/all/traffic_lights.csv");
+  ASSERT_EQ(lights.size(), 9u);
+  int described = 0, never_red = 0;
+  for (const auto& t : lights) {
+    if (!t.at("dir").empty()) {
+      ++described;
+      EXPECT_TRUE(std::filesystem::exists(d + "/all/" + t.at("dir") +
+                                          "/intersection.json"))
+          << t.at("tls");
+    } else {
+      never_red += t.at("error").find("stops no one") != std::string::npos;
+    }
+  }
+  EXPECT_EQ(described, 5);
+  EXPECT_EQ(never_red, 4);
 }
 
 TEST_F(RecordEndToEnd, RecordThenInferAndValidate) {
