@@ -24,10 +24,8 @@ InferRunSummary RunInfer(const InferSettings& settings,
                          const std::vector<std::string>& effective,
                          const std::function<void(int, int)>& progress) {
   const RewardInferenceOptions& o = settings.options;
-  std::vector<std::string> recorded;
-  for (const std::string& e : effective)
-    if (e.rfind("--threads ", 0) != 0) recorded.push_back(e);
-  const std::string header = ProvenanceHeader("infer", recorded);
+  const std::string header = ProvenanceHeader(
+      "infer", WithoutOptions(effective, ResultNeutralOptions()));
   // An unusable --out stops the run before the fit, and a rerun first
   // removes the earlier run's results.
   RunRecord run("infer", out_dir, effective, InferSettings::OutputFiles());

@@ -184,9 +184,9 @@ int LabelCommand(const std::vector<std::string>& args) {
       std::string redo_reason = "--redo";
       if (!redo) {
         RecordedRun recorded;
-        redo_reason =
-            CheckRecordedRun(shard.out, "infer", options,
-                             InferInputs(settings, in), {"threads"}, &recorded);
+        redo_reason = CheckRecordedRun(shard.out, "infer", options,
+                                       InferInputs(settings, in),
+                                       ResultNeutralOptions(), &recorded);
         if (redo_reason.empty())
           o = FromSummary(i, ShardOutcome::Status::kSkipped, recorded.summary);
       }

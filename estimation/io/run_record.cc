@@ -131,15 +131,20 @@ std::string OptionName(const std::string& option) {
   return option.substr(start, option.find(' ') - start);
 }
 
-std::vector<std::string> WithoutIgnored(const std::vector<std::string>& options,
-                                        const std::set<std::string>& ignored) {
-  std::vector<std::string> kept;
-  for (const std::string& o : options)
-    if (!ignored.count(OptionName(o))) kept.push_back(o);
-  return kept;
+}  // namespace
+
+const std::set<std::string>& ResultNeutralOptions() {
+  static const std::set<std::string> names = {"threads"};
+  return names;
 }
 
-}  // namespace
+std::vector<std::string> WithoutOptions(const std::vector<std::string>& options,
+                                        const std::set<std::string>& names) {
+  std::vector<std::string> kept;
+  for (const std::string& o : options)
+    if (!names.count(OptionName(o))) kept.push_back(o);
+  return kept;
+}
 
 RecordedRun ReadRecordedRun(const std::string& out_dir,
                             const std::string& command) {
@@ -188,8 +193,8 @@ std::string CheckRecordedRun(const std::string& out_dir,
     if (j.at("version").get<std::string>() != D2TSC_VERSION)
       return "run.json is of version " + j.at("version").get<std::string>();
     run->options = j.at("options").get<std::vector<std::string>>();
-    if (WithoutIgnored(run->options, ignored) !=
-        WithoutIgnored(options, ignored))
+    if (WithoutOptions(run->options, ignored) !=
+        WithoutOptions(options, ignored))
       return "its options differ";
     const nlohmann::json& recorded_inputs = j.at("inputs");
     if (recorded_inputs.size() != inputs.size()) return "its inputs differ";

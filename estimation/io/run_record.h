@@ -55,6 +55,14 @@ class RunRecord {
   std::chrono::system_clock::time_point started_;
 };
 
+// Options that do not change a run's outputs (the thread count: results
+// are the same for any): left out of provenance headers, and ignored when a
+// recorded run is compared with a new one.
+const std::set<std::string>& ResultNeutralOptions();
+// `options` ("--name value" each) without those whose name is in `names`.
+std::vector<std::string> WithoutOptions(const std::vector<std::string>& options,
+                                        const std::set<std::string>& names);
+
 // What a complete run.json in a directory records, as read back.
 struct RecordedRun {
   std::vector<std::string> options;

@@ -82,3 +82,17 @@ TEST(RunRecordTest, ChangedOptionsInputsOrOutputsAreNotFinished) {
 
 }  // namespace
 }  // namespace d2tsc
+
+namespace d2tsc {
+namespace {
+
+TEST(RunRecordTest, WithoutOptionsDropsByNameNotByPrefix) {
+  const std::vector<std::string> options = {"--seed 1", "--threads 2",
+                                            "--threads-per-rank 3", "--fd "};
+  EXPECT_EQ(WithoutOptions(options, ResultNeutralOptions()),
+            (std::vector<std::string>{"--seed 1", "--threads-per-rank 3",
+                                      "--fd "}));
+}
+
+}  // namespace
+}  // namespace d2tsc
