@@ -15,8 +15,8 @@
 #include "estimation/io/input_error.h"
 #include "estimation/io/intersection.h"
 #include "estimation/io/output_file.h"
+#include "sumo/incoming_lanes.h"
 #include "sumo/lane_cycle_truth.h"
-#include "sumo/lane_observer.h"
 #include "sumo/scenario.h"
 
 namespace d2tsc {
@@ -99,13 +99,10 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
 
   const int L = static_cast<int>(x.lanes.size());
   std::unordered_map<std::string, int> lane_of_sumo;
-  std::vector<LaneObserver> observers;
-  std::vector<std::string> approach_edge(L);
-  for (int l = 0; l < L; ++l) {
-    lane_of_sumo[layout.lanes[l].sumo_lane] = l;
-    observers.emplace_back(l, layout.lanes[l].sumo_lane, o.detection_range_m);
-    approach_edge[l] = libsumo::Lane::getEdgeID(layout.lanes[l].sumo_lane);
-  }
+  for (int l = 0; l < L; ++l) lane_of_sumo[layout.lanes[l].sumo_lane] = l;
+  IncomingLanes lanes(x, layout.lanes,
+                      std::vector<double>(L, o.detection_range_m),
+                      o.queue_truth);
   // Signal states per phase: each controlled link is green in the phase
   // that serves its incoming lane.
   const auto links = libsumo::TrafficLight::getControlledLinks(layout.tls_id);
@@ -146,14 +143,10 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
     add << "  </tlLogic>\n</additional>\n";
     add.Commit();
   }
-  // Written whole or not at all: a killed simulation leaves .partial names.
-  OutputFile counts_file(out_dir + "/counts.csv"),
-      flows_file(out_dir + "/flows.csv"), timing_file(out_dir + "/timing.csv"),
-      truth_file(out_dir + "/truth_lane_cycles.csv"),
-      truth_int_file(out_dir + "/truth_intervals.csv");
-  std::ostream &counts = counts_file.stream(), &flows = flows_file.stream(),
-               &timing = timing_file.stream(), &truth = truth_file.stream(),
-               &truth_int = truth_int_file.stream();
+  RecordingFiles files(out_dir);
+  std::ostream &counts = files.counts.stream(), &flows = files.flows.stream(),
+               &timing = files.timing.stream(), &truth = files.truth.stream(),
+               &truth_int = files.truth_intervals.stream();
   const std::string prov = "# d2tsc " + std::string(D2TSC_VERSION) +
                            " simulate: day " + std::to_string(o.day) +
                            ", seed " + std::to_string(o.seed) +
@@ -193,16 +186,7 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
   std::vector<double> red_start_next(L, INFINITY),
       green_start_next(L, INFINITY);
   std::vector<double> lane_red(L, 0.0);  // red of the open lane-cycle
-  std::vector<LaneCycleTruth> open(L);
-  // Interval accumulators.
-  std::vector<double> flow_acc(L, 0.0), count_sum(L, 0.0), count_max(L, 0.0);
-  int count_samples = 0;
-  double int_delay = 0.0, int_served = 0.0;
-  std::vector<double> int_queue(L, 0.0);
-  std::unordered_map<std::string, int> on_lane, on_lane_next;
-  std::vector<LaneSecond> lane_now(L);
-  ObservedVehicles vehicles;
-  PendingInsertions pending_insertions;
+  std::vector<bool> in_green(L, false);
   std::string state;
 
   for (long t = static_cast<long>(o.begin_hours * 3600);
@@ -275,103 +259,44 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
     // 3. Lane-cycle boundaries: a lane's red starts when its green ends.
     for (int l = 0; l < L; ++l) {
       if (!x.lanes[l].signalized || now < red_start_next[l]) continue;
-      LaneCycleTruth& c = open[l];
-      if (c.start_s >= 0) {
-        WriteLaneCycleTruthRow(truth, x.lanes[l].id, lane_red[l],
-                               red_start_next[l] - c.start_s - lane_red[l], c);
-        ++summary.lane_cycles;
-      }
-      c = LaneCycleTruth{};
-      c.start_s = red_start_next[l];
-      c.start_queue_m = lane_now[l].queue.length_m;  // the last second's
-      c.start_vehicles = lane_now[l].vehicles;
+      summary.lane_cycles +=
+          lanes.StartLaneCycle(l, red_start_next[l], lane_red[l], truth);
       red_start_next[l] = INFINITY;  // set again when the next cycle starts
     }
-    for (int l = 0; l < L; ++l)
-      if (open[l].start_s >= 0 && std::isfinite(green_start_next[l]) &&
-          green_start_next[l] > open[l].start_s)
-        lane_red[l] = green_start_next[l] - open[l].start_s;
+    for (int l = 0; l < L; ++l) {
+      const double start = lanes.open_start_s(l);
+      if (start >= 0 && std::isfinite(green_start_next[l]) &&
+          green_start_next[l] > start)
+        lane_red[l] = green_start_next[l] - start;
+      in_green[l] = start >= 0 && lane_red[l] > 0 && now >= start + lane_red[l];
+    }
 
     // 4. Vehicle states on the incoming lanes.
-    on_lane_next.clear();
-    const bool sample = (t + 1) % 5 == 0;
-    pending_insertions.Update();
-    for (int l = 0; l < L; ++l) {
-      lane_now[l] =
-          observers[l].Observe(o.queue_truth, &vehicles, &on_lane_next);
-      const LaneSecond& s = lane_now[l];
-      if (sample) {
-        counts << t + 1 << ',' << x.lanes[l].id << ',' << s.count_in_range
-               << '\n';
-        count_sum[l] += s.count_in_range;
-        count_max[l] = std::max(count_max[l], s.count_in_range);
-      }
-      if (x.lanes[l].signalized) {
-        LaneCycleTruth& c = open[l];
-        c.AddSecond(
-            s, pending_insertions.OnEdge(approach_edge[l]),
-            c.start_s >= 0 && lane_red[l] > 0 && now >= c.start_s + lane_red[l],
-            observers[l].length_m(), o.queue_truth.max_gap_m);
-        int_delay += s.delay_veh_s;
-        summary.total_delay_veh_s += s.delay_veh_s;
-        int_queue[l] = std::max(int_queue[l], s.queue.length_m);
-      }
-    }
-    count_samples += sample;
-    // Vehicles gone from the incoming lanes crossed a stop line (teleports
-    // are disabled, and no route ends on an incoming edge).
-    for (const auto& [v, l] : on_lane)
-      if (!on_lane_next.count(v)) {
-        auto it = vehicles.find(v);
-        flow_acc[l] += 1;
-        ++summary.crossed;
-        if (x.lanes[l].signalized) {
-          open[l].AddServed(it->second);
-          int_served += 1;
-        }
-        vehicles.erase(it);
-      }
-    std::swap(on_lane, on_lane_next);
+    lanes.Observe(now, (t + 1) % 5 == 0, in_green, counts);
 
     // 5. Interval end: write flows, ask the controller for the next plan.
     if (std::fmod(now, o.plan_interval_s) == 0.0) {
-      const double start = now - o.plan_interval_s;
-      double sum_q = 0.0;
-      for (int l = 0; l < L; ++l) {
-        flows << FormatNumber(start) << ',' << x.lanes[l].id << ','
-              << flow_acc[l] << '\n';
-        sum_q += int_queue[l];
-      }
-      summary.total_queue_m += sum_q;
-      truth_int << FormatNumber(start) << ',' << FormatNumber(int_delay) << ','
-                << int_served << ',' << FormatNumber(sum_q) << '\n';
+      const IncomingInterval interval = lanes.EndInterval(
+          now - o.plan_interval_s, /*write=*/true, flows, truth_int);
+      summary.total_queue_m += interval.sum_max_queue_m;
       CoarseState s;
       s.time_s = now;
       s.interval_s = o.plan_interval_s;
-      s.flow_veh = flow_acc;
-      for (int l = 0; l < L; ++l) {
-        s.mean_count_veh.push_back(count_samples ? count_sum[l] / count_samples
-                                                 : 0.0);
-        s.max_count_veh.push_back(count_max[l]);
-      }
+      s.flow_veh = interval.flow_veh;
+      s.mean_count_veh = interval.mean_count_veh;
+      s.max_count_veh = interval.max_count_veh;
       s.phase_order = PhaseOrderAt(x, now);
       s.last_green_s = cycle.green_s;
       s.last_cycle_s = cycle.cycle_s;
       pending = controller->NextPlan(s);
       have_pending = true;
-      std::fill(flow_acc.begin(), flow_acc.end(), 0.0);
-      std::fill(count_sum.begin(), count_sum.end(), 0.0);
-      std::fill(count_max.begin(), count_max.end(), 0.0);
-      std::fill(int_queue.begin(), int_queue.end(), 0.0);
-      count_samples = 0;
-      int_delay = int_served = 0.0;
     }
   }
-  summary.on_approach_at_end = static_cast<long>(on_lane.size());
+  summary.crossed = lanes.crossed();
+  summary.total_delay_veh_s = lanes.total_delay_veh_s();
+  summary.on_approach_at_end = lanes.vehicles_on_lanes();
   libsumo::Simulation::close();
-  for (OutputFile* f :
-       {&counts_file, &flows_file, &timing_file, &truth_file, &truth_int_file})
-    f->Commit();
+  files.Commit();
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0)
           .count();

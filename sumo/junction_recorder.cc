@@ -14,8 +14,7 @@
 #include "estimation/io/estimate_writer.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/output_file.h"
-#include "sumo/lane_cycle_truth.h"
-#include "sumo/lane_observer.h"
+#include "sumo/incoming_lanes.h"
 
 namespace d2tsc {
 
@@ -97,29 +96,22 @@ JunctionRecorderSummary RecordJunction(const JunctionRecorderOptions& o,
         if (it != lane_of_sumo.end()) links_of[it->second].push_back(k);
       }
   }
-  std::vector<LaneObserver> observers;
-  std::vector<std::string> approach_edge(L);
-  for (int l = 0; l < L; ++l) {
-    observers.emplace_back(l, n.layout.lanes[l].sumo_lane,
-                           x.lanes[l].detection_range_m);
-    approach_edge[l] = libsumo::Lane::getEdgeID(n.layout.lanes[l].sumo_lane);
-  }
+  std::vector<double> ranges;
+  for (const Lane& lane : x.lanes) ranges.push_back(lane.detection_range_m);
+  IncomingLanes lanes(x, n.layout.lanes, ranges, o.queue_truth);
 
   {
     OutputFile json(out_dir + "/intersection.json");
     json << IntersectionToJson(x);
     json.Commit();
   }
-  OutputFile counts_file(out_dir + "/counts.csv"),
-      flows_file(out_dir + "/flows.csv"), timing_file(out_dir + "/timing.csv"),
-      truth_file(out_dir + "/truth_lane_cycles.csv"),
-      truth_int_file(out_dir + "/truth_intervals.csv");
-  std::ostream &counts = counts_file.stream(), &flows = flows_file.stream(),
-               &timing = timing_file.stream(), &truth = truth_file.stream(),
-               &truth_int = truth_int_file.stream();
+  RecordingFiles files(out_dir);
+  std::ostream &counts = files.counts.stream(), &flows = files.flows.stream(),
+               &timing = files.timing.stream(), &truth = files.truth.stream(),
+               &truth_int = files.truth_intervals.stream();
   const std::string prov = "# d2tsc " + std::string(D2TSC_VERSION) +
-                           " simulate: " + o.sumocfg + ", traffic light " +
-                           tls + ", program " + n.program_id + "\n";
+                           " record: " + o.sumocfg + ", traffic light " + tls +
+                           ", program " + n.program_id + "\n";
   counts << prov
          << "# count_veh: vehicles whose front is within the lane's "
             "detection range (intersection.json) before the stop line, "
@@ -152,15 +144,8 @@ JunctionRecorderSummary RecordJunction(const JunctionRecorderOptions& o,
   double cycle_start = -1;
   std::vector<double> length(P, 0.0), yellow(P, 0.0), red(P, 0.0);
   int prev_phase = -1;
-  std::vector<bool> was_green(L, false);
+  std::vector<bool> was_green(L, false), in_green(L, false);
   std::vector<double> lane_red(L, 0.0);
-  std::vector<LaneCycleTruth> open(L);
-  std::vector<LaneSecond> lane_now(L);
-  std::vector<double> flow_acc(L, 0.0), int_queue(L, 0.0);
-  double int_delay = 0.0, int_served = 0.0;
-  std::unordered_map<std::string, int> on_lane, on_lane_next;
-  ObservedVehicles vehicles;
-  PendingInsertions pending;
   const double end = o.end_s > 0 ? o.end_s : INFINITY;
   for (double t = begin;
        t < end && libsumo::Simulation::getMinExpectedNumber() > 0; t += 1) {
@@ -193,81 +178,31 @@ JunctionRecorderSummary RecordJunction(const JunctionRecorderOptions& o,
                                                            : red)[phase] += 1;
     }
     // Lane-cycles: a lane's red starts where its own green ends.
-    std::vector<bool> green_now(L, false);
     for (int l = 0; l < L; ++l) {
-      for (int k : links_of[l])
-        green_now[l] = green_now[l] || IsGreen(state[k]);
-      if (!x.lanes[l].signalized) continue;
-      LaneCycleTruth& c = open[l];
-      if (was_green[l] && !green_now[l]) {
-        if (c.start_s >= 0 && lane_red[l] > 0) {
-          WriteLaneCycleTruthRow(truth, x.lanes[l].id, lane_red[l],
-                                 t - c.start_s - lane_red[l], c);
-          ++summary.lane_cycles;
+      bool green = false;
+      for (int k : links_of[l]) green = green || IsGreen(state[k]);
+      if (x.lanes[l].signalized) {
+        if (was_green[l] && !green) {
+          summary.lane_cycles += lanes.StartLaneCycle(l, t, lane_red[l], truth);
+          lane_red[l] = 0;
         }
-        c = LaneCycleTruth{};
-        c.start_s = t;
-        c.start_queue_m = lane_now[l].queue.length_m;
-        c.start_vehicles = lane_now[l].vehicles;
-        lane_red[l] = 0;
+        if (!was_green[l] && green && lanes.open_start_s(l) >= 0)
+          lane_red[l] = t - lanes.open_start_s(l);
       }
-      if (!was_green[l] && green_now[l] && c.start_s >= 0)
-        lane_red[l] = t - c.start_s;
-      was_green[l] = green_now[l];
+      was_green[l] = green;
+      in_green[l] = green && lanes.open_start_s(l) >= 0;
     }
     libsumo::Simulation::step();
     const double now = t + 1;
-    on_lane_next.clear();
-    const bool sample = std::fmod(now, x.count_interval_s) == 0.0;
-    pending.Update();
-    for (int l = 0; l < L; ++l) {
-      lane_now[l] =
-          observers[l].Observe(o.queue_truth, &vehicles, &on_lane_next);
-      const LaneSecond& s = lane_now[l];
-      if (sample)
-        counts << FormatNumber(now) << ',' << x.lanes[l].id << ','
-               << s.count_in_range << '\n';
-      if (x.lanes[l].signalized) {
-        open[l].AddSecond(s, pending.OnEdge(approach_edge[l]),
-                          open[l].start_s >= 0 && green_now[l],
-                          observers[l].length_m(), o.queue_truth.max_gap_m);
-        int_delay += s.delay_veh_s;
-        int_queue[l] = std::max(int_queue[l], s.queue.length_m);
-      }
-    }
-    for (const auto& [v, l] : on_lane)
-      if (!on_lane_next.count(v)) {
-        auto it = vehicles.find(v);
-        flow_acc[l] += 1;
-        ++summary.crossed;
-        if (x.lanes[l].signalized) {
-          open[l].AddServed(it->second);
-          int_served += 1;
-        }
-        vehicles.erase(it);
-      }
-    std::swap(on_lane, on_lane_next);
-    if (std::fmod(now, interval) == 0.0) {
-      const double start = now - interval;
-      if (start >= first_interval) {
-        double sum_q = 0.0;
-        for (int l = 0; l < L; ++l) {
-          flows << FormatNumber(start) << ',' << x.lanes[l].id << ','
-                << flow_acc[l] << '\n';
-          sum_q += int_queue[l];
-        }
-        truth_int << FormatNumber(start) << ',' << FormatNumber(int_delay)
-                  << ',' << int_served << ',' << FormatNumber(sum_q) << '\n';
-      }
-      std::fill(flow_acc.begin(), flow_acc.end(), 0.0);
-      std::fill(int_queue.begin(), int_queue.end(), 0.0);
-      int_delay = int_served = 0.0;
-    }
+    lanes.Observe(now, std::fmod(now, x.count_interval_s) == 0.0, in_green,
+                  counts);
+    if (std::fmod(now, interval) == 0.0)
+      lanes.EndInterval(now - interval, now - interval >= first_interval, flows,
+                        truth_int);
     summary.end_s = now;
   }
-  for (OutputFile* f :
-       {&counts_file, &flows_file, &timing_file, &truth_file, &truth_int_file})
-    f->Commit();
+  files.Commit();
+  summary.crossed = lanes.crossed();
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0)
           .count();

@@ -71,19 +71,28 @@ std::pair<std::string, std::string> Movement(const std::string& lane) {
   return {"through", "T"};
 }
 
+// A libsumo simulation of the net alone, closed when it goes.
+class NetOnly {
+ public:
+  explicit NetOnly(const std::string& net_path) {
+    if (!std::filesystem::exists(net_path))
+      throw InputError(net_path, 0, "", "", "cannot open file");
+    setenv("SUMO_HOME", "/usr/share/sumo", 0);
+    libsumo::Simulation::start({"sumo", "-n", net_path, "--no-step-log", "true",
+                                "--no-warnings", "true", "--begin", "0",
+                                "--end", "1", "--duration-log.disable",
+                                "true"});
+  }
+  ~NetOnly() { libsumo::Simulation::close(); }
+  NetOnly(const NetOnly&) = delete;
+  NetOnly& operator=(const NetOnly&) = delete;
+};
+
 }  // namespace
 
 NetIntersection DescribeTrafficLight(const NetIntersectionOptions& o) {
   o.Validate();
-  if (!std::filesystem::exists(o.net_path))
-    throw InputError(o.net_path, 0, "", "", "cannot open file");
-  setenv("SUMO_HOME", "/usr/share/sumo", 0);
-  libsumo::Simulation::start({"sumo", "-n", o.net_path, "--no-step-log", "true",
-                              "--no-warnings", "true", "--begin", "0", "--end",
-                              "1", "--duration-log.disable", "true"});
-  struct Close {
-    ~Close() { libsumo::Simulation::close(); }
-  } close;
+  const NetOnly net(o.net_path);
   return DescribeRunningTrafficLight(o);
 }
 
@@ -92,15 +101,7 @@ std::vector<NetTrafficLight> DescribeEveryTrafficLight(
   NetIntersectionOptions o = options;
   o.tls_id = "all";
   o.Validate();
-  if (!std::filesystem::exists(o.net_path))
-    throw InputError(o.net_path, 0, "", "", "cannot open file");
-  setenv("SUMO_HOME", "/usr/share/sumo", 0);
-  libsumo::Simulation::start({"sumo", "-n", o.net_path, "--no-step-log", "true",
-                              "--no-warnings", "true", "--begin", "0", "--end",
-                              "1", "--duration-log.disable", "true"});
-  struct Close {
-    ~Close() { libsumo::Simulation::close(); }
-  } close;
+  const NetOnly net(o.net_path);
   std::vector<NetTrafficLight> out;
   for (const std::string& id : libsumo::TrafficLight::getIDList()) {
     NetTrafficLight t;
