@@ -167,6 +167,26 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
       if (!link_of.count(link.fromLane)) lanes.push_back(link.fromLane);
       link_of[link.fromLane].push_back(k);
     }
+  // Lanes into the junction that the light does not control (a free right
+  // turn): their connections run through the junction's internal lanes.
+  {
+    std::vector<std::string> prefixes;
+    for (const std::string& j :
+         libsumo::TrafficLight::getControlledJunctions(o.tls_id))
+      prefixes.push_back(":" + j + "_");
+    for (const std::string& lane : libsumo::Lane::getIDList()) {
+      if (lane.empty() || lane[0] == ':' || link_of.count(lane)) continue;
+      for (const libsumo::TraCIConnection& c : libsumo::Lane::getLinks(lane))
+        if (std::any_of(prefixes.begin(), prefixes.end(),
+                        [&](const std::string& p) {
+                          return c.approachedInternal.rfind(p, 0) == 0;
+                        })) {
+          lanes.push_back(lane);
+          link_of[lane];  // no controlled link: never red
+          break;
+        }
+    }
+  }
   sum.incoming_lanes = static_cast<int>(lanes.size());
 
   // A green phase (the estimator's phase) starts where a link turns green;
@@ -255,7 +275,7 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
       return false;
     };
     for (int p = 0; p < n; ++p) {
-      bool red = true;
+      bool red = !link_of[lane].empty();  // an uncontrolled lane never is
       for (int k : link_of[lane]) red &= IsRed(states[p][k]);
       ever_red |= red;
       if (lane_green(p) && !lane_green(p - 1)) {

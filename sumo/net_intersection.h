@@ -35,9 +35,11 @@ struct NetIntersectionOptions {
 };
 
 struct NetIntersectionSummary {
-  int incoming_lanes = 0;  // lanes with a link the traffic light controls
-  int described = 0;       // of which in intersection.json
-  int signalized = 0;      // of the described, with a red in the cycle
+  // Lanes into the junction: with a link the traffic light controls, or
+  // through the junction without one (a free right turn, unsignalized).
+  int incoming_lanes = 0;
+  int described = 0;   // of which in intersection.json
+  int signalized = 0;  // of the described, with a red in the cycle
   int green_phases = 0;
   double cycle_s = 0.0;  // the program's cycle length
   // What could not be described or was approximated, one line each.

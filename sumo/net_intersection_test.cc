@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "estimation/io/input_error.h"
@@ -93,6 +94,31 @@ TEST(NetIntersectionTest, GridJunctionByHand) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("B1"), std::string::npos) << e.what();
   }
+}
+
+// The toolkit's own scenario, whose intersection.json is known: the same
+// 17 lanes by approach, movement and signalization, the free right turn
+// (no link of the light) among them as unsignalized.
+TEST(NetIntersectionTest, OwnScenarioMatchesItsIntersectionJson) {
+  const std::string dir = testing::ScratchDir();
+  BuildScenario(ScenarioOptions{}, dir);
+  const Intersection known = ReadIntersection(dir + "/intersection.json");
+  NetIntersectionOptions o;
+  o.net_path = dir + "/net.net.xml";
+  o.tls_id = "C";
+  const NetIntersection n = DescribeTrafficLight(o);
+  std::multiset<std::string> want, got;
+  for (const Lane& l : known.lanes)
+    want.insert(l.approach + " " + l.movement + (l.signalized ? "" : " free"));
+  for (const Lane& l : n.intersection.lanes)
+    got.insert(l.approach + " " + l.movement + (l.signalized ? "" : " free"));
+  EXPECT_EQ(got, want);
+  EXPECT_EQ(n.summary.incoming_lanes, 17);
+  EXPECT_EQ(n.summary.signalized, 16);
+  // netconvert's own program lets the lefts run on after the throughs:
+  // said, not hidden.
+  EXPECT_TRUE(Mentions(n.summary, "end their green at different times"))
+      << n.summary.ToString();
 }
 
 TEST(NetIntersectionTest, WhatTheFormatCannotDescribeIsSaid) {
