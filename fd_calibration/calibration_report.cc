@@ -209,10 +209,6 @@ std::vector<LaneFdCalibration> ReadFdCalibrationCsv(const std::string& path) {
 
 namespace {
 
-const char* ParameterName(int p) {
-  return p == 0 ? "jam spacing" : p == 1 ? "t^S" : "free speed";
-}
-
 const FdParameterEstimate& Parameter(const LaneFdCalibration& r, int p) {
   return p == 0   ? r.jam_spacing_m
          : p == 1 ? r.starting_wave_time_s
@@ -242,12 +238,12 @@ FdRecommendation RecommendFd(const LaneFdCalibration& r) {
     for (int p = 0; p < 3; ++p) {
       const FdParameterEstimate& e = Parameter(r, p);
       if (e.status == FdParameterStatus::kAtBound)
-        o << "The " << ParameterName(p) << " ran into its search bound ("
+        o << "The " << FdParameterName(p) << " ran into its search bound ("
           << HtmlNumber(e.fitted, 2)
           << "): check the lane's detection range and speed limit before "
              "widening the bound. ";
       else if (e.status == FdParameterStatus::kNotIdentifiable)
-        o << "The data allow almost any " << ParameterName(p) << ". ";
+        o << "The data allow almost any " << FdParameterName(p) << ". ";
     }
     if (r.jam_spacing_m.status == FdParameterStatus::kNoGain ||
         r.free_speed_m_s.status == FdParameterStatus::kNoGain)
@@ -274,7 +270,7 @@ FdRecommendation RecommendFd(const LaneFdCalibration& r) {
   for (size_t i = 0; i < identified.size(); ++i)
     names +=
         std::string(i ? (i + 1 == identified.size() ? " and " : ", ") : "") +
-        ParameterName(identified[i]);
+        FdParameterName(identified[i]);
   if (holdout &&
       r.holdout_count_rmse >= (1 - kSame) * r.holdout_count_rmse_prior) {
     o << "Either: on the held-out days the calibrated " << names

@@ -48,6 +48,10 @@ void FdCalibrationOptions::Validate() const {
   if (threads < 0) throw OptionError("threads", "must be >= 0 (0 = all)");
 }
 
+const char* FdParameterName(int p) {
+  return p == 0 ? "jam spacing" : p == 1 ? "t^S" : "free speed";
+}
+
 const char* FdParameterStatusName(FdParameterStatus s) {
   switch (s) {
     case FdParameterStatus::kIdentified:
@@ -89,10 +93,6 @@ std::string FdCalibrationSummary::ToString() const {
 namespace {
 
 constexpr int kJam = 0, kWave = 1, kFree = 2;
-
-const char* ParameterName(int p) {
-  return p == kJam ? "jam spacing" : p == kWave ? "t^S" : "free speed";
-}
 
 double Get(const FundamentalDiagram& fd, int p) {
   return p == kJam    ? fd.jam_spacing_m
@@ -311,7 +311,7 @@ LaneFdCalibration CalibrateLane(const Intersection& x, int lane_index,
   auto record = [&](int p, FdParameterStatus status) {
     est[p]->status = status;
     est[p]->fitted = Get(fd, p);
-    note << FdParameterStatusName(status) << ": " << ParameterName(p) << " "
+    note << FdParameterStatusName(status) << ": " << FdParameterName(p) << " "
          << Get(fd, p) << "; ";
   };
   // Sends the parameters of `free` that `bad` picks back to the prior with

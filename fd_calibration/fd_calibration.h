@@ -81,6 +81,10 @@ const char* FdParameterStatusName(FdParameterStatus status);
 // The inverse; false for an unknown name.
 bool ParseFdParameterStatus(const std::string& name, FdParameterStatus* status);
 
+// The parameters in their fixed order: 0 jam spacing, 1 t^S, 2 free speed.
+// Their names as the notes and the report write them.
+const char* FdParameterName(int parameter);
+
 // One calibrated parameter.
 struct FdParameterEstimate {
   double prior = 0.0;  // intersection.json's value

@@ -36,9 +36,6 @@ std::string JunctionRecorderSummary::ToString() const {
 
 namespace {
 
-bool IsGreen(char c) { return c == 'G' || c == 'g'; }
-bool IsYellow(char c) { return c == 'y' || c == 'Y'; }
-
 void HeaderRow(std::ostream& out, const std::vector<std::string>& names) {
   for (size_t i = 0; i < names.size(); ++i) out << (i ? "," : "") << names[i];
   out << "\n";
@@ -173,14 +170,15 @@ JunctionRecorderSummary RecordJunction(const JunctionRecorderOptions& o,
     prev_phase = phase;
     if (phase >= 0) {
       length[phase] += 1;
-      if (!std::any_of(state.begin(), state.end(), IsGreen))
-        (std::any_of(state.begin(), state.end(), IsYellow) ? yellow
-                                                           : red)[phase] += 1;
+      if (!std::any_of(state.begin(), state.end(), IsGreenSignal))
+        (std::any_of(state.begin(), state.end(), IsYellowSignal)
+             ? yellow
+             : red)[phase] += 1;
     }
     // Lane-cycles: a lane's red starts where its own green ends.
     for (int l = 0; l < L; ++l) {
       bool green = false;
-      for (int k : links_of[l]) green = green || IsGreen(state[k]);
+      for (int k : links_of[l]) green = green || IsGreenSignal(state[k]);
       if (x.lanes[l].signalized) {
         if (was_green[l] && !green) {
           summary.lane_cycles += lanes.StartLaneCycle(l, t, lane_red[l], truth);

@@ -39,10 +39,6 @@ std::string NetIntersectionSummary::ToString() const {
 
 namespace {
 
-bool IsGreen(char c) { return c == 'G' || c == 'g'; }
-bool IsYellow(char c) { return c == 'y' || c == 'Y'; }
-bool IsRed(char c) { return c == 'r' || c == 's' || c == 'u'; }
-
 // The compass side traffic on `lane` comes from: the reverse of its heading
 // where it meets the junction.
 std::string ApproachSide(const std::string& lane) {
@@ -193,7 +189,9 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
   // it runs to the next such start. A link green already (g -> G, a
   // permissive left going protected) starts nothing.
   const int n = static_cast<int>(states.size());
-  auto green = [&](int p, int k) { return IsGreen(states[(p + n) % n][k]); };
+  auto green = [&](int p, int k) {
+    return IsGreenSignal(states[(p + n) % n][k]);
+  };
   std::vector<int> green_phases;  // program phase where each one starts
   for (int p = 0; p < n; ++p)
     for (size_t k = 0; k < states[p].size(); ++k)
@@ -216,10 +214,10 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
   std::vector<double> yellow(G, 0.0), all_red(G, 0.0);
   for (int p = 0; p < n; ++p) {
     const std::string& st = states[p];
-    if (std::any_of(st.begin(), st.end(), IsGreen)) continue;
-    (std::any_of(st.begin(), st.end(), IsYellow) ? yellow
-                                                 : all_red)[group_of(p)] +=
-        durations[p];
+    if (std::any_of(st.begin(), st.end(), IsGreenSignal)) continue;
+    (std::any_of(st.begin(), st.end(), IsYellowSignal)
+         ? yellow
+         : all_red)[group_of(p)] += durations[p];
   }
   auto mean = [](const std::vector<double>& v) {
     double s = 0;
@@ -276,7 +274,7 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
     };
     for (int p = 0; p < n; ++p) {
       bool red = !link_of[lane].empty();  // an uncontrolled lane never is
-      for (int k : link_of[lane]) red &= IsRed(states[p][k]);
+      for (int k : link_of[lane]) red &= IsRedSignal(states[p][k]);
       ever_red |= red;
       if (lane_green(p) && !lane_green(p - 1)) {
         d.greens.push_back(group_of(p));

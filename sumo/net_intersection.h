@@ -19,6 +19,12 @@
 
 namespace d2tsc {
 
+// SUMO signal-state characters: green (G priority, g permissive), yellow,
+// red (r, s stop-then-go, u red-yellow).
+inline bool IsGreenSignal(char c) { return c == 'G' || c == 'g'; }
+inline bool IsYellowSignal(char c) { return c == 'y' || c == 'Y'; }
+inline bool IsRedSignal(char c) { return c == 'r' || c == 's' || c == 'u'; }
+
 struct NetIntersectionOptions {
   std::string net_path;  // the SUMO network (.net.xml)
   std::string tls_id;    // the traffic light to describe
