@@ -41,12 +41,18 @@ void ClearEarlierSplit(const std::string& out_dir) {
                         "holds day_* directories that d2tsc split did not "
                         "write; choose an empty --out",
                         true);
-    fs::remove(out_dir + "/" + RunRecord::kFileName);
-    for (const fs::path& d : days) fs::remove_all(d);
   }
-  OutputFile marker(out_dir + "/" + kInProgress);
-  marker << "d2tsc split is writing the day directories here\n";
-  marker.Commit();
+  // The marker before anything is removed, and the manifest before the
+  // run.json: a kill at any step leaves the days claimed and no manifest
+  // without its run.json.
+  {
+    OutputFile marker(out_dir + "/" + kInProgress);
+    marker << "d2tsc split is writing the day directories here\n";
+    marker.Commit();
+  }
+  fs::remove(out_dir + "/manifest.csv");
+  fs::remove(out_dir + "/" + RunRecord::kFileName);
+  for (const fs::path& d : days) fs::remove_all(d);
 }
 
 }  // namespace
