@@ -57,6 +57,21 @@ ClosedLoopSummary RunClosedLoop(const std::string& scenario_dir,
   const auto wall0 = std::chrono::steady_clock::now();
   std::filesystem::create_directories(out_dir);
   const Intersection x = ReadIntersection(scenario_dir + "/intersection.json");
+  // The controllers drive one green per lane and one clearance per cycle.
+  if (!x.uniform_clearance())
+    throw InputError(scenario_dir + "/intersection.json", 0, "/phases", "",
+                     "a phase has a yellow or all-red of its own; the closed "
+                     "loop runs the timing limits' clearance after every "
+                     "phase");
+  for (size_t ord = 0; ord < x.phase_orders.size(); ++ord)
+    for (size_t l = 0; l < x.lanes.size(); ++l)
+      if (x.GreenPositions(static_cast<int>(ord), static_cast<int>(l)).size() >
+          1)
+        throw InputError(scenario_dir + "/intersection.json", 0,
+                         "/phase_orders", x.phase_orders[ord].id,
+                         "lane '" + x.lanes[l].id +
+                             "' is green in more than one phase; the closed "
+                             "loop drives one green per lane and cycle");
   const ScenarioLayout layout = Layout(x);
   if (!controller)
     controller = MakeController(o.controller, x, o.controller_options);

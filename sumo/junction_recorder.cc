@@ -120,8 +120,9 @@ JunctionRecorderSummary RecordJunction(const JunctionRecorderOptions& o,
   HeaderRow(flows, FlowsHeader());
   timing << prov
          << "# one row per cycle of the program as run: greens measured per "
-            "phase, the cycle's mean yellow and all-red\n";
-  HeaderRow(timing, TimingHeader(P));
+            "phase; each phase's yellow and all-red are its seconds with no "
+            "green link, with a yellow one or without\n";
+  HeaderRow(timing, TimingHeader(P, /*per_phase_clearance=*/true));
   WriteLaneCycleTruthHeader(truth, prov, o.queue_truth);
   truth_int << prov
             << "# per whole interval, signalized lanes: total delay (veh s), "
@@ -153,13 +154,14 @@ JunctionRecorderSummary RecordJunction(const JunctionRecorderOptions& o,
                                       n.program_phase.size()];
     if (phase == 0 && prev_phase != 0) {
       if (cycle_start >= 0) {
-        double y = 0, r = 0;
-        for (int p = 0; p < P; ++p) y += yellow[p] / P, r += red[p] / P;
         timing << FormatNumber(cycle_start) << ','
                << FormatNumber(t - cycle_start) << ',' << x.phase_orders[0].id;
         for (int p = 0; p < P; ++p)
-          timing << ',' << FormatNumber(std::max(0.0, length[p] - y - r));
-        timing << ',' << FormatNumber(y) << ',' << FormatNumber(r) << '\n';
+          timing << ','
+                 << FormatNumber(std::max(0.0, length[p] - yellow[p] - red[p]));
+        for (int p = 0; p < P; ++p) timing << ',' << FormatNumber(yellow[p]);
+        for (int p = 0; p < P; ++p) timing << ',' << FormatNumber(red[p]);
+        timing << '\n';
         ++summary.cycles;
       }
       cycle_start = t;

@@ -6,8 +6,8 @@
 // (counts.csv, flows.csv, timing.csv, intersection.json) and what `d2tsc
 // validate` compares with (truth_lane_cycles.csv, truth_intervals.csv).
 // Lane-cycles start where the lane's own green ends, as observed; a timing
-// row per cycle of the program, its greens measured, with the cycle's mean
-// yellow and all-red (the format has one of each per cycle).
+// row per cycle of the program, its greens, yellows and all-reds measured
+// per phase (timing.csv's per-phase form).
 #ifndef D2TSC_SUMO_JUNCTION_RECORDER_H_
 #define D2TSC_SUMO_JUNCTION_RECORDER_H_
 

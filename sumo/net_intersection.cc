@@ -224,22 +224,9 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
     for (double d : v) s += d;
     return v.empty() ? 0.0 : s / v.size();
   };
-  auto spread = [](const std::vector<double>& v) {
-    return *std::max_element(v.begin(), v.end()) -
-           *std::min_element(v.begin(), v.end());
-  };
+  // The defaults; each phase gets its own below.
   x.limits.yellow_s = mean(yellow);
   x.limits.all_red_s = mean(all_red);
-  if (spread(yellow) > 0.5 || spread(all_red) > 0.5) {
-    std::ostringstream p;
-    p << "clearance differs between phases (yellow "
-      << *std::min_element(yellow.begin(), yellow.end()) << "-"
-      << *std::max_element(yellow.begin(), yellow.end()) << " s, all-red "
-      << *std::min_element(all_red.begin(), all_red.end()) << "-"
-      << *std::max_element(all_red.begin(), all_red.end())
-      << " s): the format has one of each per cycle; their means are used";
-    sum.problems.push_back(p.str());
-  }
   double shortest_green = INFINITY;
   for (int p : green_phases)
     shortest_green = std::min(shortest_green, durations[p]);
@@ -252,9 +239,13 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
   std::map<std::string, int> sides;
   struct Described {
     std::string sumo, approach, movement, code;
-    std::vector<int> greens;      // positions in green_phases
-    std::vector<double> green_s;  // how long each of those greens lasts
+    std::vector<int> greens;  // green phases (positions in green_phases)
     bool signalized;
+  };
+  auto lane_green = [&](const std::string& lane, int p) {
+    for (int k : link_of[lane])
+      if (green(p, k)) return true;
+    return false;
   };
   std::vector<Described> described;
   for (const std::string& lane : lanes) {
@@ -264,27 +255,19 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
       const int k = ++sides[side];
       side_of_edge[edge] = k == 1 ? side : side + std::to_string(k);
     }
-    Described d{lane, side_of_edge[edge], "", "", {}, {}, true};
+    Described d{lane, side_of_edge[edge], "", "", {}, true};
     std::tie(d.movement, d.code) = Movement(lane);
     bool ever_red = false;
-    auto lane_green = [&](int p) {
-      for (int k : link_of[lane])
-        if (green(p, k)) return true;
-      return false;
-    };
     for (int p = 0; p < n; ++p) {
       bool red = !link_of[lane].empty();  // an uncontrolled lane never is
       for (int k : link_of[lane]) red &= IsRedSignal(states[p][k]);
       ever_red |= red;
-      if (lane_green(p) && !lane_green(p - 1)) {
-        d.greens.push_back(group_of(p));
-        // Where its green ends, to compare with the phase's other lanes.
-        double t = 0;
-        for (int q = p; lane_green(q) && t < sum.cycle_s; ++q)
-          t += durations[q % n];
-        d.green_s.push_back(t);
-      }
     }
+    // A lane belongs to every green phase it is green at the start of (an
+    // overlap belongs to two; the lane-cycles merge greens without a
+    // clearance between them).
+    for (int g = 0; g < G; ++g)
+      if (lane_green(lane, green_phases[g])) d.greens.push_back(g);
     d.signalized = ever_red;
     if (!d.signalized) {
       described.push_back(d);
@@ -294,14 +277,10 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
       sum.problems.push_back("lane " + lane + " is never green: left out");
       continue;
     }
-    if (d.greens.size() > 1) {
-      std::string list;
-      for (int g : d.greens)
-        list += (list.empty() ? "" : ", ") + std::to_string(green_phases[g]);
-      sum.problems.push_back(
-          "lane " + lane + " is green in " + std::to_string(d.greens.size()) +
-          " phases of the cycle (program phases " + list +
-          "): the format needs exactly one per lane; left out");
+    if (static_cast<int>(d.greens.size()) == G) {
+      sum.problems.push_back("lane " + lane +
+                             " is green in every green phase and red only "
+                             "in a clearance: left out");
       continue;
     }
     described.push_back(d);
@@ -321,7 +300,8 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
   {
     std::vector<bool> used(G, false);
     for (const Described& d : described)
-      if (d.signalized) used[d.greens[0]] = true;
+      if (d.signalized)
+        for (int g : d.greens) used[g] = true;
     std::vector<int> starts;
     for (int g = 0; g < G; ++g) {
       if (used[g]) {
@@ -334,14 +314,24 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
                                "phase order");
       }
     }
-    // Lanes of one phase whose greens last differently (a lagging left):
-    // the format gives a phase one green.
+    // Lanes whose green ends in a phase (not green at the next phase's
+    // start) but at different times (a lagging left): the format gives a
+    // phase one green.
     for (int g = 0; g < G; ++g) {
+      if (kept_phase[g] < 0) continue;
       double lo = INFINITY, hi = 0;
-      for (const Described& d : described)
-        if (d.signalized && d.greens[0] == g)
-          lo = std::min(lo, d.green_s[0]), hi = std::max(hi, d.green_s[0]);
-      if (kept_phase[g] >= 0 && hi - lo > 0.5) {
+      for (const Described& d : described) {
+        if (!d.signalized ||
+            std::find(d.greens.begin(), d.greens.end(), g) == d.greens.end() ||
+            lane_green(d.sumo, green_phases[(g + 1) % G]))
+          continue;
+        double t = 0;
+        for (int q = green_phases[g]; lane_green(d.sumo, q) && t < sum.cycle_s;
+             ++q)
+          t += durations[q % n];
+        lo = std::min(lo, t), hi = std::max(hi, t);
+      }
+      if (hi - lo > 0.5) {
         std::ostringstream p;
         p << "the lanes of the green phase starting at program phase "
           << green_phases[g] << " end their green at different times (" << lo
@@ -358,6 +348,17 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
   for (int k : kept_phase) phases += k >= 0;
   x.phases.resize(phases);
   for (int p = 0; p < phases; ++p) x.phases[p].id = "P" + std::to_string(p + 1);
+  // Each kept phase's clearance, with that of dropped phases after it (the
+  // recorder counts their time the same way).
+  for (Phase& ph : x.phases) ph.yellow_s = ph.all_red_s = 0.0;
+  for (int g = 0; g < G; ++g) {
+    int k = kept_phase[g];
+    for (int h = g; k < 0 && h >= 0; --h) k = kept_phase[h];
+    if (k < 0)  // dropped phases before the first kept: the cycle's last
+      for (int h = G - 1; k < 0; --h) k = kept_phase[h];
+    x.phases[k].yellow_s += yellow[g];
+    x.phases[k].all_red_s += all_red[g];
+  }
   for (const Described& d : described) {
     const std::string base = d.approach + "_" + d.code;
     Lane lane;
@@ -380,7 +381,7 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
         lane.detection_range_m / o.starting_wave_speed_m_s;
     const int index = static_cast<int>(x.lanes.size());
     if (d.signalized) {
-      x.phases[kept_phase[d.greens[0]]].lanes.push_back(index);
+      for (int g : d.greens) x.phases[kept_phase[g]].lanes.push_back(index);
       ++sum.signalized;
     }
     x.lanes.push_back(lane);

@@ -2,12 +2,13 @@
 // SUMO network, read through libsumo from the net and its signal program:
 // the incoming lanes with approach (the compass side traffic comes from)
 // and movement (from the lanes' links), the phases from the program's green
-// states in their order, yellow and all-red from its clearance phases, the
+// states in their order (a lane green at the start of two phases belongs
+// to both), each phase's yellow and all-red from its clearance phases, the
 // detection range capped at each lane's length, the storage (the lane's
 // length to its upstream junction) and FD defaults from the lane's speed.
 // What the format cannot describe is said, lane by lane, not guessed: a
-// lane green in two phases of the cycle, clearance times that differ
-// between phases, lanes shorter than the range.
+// lane never green, or red only in a clearance; lanes of one phase whose
+// greens end at different times (approximated, said).
 #ifndef D2TSC_SUMO_NET_INTERSECTION_H_
 #define D2TSC_SUMO_NET_INTERSECTION_H_
 

@@ -121,40 +121,88 @@ TEST(NetIntersectionTest, OwnScenarioMatchesItsIntersectionJson) {
       << n.summary.ToString();
 }
 
-TEST(NetIntersectionTest, WhatTheFormatCannotDescribeIsSaid) {
-  const std::string dir = testing::ScratchDir();
-  NetIntersectionOptions o;
-  o.net_path = Grid(dir, 100);  // arms of about 80 m, under the 150 m range
-  o.tls_id = "B1";
-  // B1 with a second green for the N-S links 0-3 at the end of the cycle:
-  // those lanes turn green twice per cycle.
-  std::string net = testing::ReadFileText(o.net_path);
+// Replaces B1's program in the net with `phases` (<phase .../> elements).
+void SetProgram(const std::string& net_path, const std::string& phases) {
+  std::string net = testing::ReadFileText(net_path);
   const size_t a = net.find("<tlLogic id=\"B1\"");
   ASSERT_NE(a, std::string::npos);
   const size_t b = net.find("</tlLogic>", a);
   net.replace(a, b - a,
               "<tlLogic id=\"B1\" type=\"static\" programID=\"0\" "
-              "offset=\"0\">"
-              "<phase duration=\"30\" state=\"GGGgrrrrGGGgrrrr\"/>"
-              "<phase duration=\"3\" state=\"yyyyrrrryyyyrrrr\"/>"
-              "<phase duration=\"30\" state=\"rrrrGGGgrrrrGGGg\"/>"
-              "<phase duration=\"3\" state=\"rrrryyyyrrrryyyy\"/>"
-              "<phase duration=\"10\" state=\"GGGGrrrrrrrrrrrr\"/>"
-              "<phase duration=\"4\" state=\"yyyyrrrrrrrrrrrr\"/>"
-              "<phase duration=\"2\" state=\"rrrrrrrrrrrrrrrr\"/>");
-  std::ofstream(o.net_path) << net;
+              "offset=\"0\">" +
+                  phases);
+  std::ofstream(net_path) << net;
+}
+
+// B1 with a second green for the links 0-3 at the end of the cycle and a
+// clearance of its own: those two lanes are green in two phases (two
+// lane-cycles per cycle), and each phase has its yellow and all-red.
+TEST(NetIntersectionTest, LaneGreenTwicePerCycleAndPerPhaseClearance) {
+  const std::string dir = testing::ScratchDir();
+  NetIntersectionOptions o;
+  o.net_path = Grid(dir, 100);  // arms of about 80 m, under the 150 m range
+  o.tls_id = "B1";
+  SetProgram(o.net_path,
+             "<phase duration=\"30\" state=\"GGGgrrrrGGGgrrrr\"/>"
+             "<phase duration=\"3\" state=\"yyyyrrrryyyyrrrr\"/>"
+             "<phase duration=\"30\" state=\"rrrrGGGgrrrrGGGg\"/>"
+             "<phase duration=\"3\" state=\"rrrryyyyrrrryyyy\"/>"
+             "<phase duration=\"10\" state=\"GGGGrrrrrrrrrrrr\"/>"
+             "<phase duration=\"4\" state=\"yyyyrrrrrrrrrrrr\"/>"
+             "<phase duration=\"2\" state=\"rrrrrrrrrrrrrrrr\"/>");
   const NetIntersection n = DescribeTrafficLight(o);
+  const Intersection& x = n.intersection;
   EXPECT_EQ(n.summary.incoming_lanes, 8);
-  EXPECT_EQ(n.summary.described, 6) << n.summary.ToString();
-  EXPECT_EQ(n.summary.green_phases, 2);
-  EXPECT_TRUE(Mentions(n.summary, "green in 2 phases")) << n.summary.ToString();
-  EXPECT_TRUE(Mentions(n.summary, "serves only lanes left out"));
-  EXPECT_TRUE(Mentions(n.summary, "clearance differs"));  // 3 s vs 4 + 2 s
+  EXPECT_EQ(n.summary.described, 8) << n.summary.ToString();
+  EXPECT_EQ(n.summary.green_phases, 3);
+  ASSERT_EQ(x.phases.size(), 3u);
+  const double clearance[3][2] = {{3, 0}, {3, 0}, {4, 2}};
+  for (int p = 0; p < 3; ++p) {
+    EXPECT_DOUBLE_EQ(x.phases[p].yellow_s, clearance[p][0]) << p;
+    EXPECT_DOUBLE_EQ(x.phases[p].all_red_s, clearance[p][1]) << p;
+  }
+  EXPECT_DOUBLE_EQ(x.lost_time_s(), 12);
+  std::map<std::vector<int>, int> lanes_by_greens;
+  for (size_t l = 0; l < x.lanes.size(); ++l)
+    ++lanes_by_greens[x.GreenPositions(0, static_cast<int>(l))];
+  EXPECT_EQ(lanes_by_greens,
+            (std::map<std::vector<int>, int>{{{0, 2}, 2}, {{0}, 2}, {{1}, 4}}));
   EXPECT_TRUE(Mentions(n.summary, "detection range is capped"));
-  for (const Lane& l : n.intersection.lanes) {
+  for (const Lane& l : x.lanes) {
     EXPECT_LT(l.detection_range_m, 100);
     EXPECT_DOUBLE_EQ(l.detection_range_m, l.storage_m);
   }
+}
+
+// Links 4-7 never green, links 12-15 green through both green phases and
+// red only in the all-red: neither pair of lanes can be described, and
+// each is named with its reason.
+TEST(NetIntersectionTest, WhatTheFormatCannotDescribeIsSaid) {
+  const std::string dir = testing::ScratchDir();
+  NetIntersectionOptions o;
+  o.net_path = Grid(dir, 200);
+  o.tls_id = "B1";
+  SetProgram(o.net_path,
+             "<phase duration=\"30\" state=\"GGGgrrrrrrrrGGGg\"/>"
+             "<phase duration=\"3\" state=\"yyyyrrrrrrrrGGGg\"/>"
+             "<phase duration=\"30\" state=\"rrrrrrrrGGGgGGGg\"/>"
+             "<phase duration=\"3\" state=\"rrrrrrrryyyyyyyy\"/>"
+             "<phase duration=\"2\" state=\"rrrrrrrrrrrrrrrr\"/>");
+  const NetIntersection n = DescribeTrafficLight(o);
+  EXPECT_EQ(n.summary.incoming_lanes, 8);
+  EXPECT_EQ(n.summary.described, 4) << n.summary.ToString();
+  EXPECT_EQ(n.summary.green_phases, 2);
+  int never = 0, always = 0;
+  for (const std::string& p : n.summary.problems) {
+    never += p.find("is never green: left out") != std::string::npos;
+    always += p.find("green in every green phase") != std::string::npos;
+  }
+  EXPECT_EQ(never, 2) << n.summary.ToString();
+  EXPECT_EQ(always, 2) << n.summary.ToString();
+  // The first phase's clearance is not one: lanes 12-15 stay green.
+  EXPECT_DOUBLE_EQ(n.intersection.phases[0].yellow_s, 0);
+  EXPECT_DOUBLE_EQ(n.intersection.phases[1].yellow_s, 3);
+  EXPECT_DOUBLE_EQ(n.intersection.phases[1].all_red_s, 2);
 }
 
 }  // namespace

@@ -130,8 +130,11 @@ TEST_F(RecordEndToEnd, RecordThenInferAndValidate) {
   for (size_t i = 1; i < timing.size(); ++i) {
     EXPECT_EQ(timing[i].at("cycle_s"), "90");
     EXPECT_EQ(timing[i].at("green_1_s"), "42");
-    EXPECT_EQ(timing[i].at("yellow_s"), "3");
-    EXPECT_EQ(timing[i].at("all_red_s"), "0");
+    EXPECT_EQ(timing[i].at("green_2_s"), "42");
+    EXPECT_EQ(timing[i].at("yellow_1_s"), "3");
+    EXPECT_EQ(timing[i].at("yellow_2_s"), "3");
+    EXPECT_EQ(timing[i].at("all_red_1_s"), "0");
+    EXPECT_EQ(timing[i].at("all_red_2_s"), "0");
   }
   // Lane-cycles of the truth follow each lane's own green: red 48 s, green
   // 42 s after the first.

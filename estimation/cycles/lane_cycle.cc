@@ -123,6 +123,45 @@ void SplitLaneFlows(int lane, const Intersection& x, const DetectorLog& log,
   }
 }
 
+// One green of a lane: a phase's green, or the greens of consecutive
+// phases with no clearance between them, merged.
+struct LaneGreen {
+  double start_s = 0.0, end_s = 0.0;
+  int first_cycle = 0, last_cycle = 0;  // the cycles it starts and ends in
+};
+
+// Cycles first..last run back to back (within the tolerance).
+bool Contiguous(const std::vector<CycleTiming>& cycles, int first, int last,
+                double tolerance_s) {
+  for (int k = first; k < last; ++k)
+    if (std::abs(cycles[k + 1].start_s - cycles[k].end_s()) > tolerance_s)
+      return false;
+  return true;
+}
+
+// The lane's greens in time order. A lane green in two phases with a
+// clearance between them has two greens, so two lane-cycles per cycle.
+std::vector<LaneGreen> LaneGreens(const Intersection& x,
+                                  const std::vector<CycleTiming>& cycles,
+                                  int lane, double tolerance_s) {
+  std::vector<LaneGreen> greens;
+  for (size_t k = 0; k < cycles.size(); ++k) {
+    const CycleTiming& c = cycles[k];
+    for (int p : x.GreenPositions(c.phase_order, lane)) {
+      const double start = c.GreenStart(p), end = start + c.green_s[p];
+      const int ki = static_cast<int>(k);
+      if (!greens.empty() && start - greens.back().end_s <= tolerance_s &&
+          Contiguous(cycles, greens.back().last_cycle, ki, tolerance_s)) {
+        greens.back().end_s = end;
+        greens.back().last_cycle = ki;
+      } else {
+        greens.push_back({start, end, ki, ki});
+      }
+    }
+  }
+  return greens;
+}
+
 }  // namespace
 
 std::vector<LaneCycle> BuildLaneCycles(const Intersection& x,
@@ -135,33 +174,32 @@ std::vector<LaneCycle> BuildLaneCycles(const Intersection& x,
     if (!x.lanes[l].signalized) continue;
     std::vector<int> ids;
     const CountSeries& counts = log.counts[l];
-    for (size_t k = 0; k + 1 < log.cycles.size(); ++k) {
-      const CycleTiming& a = log.cycles[k];
-      const CycleTiming& b = log.cycles[k + 1];
-      if (std::abs(b.start_s - a.end_s()) > timing_tolerance_s) {
+    const std::vector<LaneGreen> greens =
+        LaneGreens(x, log.cycles, static_cast<int>(l), timing_tolerance_s);
+    for (size_t i = 1; i < greens.size(); ++i) {
+      const LaneGreen& a = greens[i - 1];
+      const LaneGreen& b = greens[i];
+      if (!Contiguous(log.cycles, a.last_cycle, b.first_cycle,
+                      timing_tolerance_s)) {
         ++summary->timing_breaks;
         continue;
       }
-      const int pa = *x.GreenPosition(a.phase_order, static_cast<int>(l));
-      const int pb = *x.GreenPosition(b.phase_order, static_cast<int>(l));
       LaneCycle c;
       c.lane = static_cast<int>(l);
-      c.cycle_index = static_cast<int>(k + 1);
-      c.phase_order = b.phase_order;
-      c.start_s = a.GreenStart(pa) + a.green_s[pa];
-      c.prev_green_s = a.green_s[pa];
-      const double green_start = b.GreenStart(pb);
-      c.red_s = green_start - c.start_s;
-      c.green_s = b.green_s[pb];
+      c.cycle_index = b.first_cycle;
+      c.phase_order = log.cycles[b.first_cycle].phase_order;
+      c.start_s = a.end_s;
+      c.prev_green_s = a.end_s - a.start_s;
+      c.red_s = b.start_s - a.end_s;
+      c.green_s = b.end_s - b.start_s;
       auto lo = std::lower_bound(counts.time_s.begin(), counts.time_s.end(),
                                  c.start_s);
       auto hi = std::lower_bound(counts.time_s.begin(), counts.time_s.end(),
                                  c.end_s());
       double prev = c.start_s;
       for (auto it = lo; it != hi; ++it) {
-        const size_t i = it - counts.time_s.begin();
         c.t_s.push_back(*it - c.start_s);
-        c.count_veh.push_back(counts.count_veh[i]);
+        c.count_veh.push_back(counts.count_veh[it - counts.time_s.begin()]);
         if (*it - prev > gap_limit) c.count_gap = true;
         prev = *it;
       }

@@ -1,7 +1,10 @@
 // LaneCycle: one lane's signal cycle, the unit the queuing model is fitted to
 // (DESIGN.md §3-5). A lane's cycle runs from the start of its effective red
 // (the end of its green; yellow and all-red count as red) to the start of its
-// next red: red T_r, then green T_g. It carries the 5-s counts observed during
+// next red: red T_r, then green T_g. A lane green in two phases of a cycle
+// with a clearance between them has two lane-cycles per controller cycle;
+// greens of consecutive phases with no clearance between them are one. It
+// carries the 5-s counts observed during
 // the cycle and the cycle flow x^{f,c}, split from the interval flows.
 #ifndef D2TSC_ESTIMATION_CYCLES_LANE_CYCLE_H_
 #define D2TSC_ESTIMATION_CYCLES_LANE_CYCLE_H_
@@ -15,11 +18,11 @@
 namespace d2tsc {
 
 struct LaneCycle {
-  int lane = 0;               // index into Intersection::lanes
-  int cycle_index = 0;        // index into DetectorLog::cycles of the green
-  double start_s = 0.0;       // absolute start of the lane's red
-  double red_s = 0.0;         // T_r
-  double green_s = 0.0;       // T_g
+  int lane = 0;          // index into Intersection::lanes
+  int cycle_index = 0;   // index into DetectorLog::cycles of the green's start
+  double start_s = 0.0;  // absolute start of the lane's red
+  double red_s = 0.0;    // T_r
+  double green_s = 0.0;  // T_g
   double prev_green_s = 0.0;  // the lane's green just before start_s
   int phase_order = 0;        // order of the controller cycle holding the green
   std::vector<double> t_s;    // sample times relative to start_s

@@ -62,6 +62,87 @@ TEST(LaneCycleTest, TimingBreakSkipsTheCycle) {
   EXPECT_EQ(s.timing_breaks, 2);  // one per lane
 }
 
+// Three phases of 100-s cycles: P1 green 30, P2 green 25, P3 green 30, each
+// followed by a yellow of 3 and an all-red of 2 unless given per phase.
+DetectorLog ThreePhaseCycles(int n, std::vector<double> yellow,
+                             std::vector<double> all_red,
+                             std::vector<double> green = {30, 25, 30}) {
+  DetectorLog log;
+  log.counts.resize(2);
+  log.flows.resize(2);
+  for (int k = 0; k < n; ++k) {
+    CycleTiming c;
+    c.start_s = 100.0 * k;
+    c.cycle_s = 100;
+    c.green_s = green;
+    c.phase_yellow_s = yellow;
+    c.phase_all_red_s = all_red;
+    log.cycles.push_back(c);
+  }
+  return log;
+}
+
+// Lane A green in P1 and P3 with a clearance and P2 between: two greens per
+// cycle, 0-30 and 65-95, so two lane-cycles per cycle, reds of 35 and 5 s.
+TEST(LaneCycleTest, LaneGreenInTwoPhasesHasTwoLaneCyclesPerCycle) {
+  Intersection x = TwoLanes();
+  x.phases = {{"P1", {0}}, {"P2", {1}}, {"P3", {0}}};
+  x.phase_orders = {{"o", {0, 1, 2}}};
+  DetectorLog log = ThreePhaseCycles(2, {3, 3, 3}, {2, 2, 2});
+  LaneCycleSummary s;
+  std::vector<LaneCycle> cycles = BuildLaneCycles(x, log, 0.5, &s);
+  // A: greens 0-30, 65-95, 100-130, 165-195; B: 35-60, 135-160.
+  ASSERT_EQ(cycles.size(), 4u);
+  const double want[3][4] = {{30, 35, 30, 0}, {95, 5, 30, 1}, {130, 35, 30, 1}};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(cycles[i].lane, 0);
+    EXPECT_DOUBLE_EQ(cycles[i].start_s, want[i][0]) << i;
+    EXPECT_DOUBLE_EQ(cycles[i].red_s, want[i][1]) << i;
+    EXPECT_DOUBLE_EQ(cycles[i].green_s, want[i][2]) << i;
+    EXPECT_EQ(cycles[i].cycle_index, want[i][3]) << i;
+  }
+  EXPECT_DOUBLE_EQ(cycles[1].prev_green_s, 30);
+  EXPECT_DOUBLE_EQ(cycles[3].start_s, 60);
+  EXPECT_DOUBLE_EQ(cycles[3].red_s, 75);
+  // A break between the cycles (the second starts at 150) drops only the
+  // lane-cycles that span it: A keeps 30-95 and 180-245.
+  log.cycles[1].start_s = 150;
+  cycles = BuildLaneCycles(x, log, 0.5, &(s = LaneCycleSummary{}));
+  ASSERT_EQ(cycles.size(), 2u);
+  EXPECT_DOUBLE_EQ(cycles[0].start_s, 30);
+  EXPECT_DOUBLE_EQ(cycles[1].start_s, 180);
+  EXPECT_EQ(s.timing_breaks, 2);  // one of A's, one of B's
+}
+
+// An overlap: A green in P3 and in the next cycle's P1, and P3 has no
+// clearance of its own, so A's green runs from 65 to 130 in one piece; P2
+// has a 4-s yellow and a 1-s all-red of its own.
+TEST(LaneCycleTest, GreensWithoutClearanceBetweenThemMerge) {
+  Intersection x = TwoLanes();
+  x.phases = {{"P1", {0}}, {"P2", {1}}, {"P3", {0}}};
+  x.phase_orders = {{"o", {0, 1, 2}}};
+  DetectorLog log = ThreePhaseCycles(3, {3, 4, 0}, {2, 1, 0}, {30, 25, 35});
+  EXPECT_DOUBLE_EQ(log.cycles[0].GreenStart(2), 65);
+  LaneCycleSummary s;
+  const std::vector<LaneCycle> cycles = BuildLaneCycles(x, log, 0.5, &s);
+  // A: greens 0-30, 65-130, 165-230, 265-300 (the data end at 300).
+  std::vector<const LaneCycle*> a;
+  for (const LaneCycle& c : cycles)
+    if (c.lane == 0) a.push_back(&c);
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_DOUBLE_EQ(a[0]->start_s, 30);
+  EXPECT_DOUBLE_EQ(a[0]->red_s, 35);
+  EXPECT_DOUBLE_EQ(a[0]->green_s, 65);
+  EXPECT_DOUBLE_EQ(a[1]->start_s, 130);
+  EXPECT_DOUBLE_EQ(a[1]->red_s, 35);
+  EXPECT_DOUBLE_EQ(a[1]->green_s, 65);
+  EXPECT_DOUBLE_EQ(a[1]->prev_green_s, 65);
+  EXPECT_EQ(a[1]->cycle_index, 1);
+  EXPECT_DOUBLE_EQ(a[2]->start_s, 230);
+  EXPECT_DOUBLE_EQ(a[2]->green_s, 35);
+  EXPECT_EQ(s.timing_breaks, 0);
+}
+
 // Lane A with counts every 5 s over 7 controller cycles and two 300-s
 // intervals: lane-cycles 40-140, ..., 540-640; 240-340 straddles 300 and
 // 540-640 runs past the last interval.

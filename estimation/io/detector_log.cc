@@ -1,5 +1,6 @@
 #include "estimation/io/detector_log.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -22,7 +23,7 @@ bool IsInteger(double v) { return std::abs(v - std::round(v)) < 1e-9; }
 
 double CycleTiming::GreenStart(int position) const {
   double t = start_s;
-  for (int p = 0; p < position; ++p) t += green_s[p] + yellow_s + all_red_s;
+  for (int p = 0; p < position; ++p) t += green_s[p] + Yellow(p) + AllRed(p);
   return t;
 }
 
@@ -55,12 +56,19 @@ std::vector<std::string> FlowsHeader() {
   return {"interval_start_s", "lane", "flow_veh"};
 }
 
-std::vector<std::string> TimingHeader(int phases) {
+std::vector<std::string> TimingHeader(int phases, bool per_phase_clearance) {
   std::vector<std::string> h = {"cycle_start_s", "cycle_s", "phase_order"};
   for (int p = 1; p <= phases; ++p)
     h.push_back("green_" + std::to_string(p) + "_s");
-  h.push_back("yellow_s");
-  h.push_back("all_red_s");
+  if (!per_phase_clearance) {
+    h.push_back("yellow_s");
+    h.push_back("all_red_s");
+    return h;
+  }
+  for (int p = 1; p <= phases; ++p)
+    h.push_back("yellow_" + std::to_string(p) + "_s");
+  for (int p = 1; p <= phases; ++p)
+    h.push_back("all_red_" + std::to_string(p) + "_s");
   return h;
 }
 
@@ -191,7 +199,8 @@ void ReadTiming(const Intersection& x, const std::string& path,
                 RejectLog* rejects, FileReadSummary* s) {
   CsvReader csv(path);
   const int phases = x.phases_per_cycle();
-  csv.RequireHeader(TimingHeader(phases));
+  const bool per_phase = csv.header() == TimingHeader(phases, true);
+  csv.RequireHeader(TimingHeader(phases, per_phase));
   s->file = path;
   const int before = rejects->rejected_rows();
   double prev_end = -INFINITY;
@@ -203,8 +212,15 @@ void ReadTiming(const Intersection& x, const std::string& path,
     c.cycle_s = csv.Number(1);
     const std::string order = csv.Text(2);
     for (int p = 0; p < phases; ++p) c.green_s.push_back(csv.Number(3 + p));
-    c.yellow_s = csv.Number(3 + phases);
-    c.all_red_s = csv.Number(4 + phases);
+    if (per_phase) {
+      for (int p = 0; p < phases; ++p) {
+        c.phase_yellow_s.push_back(csv.Number(3 + phases + p));
+        c.phase_all_red_s.push_back(csv.Number(3 + 2 * phases + p));
+      }
+    } else {
+      c.yellow_s = csv.Number(3 + phases);
+      c.all_red_s = csv.Number(4 + phases);
+    }
     auto oi = x.PhaseOrderIndex(order);
     const std::string at = "cycle at " + Num(c.start_s) + " s: ";
     if (!oi) {
@@ -213,16 +229,16 @@ void ReadTiming(const Intersection& x, const std::string& path,
       continue;
     }
     c.phase_order = *oi;
-    double total = 0.0, min_green = INFINITY;
-    for (double g : c.green_s) {
-      total += g + c.yellow_s + c.all_red_s;
-      min_green = std::min(min_green, g);
+    double total = 0.0, min_green = INFINITY, min_clearance = INFINITY;
+    for (int p = 0; p < phases; ++p) {
+      total += c.green_s[p] + c.Yellow(p) + c.AllRed(p);
+      min_green = std::min(min_green, c.green_s[p]);
+      min_clearance = std::min({min_clearance, c.Yellow(p), c.AllRed(p)});
     }
-    if (!(c.cycle_s > 0) || !(min_green > 0) || c.yellow_s < 0 ||
-        c.all_red_s < 0) {
-      rejects->Add(
-          path, c.line, RejectReason::kNonPositiveDuration,
-          at + "cycle=" + Num(c.cycle_s) + " min green=" + Num(min_green));
+    if (!(c.cycle_s > 0) || !(min_green > 0) || !(min_clearance >= 0)) {
+      rejects->Add(path, c.line, RejectReason::kNonPositiveDuration,
+                   at + "cycle=" + Num(c.cycle_s) + " min green=" +
+                       Num(min_green) + " min clearance=" + Num(min_clearance));
       continue;
     }
     const TimingLimits& lim = x.limits;

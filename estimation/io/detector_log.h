@@ -15,18 +15,27 @@
 namespace d2tsc {
 
 // The timing of one controller cycle. The cycle starts with the green of the
-// first phase of its order; each phase p runs green_s[p], then yellow_s, then
-// all_red_s.
+// first phase of its order; each phase p runs green_s[p], then its yellow,
+// then its all-red: yellow_s and all_red_s for every phase, or per phase
+// when the by-position vectors are given (timing.csv's per-phase form).
 struct CycleTiming {
   double start_s = 0.0;
   double cycle_s = 0.0;
   int phase_order = 0;          // index into Intersection::phase_orders
   std::vector<double> green_s;  // by position in the order
-  double yellow_s = 0.0;
+  double yellow_s = 0.0;        // of every phase, unless per phase below
   double all_red_s = 0.0;
+  // By position in the order; empty: yellow_s and all_red_s for each.
+  std::vector<double> phase_yellow_s, phase_all_red_s;
   int line = 0;  // line in timing.csv
 
   double end_s() const { return start_s + cycle_s; }
+  double Yellow(int position) const {
+    return phase_yellow_s.empty() ? yellow_s : phase_yellow_s[position];
+  }
+  double AllRed(int position) const {
+    return phase_all_red_s.empty() ? all_red_s : phase_all_red_s[position];
+  }
   // Start of the green of the phase at `position`, absolute time in s.
   double GreenStart(int position) const;
 };
@@ -99,7 +108,10 @@ DetectorLog ReadDetectorLog(const Intersection& intersection,
                             RejectLog* rejects, DetectorLogSummary* summary);
 
 // Header of timing.csv for an intersection with `phases` phases per cycle.
-std::vector<std::string> TimingHeader(int phases);
+// timing.csv's header: one yellow_s and all_red_s for every phase, or, with
+// `per_phase_clearance`, yellow_<p>_s and all_red_<p>_s for each.
+std::vector<std::string> TimingHeader(int phases,
+                                      bool per_phase_clearance = false);
 // Headers of counts.csv and flows.csv.
 std::vector<std::string> CountsHeader();
 std::vector<std::string> FlowsHeader();

@@ -101,6 +101,36 @@ TEST_F(DetectorLogTest, TimingRowsThatDoNotAddUpAreRejected) {
   EXPECT_DOUBLE_EQ(log.cycles[1].GreenStart(1), 145.0);
 }
 
+// timing.csv's per-phase form: a yellow and an all-red per phase, added up
+// per phase, and a negative clearance rejected.
+TEST_F(DetectorLogTest, PerPhaseClearanceTimingIsReadAndChecked) {
+  const std::string counts =
+      testing::WriteFile(dir_, "counts.csv", "time_s,lane,count_veh\n0,A,1\n");
+  EXPECT_EQ(
+      TimingHeader(2, true),
+      (std::vector<std::string>{"cycle_start_s", "cycle_s", "phase_order",
+                                "green_1_s", "green_2_s", "yellow_1_s",
+                                "yellow_2_s", "all_red_1_s", "all_red_2_s"}));
+  const std::string timing = testing::WriteFile(
+      dir_, "timing3.csv",
+      "cycle_start_s,cycle_s,phase_order,green_1_s,green_2_s,yellow_1_s,"
+      "yellow_2_s,all_red_1_s,all_red_2_s\n"
+      "0,100,o,40,50,0,4,0,6\n"      // kept: 40 + 0 + 50 + 10
+      "100,100,o,40,50,3,4,2,6\n"    // 105 != 100
+      "100,100,o,45,50,-1,4,2,0\n"   // negative yellow
+      "100,100,o,40,55,0,3,0,2\n");  // kept
+  const DetectorLog log = Read(counts, flows_, timing);
+  EXPECT_EQ(summary_.timing.kept, 2);
+  const auto by = rejects_.CountByReason();
+  EXPECT_EQ(by.at("greens_do_not_add_up"), 1);
+  EXPECT_EQ(by.at("non_positive_duration"), 1);
+  ASSERT_EQ(log.cycles.size(), 2u);
+  EXPECT_DOUBLE_EQ(log.cycles[0].GreenStart(1), 40.0);
+  EXPECT_DOUBLE_EQ(log.cycles[0].Yellow(1), 4.0);
+  EXPECT_DOUBLE_EQ(log.cycles[0].AllRed(1), 6.0);
+  EXPECT_DOUBLE_EQ(log.cycles[1].GreenStart(1), 140.0);
+}
+
 TEST_F(DetectorLogTest, StructuralErrorsNameFileLineColumnAndValue) {
   const std::string bad_number = testing::WriteFile(
       dir_, "c1.csv", "time_s,lane,count_veh\n0,A,1\n5,A,three\n");

@@ -207,7 +207,9 @@ ExportSplitSummary SplitExport(const Intersection& intersection,
 
   {
     CsvReader csv(timing_path);
-    csv.RequireHeader(TimingHeader(intersection.phases_per_cycle()));
+    const int phases = intersection.phases_per_cycle();
+    csv.RequireHeader(
+        TimingHeader(phases, csv.header() == TimingHeader(phases, true)));
     const int start = 0, length = 1;
     const std::string columns = HeaderLine(csv);
     const int fields = static_cast<int>(csv.header().size());

@@ -88,6 +88,33 @@ std::optional<int> Intersection::GreenPosition(int order, int lane) const {
   return std::nullopt;
 }
 
+std::vector<int> Intersection::GreenPositions(int order, int lane) const {
+  const PhaseOrder& o = phase_orders.at(order);
+  std::vector<int> out;
+  for (size_t p = 0; p < o.phases.size(); ++p)
+    for (int l : phases[o.phases[p]].lanes)
+      if (l == lane) {
+        out.push_back(static_cast<int>(p));
+        break;
+      }
+  return out;
+}
+
+double Intersection::lost_time_s(int order) const {
+  double lost = 0.0;
+  for (int ph : phase_orders.at(order).phases)
+    lost += phases[ph].clearance_s(limits);
+  return lost;
+}
+
+bool Intersection::uniform_clearance() const {
+  for (const Phase& ph : phases)
+    if ((!std::isnan(ph.yellow_s) && ph.yellow_s != limits.yellow_s) ||
+        (!std::isnan(ph.all_red_s) && ph.all_red_s != limits.all_red_s))
+      return false;
+  return true;
+}
+
 int Intersection::phases_per_cycle() const {
   return phase_orders.empty() ? 0
                               : static_cast<int>(phase_orders[0].phases.size());
@@ -188,6 +215,9 @@ Intersection ParseIntersection(const std::string& json_text,
           r.Fail(lp, gl[j], "lane is declared unsignalized");
         phase.lanes.push_back(*li);
       }
+      // NaN until the timing limits give the default.
+      phase.yellow_s = r.NonNegativeOr(phases[i], p, "yellow_s", NAN);
+      phase.all_red_s = r.NonNegativeOr(phases[i], p, "all_red_s", NAN);
       out.phases.push_back(phase);
     }
 
@@ -216,19 +246,21 @@ Intersection ParseIntersection(const std::string& json_text,
         r.Fail(p + "/phases", seq,
                "every phase order must have the same number of phases");
       out.phase_orders.push_back(order);
-      // Each signalized lane must be green in exactly one phase of the order.
+      // Each signalized lane is green in some phase of the order, and red
+      // in another: a lane green in every phase is never stopped.
       const int k = static_cast<int>(out.phase_orders.size()) - 1;
       for (size_t l = 0; l < out.lanes.size(); ++l) {
         if (!out.lanes[l].signalized) continue;
-        int greens = 0;
-        for (int ph : out.phase_orders[k].phases)
-          for (int gl : out.phases[ph].lanes)
-            greens += gl == static_cast<int>(l);
-        if (greens != 1)
+        const size_t greens = out.GreenPositions(k, static_cast<int>(l)).size();
+        if (greens == 0)
           r.Fail(p + "/phases", seq,
-                 "signalized lane '" + out.lanes[l].id + "' is green in " +
-                     std::to_string(greens) +
-                     " phases of this order; exactly one is required");
+                 "signalized lane '" + out.lanes[l].id +
+                     "' is green in no phase of this order");
+        if (greens == order.phases.size())
+          r.Fail(p + "/phases", seq,
+                 "signalized lane '" + out.lanes[l].id +
+                     "' is green in every phase of this order, so never "
+                     "red: mark it \"signalized\": false");
       }
     }
 
@@ -244,6 +276,10 @@ Intersection ParseIntersection(const std::string& json_text,
       if (L.max_cycle_s < L.min_cycle_s)
         r.Fail(p + "/max_cycle_s", tl["max_cycle_s"],
                "must not be below min_cycle_s");
+    }
+    for (Phase& ph : out.phases) {
+      if (std::isnan(ph.yellow_s)) ph.yellow_s = out.limits.yellow_s;
+      if (std::isnan(ph.all_red_s)) ph.all_red_s = out.limits.all_red_s;
     }
     return out;
   } catch (const json::exception& e) {
@@ -284,7 +320,13 @@ std::string IntersectionToJson(const Intersection& x) {
   for (const Phase& p : x.phases) {
     json lanes = json::array();
     for (int l : p.lanes) lanes.push_back(x.lanes[l].id);
-    doc["phases"].push_back({{"id", p.id}, {"lanes", lanes}});
+    json phase = {{"id", p.id}, {"lanes", lanes}};
+    // Only a clearance of its own: the limits' default stays the default.
+    if (!std::isnan(p.yellow_s) && p.yellow_s != x.limits.yellow_s)
+      phase["yellow_s"] = p.yellow_s;
+    if (!std::isnan(p.all_red_s) && p.all_red_s != x.limits.all_red_s)
+      phase["all_red_s"] = p.all_red_s;
+    doc["phases"].push_back(phase);
   }
   doc["phase_orders"] = json::array();
   for (const PhaseOrder& o : x.phase_orders) {

@@ -44,9 +44,17 @@ struct Lane {
   }
 };
 
+struct TimingLimits;
+
 struct Phase {
   std::string id;
   std::vector<int> lanes;  // indices into Intersection::lanes, green lanes
+  // Yellow and all-red after this phase's green, s: "yellow_s" and
+  // "all_red_s" of the phase in intersection.json, else the timing limits'.
+  // NaN only before ParseIntersection resolves them.
+  double yellow_s = NAN;
+  double all_red_s = NAN;
+  double clearance_s(const TimingLimits& limits) const;
 };
 
 struct PhaseOrder {
@@ -62,6 +70,11 @@ struct TimingLimits {
   double all_red_s = 2.0;  // default all-red after each phase
 };
 
+inline double Phase::clearance_s(const TimingLimits& limits) const {
+  return (std::isnan(yellow_s) ? limits.yellow_s : yellow_s) +
+         (std::isnan(all_red_s) ? limits.all_red_s : all_red_s);
+}
+
 struct Intersection {
   std::string name;
   double count_interval_s = 5.0;   // sampling period of the 5-s counts
@@ -73,15 +86,20 @@ struct Intersection {
 
   std::optional<int> LaneIndex(const std::string& id) const;
   std::optional<int> PhaseOrderIndex(const std::string& id) const;
-  // Position (0-based) in `order` of the phase that serves `lane`; nullopt for
-  // a lane not served by the order (unsignalized lanes).
+  // Position (0-based) in `order` of the first phase that serves `lane`;
+  // nullopt for a lane not served by the order (unsignalized lanes).
   std::optional<int> GreenPosition(int order, int lane) const;
+  // Every position in `order` whose phase serves `lane`, ascending: a lane
+  // may be green in several phases of a cycle (an overlap, a left turn
+  // served twice). Greens of consecutive phases with no clearance between
+  // them are one green (BuildLaneCycles).
+  std::vector<int> GreenPositions(int order, int lane) const;
   // Number of phases per cycle (every order has the same count).
   int phases_per_cycle() const;
-  // Yellow and all-red of every phase in a cycle, s.
-  double lost_time_s() const {
-    return phases_per_cycle() * (limits.yellow_s + limits.all_red_s);
-  }
+  // Yellow and all-red of every phase in a cycle of `order`, s.
+  double lost_time_s(int order = 0) const;
+  // Every phase has the timing limits' yellow and all-red.
+  bool uniform_clearance() const;
 };
 
 // Reads and checks intersection.json. Throws InputError naming the file, the

@@ -55,14 +55,44 @@ TEST(IntersectionTest, UnknownLaneInPhaseIsAnError) {
   EXPECT_NE(ErrorOf(j).find("/phases/1/lanes/0"), std::string::npos);
 }
 
-TEST(IntersectionTest, LaneWithoutGreenIsAnError) {
+TEST(IntersectionTest, LaneWithoutGreenOrWithoutRedIsAnError) {
   std::string j = testing::kTwoLaneJson;
   j.replace(j.find("[\"P1\", \"P2\"]"), 12, "[\"P1\", \"P1\"]");
-  EXPECT_NE(ErrorOf(j).find("'A' is green in 2 phases"), std::string::npos)
+  EXPECT_NE(ErrorOf(j).find("'A' is green in every phase"), std::string::npos)
       << ErrorOf(j);
   j = testing::kTwoLaneJson;
-  j.replace(j.find("[\"P1\", \"P2\"]"), 12, "[\"P1\"]");
-  EXPECT_NE(ErrorOf(j).find("'B' is green in 0 phases"), std::string::npos)
+  j.replace(j.find("[\"P1\", \"P2\"]"), 12, "[\"P2\", \"P2\"]");
+  EXPECT_NE(ErrorOf(j).find("'A' is green in no phase"), std::string::npos)
+      << ErrorOf(j);
+}
+
+// A lane served by two phases (an overlap), and phases with clearances of
+// their own: both read, and written back the same.
+TEST(IntersectionTest, LaneInTwoPhasesAndPerPhaseClearance) {
+  std::string j = testing::kTwoLaneJson;
+  const std::string p2 = "{\"id\": \"P2\", \"lanes\": [\"B\"]}";
+  j.replace(j.find(p2), p2.size(),
+            "{\"id\": \"P2\", \"lanes\": [\"B\"], \"yellow_s\": 4.5, "
+            "\"all_red_s\": 0}, {\"id\": \"P3\", \"lanes\": [\"B\"]}");
+  j.replace(j.find("[\"P1\", \"P2\"]"), 12, "[\"P1\", \"P2\", \"P3\"]");
+  const Intersection x = ParseIntersection(j, "x.json");
+  EXPECT_EQ(x.GreenPositions(0, 1), (std::vector<int>{1, 2}));
+  EXPECT_EQ(x.GreenPositions(0, 0), (std::vector<int>{0}));
+  EXPECT_TRUE(x.GreenPositions(0, 2).empty());
+  EXPECT_DOUBLE_EQ(x.phases[0].yellow_s, 3.0);  // the limits' default
+  EXPECT_DOUBLE_EQ(x.phases[1].yellow_s, 4.5);
+  EXPECT_DOUBLE_EQ(x.phases[1].all_red_s, 0.0);
+  // 3 + 2, 4.5 + 0, 3 + 2.
+  EXPECT_DOUBLE_EQ(x.lost_time_s(), 14.5);
+  EXPECT_FALSE(x.uniform_clearance());
+  const Intersection y = ParseIntersection(IntersectionToJson(x), "rt");
+  EXPECT_DOUBLE_EQ(y.phases[1].yellow_s, 4.5);
+  EXPECT_DOUBLE_EQ(y.phases[2].all_red_s, 2.0);
+  EXPECT_EQ(y.GreenPositions(0, 1), (std::vector<int>{1, 2}));
+  EXPECT_TRUE(
+      ParseIntersection(testing::kTwoLaneJson, "x").uniform_clearance());
+  j.replace(j.find("\"yellow_s\": 4.5"), 15, "\"yellow_s\": -1");
+  EXPECT_NE(ErrorOf(j).find("/phases/1/yellow_s"), std::string::npos)
       << ErrorOf(j);
 }
 
