@@ -34,6 +34,10 @@ int RecordCommand(const std::vector<std::string>& args) {
       "camera range, m (capped at each lane's length)")(
       "end", DoubleValue(&o.end_s, 0.0),
       "stop at this simulation time, s (0: the configuration's end)")(
+      "seed", po::value(&o.seed)->default_value(0),
+      "SUMO's random seed (0: the configuration's)")(
+      "demand-scale", DoubleValue(&o.demand_scale, 1.0),
+      "the configuration's demand times this (SUMO's --scale)")(
       "out", po::value(&out_dir)->required(), "output directory (created)");
   po::variables_map vm;
   int exit_code = 0;

@@ -23,6 +23,9 @@ void JunctionRecorderOptions::Validate() const {
   if (junction.tls_id.empty())
     throw OptionError("junction.tls_id", "must be given");
   if (!(end_s >= 0)) throw OptionError("end_s", "must be >= 0");
+  if (seed < 0) throw OptionError("seed", "must be >= 0");
+  if (!(demand_scale > 0))
+    throw OptionError("demand_scale", "must be positive");
   queue_truth.Validate();
 }
 
@@ -59,6 +62,14 @@ JunctionRecorderSummary RecordJunction(const JunctionRecorderOptions& o,
   if (o.end_s > 0) {
     args.push_back("--end");
     args.push_back(FormatNumber(o.end_s));
+  }
+  if (o.demand_scale != 1.0) {
+    args.push_back("--scale");
+    args.push_back(FormatNumber(o.demand_scale));
+  }
+  if (o.seed > 0) {
+    args.push_back("--seed");
+    args.push_back(std::to_string(o.seed));
   }
   try {
     libsumo::Simulation::start(args);

@@ -24,6 +24,11 @@ struct JunctionRecorderOptions {
   // (net_path is ignored: the configuration names the net).
   NetIntersectionOptions junction;
   double end_s = 0.0;  // stop here, s of simulation time (0: the config's end)
+  // SUMO's random seed (0: the configuration's), so that one scenario gives
+  // many days.
+  int seed = 0;
+  // SUMO's --scale: the configuration's demand times this.
+  double demand_scale = 1.0;
   QueueTruthOptions queue_truth;  // the ground-truth queue definition
   void Validate() const;          // throws OptionError naming the field
 };

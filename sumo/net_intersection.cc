@@ -62,6 +62,7 @@ std::pair<std::string, std::string> Movement(const std::string& lane) {
   if (l && s && r) return {"left_through_right", "LTR"};
   if (l && s) return {"left_through", "LT"};
   if (s && r) return {"through_right", "TR"};
+  if (l && r) return {"left_right", "LR"};  // a T's side street
   if (l) return {"left", "L"};
   if (r) return {"right", "R"};
   return {"through", "T"};
@@ -275,12 +276,6 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
     }
     if (d.greens.empty()) {
       sum.problems.push_back("lane " + lane + " is never green: left out");
-      continue;
-    }
-    if (static_cast<int>(d.greens.size()) == G) {
-      sum.problems.push_back("lane " + lane +
-                             " is green in every green phase and red only "
-                             "in a clearance: left out");
       continue;
     }
     described.push_back(d);

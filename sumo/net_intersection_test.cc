@@ -174,9 +174,10 @@ TEST(NetIntersectionTest, LaneGreenTwicePerCycleAndPerPhaseClearance) {
   }
 }
 
-// Links 4-7 never green, links 12-15 green through both green phases and
-// red only in the all-red: neither pair of lanes can be described, and
-// each is named with its reason.
+// Links 4-7 never green: those lanes cannot be described, and are named
+// with the reason. Links 12-15 stay green through both green phases and
+// are red only in the clearance after the second (yellow 3 s, all-red 2 s):
+// green in both phases, one lane-cycle per cycle with a 5-s red.
 TEST(NetIntersectionTest, WhatTheFormatCannotDescribeIsSaid) {
   const std::string dir = testing::ScratchDir();
   NetIntersectionOptions o;
@@ -190,15 +191,17 @@ TEST(NetIntersectionTest, WhatTheFormatCannotDescribeIsSaid) {
              "<phase duration=\"2\" state=\"rrrrrrrrrrrrrrrr\"/>");
   const NetIntersection n = DescribeTrafficLight(o);
   EXPECT_EQ(n.summary.incoming_lanes, 8);
-  EXPECT_EQ(n.summary.described, 4) << n.summary.ToString();
+  EXPECT_EQ(n.summary.described, 6) << n.summary.ToString();
   EXPECT_EQ(n.summary.green_phases, 2);
-  int never = 0, always = 0;
-  for (const std::string& p : n.summary.problems) {
+  int never = 0;
+  for (const std::string& p : n.summary.problems)
     never += p.find("is never green: left out") != std::string::npos;
-    always += p.find("green in every green phase") != std::string::npos;
-  }
   EXPECT_EQ(never, 2) << n.summary.ToString();
-  EXPECT_EQ(always, 2) << n.summary.ToString();
+  int both = 0;
+  for (size_t l = 0; l < n.intersection.lanes.size(); ++l)
+    both += n.intersection.GreenPositions(0, static_cast<int>(l)) ==
+            std::vector<int>{0, 1};
+  EXPECT_EQ(both, 2);
   // The first phase's clearance is not one: lanes 12-15 stay green.
   EXPECT_DOUBLE_EQ(n.intersection.phases[0].yellow_s, 0);
   EXPECT_DOUBLE_EQ(n.intersection.phases[1].yellow_s, 3);

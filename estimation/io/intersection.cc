@@ -246,8 +246,7 @@ Intersection ParseIntersection(const std::string& json_text,
         r.Fail(p + "/phases", seq,
                "every phase order must have the same number of phases");
       out.phase_orders.push_back(order);
-      // Each signalized lane is green in some phase of the order, and red
-      // in another: a lane green in every phase is never stopped.
+      // Each signalized lane is green in some phase of the order.
       const int k = static_cast<int>(out.phase_orders.size()) - 1;
       for (size_t l = 0; l < out.lanes.size(); ++l) {
         if (!out.lanes[l].signalized) continue;
@@ -256,11 +255,6 @@ Intersection ParseIntersection(const std::string& json_text,
           r.Fail(p + "/phases", seq,
                  "signalized lane '" + out.lanes[l].id +
                      "' is green in no phase of this order");
-        if (greens == order.phases.size())
-          r.Fail(p + "/phases", seq,
-                 "signalized lane '" + out.lanes[l].id +
-                     "' is green in every phase of this order, so never "
-                     "red: mark it \"signalized\": false");
       }
     }
 
@@ -281,6 +275,20 @@ Intersection ParseIntersection(const std::string& json_text,
       if (std::isnan(ph.yellow_s)) ph.yellow_s = out.limits.yellow_s;
       if (std::isnan(ph.all_red_s)) ph.all_red_s = out.limits.all_red_s;
     }
+    // A lane green in every phase is red only in the clearances: without
+    // any, it is never stopped.
+    for (size_t k = 0; k < out.phase_orders.size(); ++k)
+      for (size_t l = 0; l < out.lanes.size(); ++l)
+        if (out.lanes[l].signalized &&
+            out.GreenPositions(k, l).size() ==
+                out.phase_orders[k].phases.size() &&
+            out.lost_time_s(k) == 0.0)
+          r.Fail("/phase_orders/" + std::to_string(k) + "/phases",
+                 doc["phase_orders"][k]["phases"],
+                 "signalized lane '" + out.lanes[l].id +
+                     "' is green in every phase of this order, which has "
+                     "no clearance, so it is never red: mark it "
+                     "\"signalized\": false");
     return out;
   } catch (const json::exception& e) {
     // A field of the wrong JSON type that the checks above did not name.

@@ -28,7 +28,9 @@ struct FundamentalDiagram {
 struct Lane {
   std::string id;
   std::string approach;  // e.g. "N", "E", "S", "W"
-  std::string movement;  // "left", "through", "through_right", "right"
+  // "left", "through", "right" or a shared lane's "through_right",
+  // "left_through", "left_right", "left_through_right".
+  std::string movement;
   // False for free right turns: excluded from queue, delay and reward.
   bool signalized = true;
   double detection_range_m = 150.0;  // L_dr

@@ -57,7 +57,12 @@ TEST(IntersectionTest, UnknownLaneInPhaseIsAnError) {
 
 TEST(IntersectionTest, LaneWithoutGreenOrWithoutRedIsAnError) {
   std::string j = testing::kTwoLaneJson;
-  j.replace(j.find("[\"P1\", \"P2\"]"), 12, "[\"P1\", \"P1\"]");
+  j.replace(j.find("[\"B\"]"), 5, "[\"B\", \"A\"]");
+  // A in both phases is red only in the clearances: a lane-cycle each.
+  EXPECT_EQ(ErrorOf(j), "");
+  const std::string clearance = "\"yellow_s\": 3, \"all_red_s\": 2";
+  j.replace(j.find(clearance), clearance.size(),
+            "\"yellow_s\": 0, \"all_red_s\": 0");
   EXPECT_NE(ErrorOf(j).find("'A' is green in every phase"), std::string::npos)
       << ErrorOf(j);
   j = testing::kTwoLaneJson;
