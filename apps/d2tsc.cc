@@ -1,5 +1,13 @@
-// d2tsc: the toolkit's command line, with git-style subcommands.
+// d2tsc: the toolkit's command line, with git-style subcommands. Built
+// twice: d2tsc, without LibTorch, which hands the commands that need it
+// (train, simulate --policy) to d2tsc-torch beside it, and d2tsc-torch,
+// with every command (D2TSC_WITH_TORCH).
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -61,6 +69,36 @@ const char kUsage[] =
     "opened; 70 internal error; 71 system failure; 73 output cannot be\n"
     "created; 74 output write failed; 1 some work failed (evaluate, label)\n";
 
+#ifndef D2TSC_WITH_TORCH
+// The commands that run a LibTorch network: train, and simulate with a
+// learned policy.
+bool NeedsTorch(const std::string& cmd, const std::vector<std::string>& args) {
+  if (cmd == "train") return true;
+  if (cmd != "simulate") return false;
+  for (const std::string& a : args)
+    if (a == "--policy" || a.rfind("--policy=", 0) == 0) return true;
+  return false;
+}
+
+// Replaces this process with d2tsc-torch, from the directory of this
+// executable, with the same arguments; returns only on failure.
+int RunTorchBinary(char** argv) {
+  std::error_code ec;
+  const std::filesystem::path self =
+      std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::string torch =
+      (ec ? std::filesystem::path(argv[0]) : self).parent_path() /
+      "d2tsc-torch";
+  argv[0] = const_cast<char*>(torch.c_str());
+  execv(torch.c_str(), argv);
+  std::fprintf(stderr,
+               "d2tsc: %s needs LibTorch, which d2tsc-torch holds; cannot run "
+               "%s: %s\n",
+               argv[1], torch.c_str(), std::strerror(errno));
+  return d2tsc::kExitOsError;
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -88,7 +126,11 @@ int main(int argc, char** argv) {
   if (cmd == "split") return Guarded(d2tsc::SplitCommand);
   if (cmd == "calibrate") return Guarded(d2tsc::CalibrateCommand);
   if (cmd == "dataset") return Guarded(d2tsc::DatasetCommand);
+#ifdef D2TSC_WITH_TORCH
   if (cmd == "train") return Guarded(d2tsc::TrainCommand);
+#else
+  if (NeedsTorch(cmd, args)) return RunTorchBinary(argv);
+#endif
   if (cmd == "evaluate") return Guarded(d2tsc::EvaluateCommand);
   if (cmd == "synth") return Guarded(d2tsc::SynthCommand);
   if (cmd == "scenario") return Guarded(d2tsc::ScenarioCommand);

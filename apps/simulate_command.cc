@@ -5,6 +5,7 @@
 #include <cctype>
 #include <filesystem>
 #include <iostream>
+#include <stdexcept>
 
 #include "apps/commands.h"
 #include "apps/exit_codes.h"
@@ -13,7 +14,9 @@
 #include "estimation/io/input_error.h"
 #include "estimation/io/output_file.h"
 #include "estimation/io/run_record.h"
+#ifdef D2TSC_WITH_TORCH
 #include "rl/policy_controller.h"
+#endif
 #include "sumo/closed_loop.h"
 #include "sumo/net_intersection.h"
 #include "sumo/scenario.h"
@@ -207,9 +210,14 @@ int SimulateCommand(const std::vector<std::string>& args) {
     run.AddInput(scenario + "/intersection.json");
     std::unique_ptr<SignalController> learned;
     if (!policy.empty()) {
+#ifdef D2TSC_WITH_TORCH
       learned = MakePolicyController(
           policy, ReadIntersection(scenario + "/intersection.json"),
           out_dir + "/policy_decisions.csv");
+#else
+      // d2tsc hands --policy to d2tsc-torch before it gets here.
+      throw std::logic_error("simulate --policy without LibTorch");
+#endif
     }
     const std::string name = learned ? learned->name() : o.controller;
     const ClosedLoopSummary s =

@@ -1,19 +1,26 @@
-# LibTorch from Debian (libtorch-dev 1.13, CPU). torch/torch.h is included by
-# offline_learner.cc and the rl tests only: each such file takes about 17 s
-# and 1 GB to compile.
+# The offline dataset, plan actions and state features need no LibTorch:
+# the d2tsc binary links them. LibTorch from Debian (libtorch-dev 1.13, CPU)
+# is in d2tsc_rl_torch only (the learners and the policy controller), which
+# d2tsc-torch links; torch/torch.h is included by offline_learner.cc and the
+# rl tests only: each such file takes about 17 s and 1 GB to compile.
 add_library(d2tsc_rl
   offline_dataset.cc
-  offline_learner.cc
   plan_action.cc
-  policy_controller.cc
   state_features.cc
 )
 target_include_directories(d2tsc_rl PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2tsc_rl
   PUBLIC d2tsc_estimation d2tsc_sumo
+  PRIVATE nlohmann_json::nlohmann_json)
+add_library(d2tsc_rl_torch
+  offline_learner.cc
+  policy_controller.cc
+)
+target_link_libraries(d2tsc_rl_torch
+  PUBLIC d2tsc_rl
   PRIVATE torch nlohmann_json::nlohmann_json)
 
-set(D2TSC_TEST_LIBS d2tsc_rl torch)
+set(D2TSC_TEST_LIBS d2tsc_rl_torch torch)
 d2tsc_add_test(rl_test
   offline_learner_test.cc
   plan_action_test.cc
@@ -23,5 +30,5 @@ d2tsc_add_test(rl_test
 
 if(D2TSC_BUILD_BENCHMARKS)
   add_executable(rl_benchmark rl_benchmark.cc)
-  target_link_libraries(rl_benchmark PRIVATE d2tsc_rl benchmark::benchmark d2tsc_benchmark_main)
+  target_link_libraries(rl_benchmark PRIVATE d2tsc_rl_torch benchmark::benchmark d2tsc_benchmark_main)
 endif()

@@ -220,4 +220,29 @@ TEST_F(RlEndToEnd, EveryCsvOutputReadsWithPandasDefaults) {
   EXPECT_TRUE(ok) << report;
 }
 
+// d2tsc itself does not load LibTorch: train runs in d2tsc-torch beside
+// it, and without that binary the command fails naming it (exit 71), not
+// with a loader error or a crash.
+TEST_F(RlEndToEnd, TrainRunsInTheTorchBinaryBesideD2tsc) {
+  EXPECT_EQ(d2tsc::testing::RunShell(
+                "ldd " + std::string(D2TSC_BINARY) + " | grep -c libtorch",
+                dir_ + "/ldd.log"),
+            1)  // grep -c finds none
+      << Slurp(dir_ + "/ldd.log");
+  const std::string alone = dir_ + "/alone";
+  std::filesystem::create_directories(alone);
+  std::filesystem::copy_file(
+      D2TSC_BINARY, alone + "/d2tsc",
+      std::filesystem::copy_options::overwrite_existing);
+  EXPECT_EQ(d2tsc::testing::RunShell(alone + "/d2tsc train --help",
+                                     alone + "/train.log"),
+            71);
+  EXPECT_NE(Slurp(alone + "/train.log").find("d2tsc-torch"),
+            std::string::npos)
+      << Slurp(alone + "/train.log");
+  // Beside it, the same command runs.
+  EXPECT_EQ(RunD2tsc("train --help", dir_ + "/train_help.log"), 0)
+      << Slurp(dir_ + "/train_help.log");
+}
+
 }  // namespace
