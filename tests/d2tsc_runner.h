@@ -45,6 +45,26 @@ inline std::string InferInputs(const std::string& dir) {
          "/timing.csv";
 }
 
+// `d2tsc infer` on a recording (REC/est) and `d2tsc validate` of it against
+// the recording's truth (REC/val), logs in `log_dir`; each must exit 0, and
+// every fitted lane-cycle must find its truth row. Callers check
+// HasFatalFailure().
+inline void InferAndValidateRecording(const std::string& rec,
+                                      const std::string& log_dir) {
+  ASSERT_EQ(RunD2tsc("infer " + InferInputs(rec) + " --out " + rec + "/est",
+                     log_dir + "/infer.log"),
+            0)
+      << Slurp(log_dir + "/infer.log");
+  ASSERT_EQ(RunD2tsc("validate --estimates " + rec + "/est --truth " + rec +
+                         " --out " + rec + "/val",
+                     log_dir + "/validate.log"),
+            0)
+      << Slurp(log_dir + "/validate.log");
+  EXPECT_NE(Slurp(log_dir + "/validate.log").find("(without truth 0)"),
+            std::string::npos)
+      << Slurp(log_dir + "/validate.log");
+}
+
 // Fields of a CSV line (the toolkit writes no quoted fields).
 inline std::vector<std::string> SplitCsvLine(const std::string& line) {
   std::vector<std::string> f;

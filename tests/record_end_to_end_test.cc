@@ -14,7 +14,6 @@
 
 namespace {
 
-using d2tsc::testing::InferInputs;
 using d2tsc::testing::Records;
 using d2tsc::testing::RunD2tsc;
 using d2tsc::testing::RunShell;
@@ -154,23 +153,13 @@ TEST_F(RecordEndToEnd, RecordThenInferAndValidate) {
   }
   EXPECT_GT(halted_at_arm, 0);
   EXPECT_EQ(queue_at_arm, 0);
-  ASSERT_EQ(RunD2tsc("infer " + InferInputs(rec) + " --out " + rec + "/est",
-                     d + "/infer.log"),
-            0)
-      << Slurp(d + "/infer.log");
+  // Every fitted lane-cycle found its truth row.
+  d2tsc::testing::InferAndValidateRecording(rec, d);
+  if (HasFatalFailure()) return;
   int fitted = 0;
   for (const auto& r : Records(rec + "/est/lane_cycles.csv"))
     fitted += r.at("status") == "ok";
   EXPECT_GT(fitted, static_cast<int>(truth.size()) * 8 / 10);
-  ASSERT_EQ(RunD2tsc("validate --estimates " + rec + "/est --truth " + rec +
-                         " --out " + rec + "/val",
-                     d + "/validate.log"),
-            0)
-      << Slurp(d + "/validate.log");
-  // Every fitted lane-cycle found its truth row.
-  EXPECT_NE(Slurp(d + "/validate.log").find("(without truth 0)"),
-            std::string::npos)
-      << Slurp(d + "/validate.log");
   bool ok = false;
   const std::string report =
       d2tsc::testing::PandasReadsEveryCsv({rec, d + "/described"}, d, &ok);

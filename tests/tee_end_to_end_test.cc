@@ -16,7 +16,6 @@
 
 namespace {
 
-using d2tsc::testing::InferInputs;
 using d2tsc::testing::Records;
 using d2tsc::testing::RunD2tsc;
 using d2tsc::testing::RunShell;
@@ -115,19 +114,9 @@ TEST_F(TeeEndToEnd, RecordThenInferAndValidate) {
   }
   EXPECT_GE(left, 2 * through - 2);
   EXPECT_GT(left_regular, left * 9 / 10);
-  ASSERT_EQ(RunD2tsc("infer " + InferInputs(rec) + " --out " + rec + "/est",
-                     d + "/infer.log"),
-            0)
-      << Slurp(d + "/infer.log");
-  ASSERT_EQ(RunD2tsc("validate --estimates " + rec + "/est --truth " + rec +
-                         " --out " + rec + "/val",
-                     d + "/validate.log"),
-            0)
-      << Slurp(d + "/validate.log");
   // The estimator's lane-cycles are the truth's, one for one.
-  EXPECT_NE(Slurp(d + "/validate.log").find("(without truth 0)"),
-            std::string::npos)
-      << Slurp(d + "/validate.log");
+  d2tsc::testing::InferAndValidateRecording(rec, d);
+  if (HasFatalFailure()) return;
   std::map<std::string, const std::map<std::string, std::string>*> overall;
   const auto metrics = Records(rec + "/val/metrics.csv");
   for (const auto& r : metrics)

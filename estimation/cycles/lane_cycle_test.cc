@@ -19,7 +19,11 @@ Intersection TwoLanes() {
   return x;
 }
 
-DetectorLog Cycles(int n) {
+// n back-to-back 100-s cycles of these greens; the clearances per phase,
+// or (empty) a yellow of 3 s and an all-red of 2 s after every phase.
+DetectorLog CyclesOf(int n, std::vector<double> green,
+                     std::vector<double> yellow = {},
+                     std::vector<double> all_red = {}) {
   DetectorLog log;
   log.counts.resize(2);
   log.flows.resize(2);
@@ -27,13 +31,17 @@ DetectorLog Cycles(int n) {
     CycleTiming c;
     c.start_s = 100.0 * k;
     c.cycle_s = 100;
-    c.green_s = {40, 50};
+    c.green_s = green;
     c.yellow_s = 3;
     c.all_red_s = 2;
+    c.phase_yellow_s = yellow;
+    c.phase_all_red_s = all_red;
     log.cycles.push_back(c);
   }
   return log;
 }
+
+DetectorLog Cycles(int n) { return CyclesOf(n, {40, 50}); }
 
 TEST(LaneCycleTest, GeometryFromTheTimingPlan) {
   const Intersection x = TwoLanes();
@@ -62,33 +70,14 @@ TEST(LaneCycleTest, TimingBreakSkipsTheCycle) {
   EXPECT_EQ(s.timing_breaks, 2);  // one per lane
 }
 
-// Three phases of 100-s cycles: P1 green 30, P2 green 25, P3 green 30, each
-// followed by a yellow of 3 and an all-red of 2 unless given per phase.
-DetectorLog ThreePhaseCycles(int n, std::vector<double> yellow,
-                             std::vector<double> all_red,
-                             std::vector<double> green = {30, 25, 30}) {
-  DetectorLog log;
-  log.counts.resize(2);
-  log.flows.resize(2);
-  for (int k = 0; k < n; ++k) {
-    CycleTiming c;
-    c.start_s = 100.0 * k;
-    c.cycle_s = 100;
-    c.green_s = green;
-    c.phase_yellow_s = yellow;
-    c.phase_all_red_s = all_red;
-    log.cycles.push_back(c);
-  }
-  return log;
-}
-
 // Lane A green in P1 and P3 with a clearance and P2 between: two greens per
 // cycle, 0-30 and 65-95, so two lane-cycles per cycle, reds of 35 and 5 s.
 TEST(LaneCycleTest, LaneGreenInTwoPhasesHasTwoLaneCyclesPerCycle) {
   Intersection x = TwoLanes();
   x.phases = {{"P1", {0}}, {"P2", {1}}, {"P3", {0}}};
   x.phase_orders = {{"o", {0, 1, 2}}};
-  DetectorLog log = ThreePhaseCycles(2, {3, 3, 3}, {2, 2, 2});
+  // P1 green 30, P2 25, P3 30, each with a yellow of 3 and an all-red of 2.
+  DetectorLog log = CyclesOf(2, {30, 25, 30});
   LaneCycleSummary s;
   std::vector<LaneCycle> cycles = BuildLaneCycles(x, log, 0.5, &s);
   // A: greens 0-30, 65-95, 100-130, 165-195; B: 35-60, 135-160.
@@ -121,7 +110,7 @@ TEST(LaneCycleTest, GreensWithoutClearanceBetweenThemMerge) {
   Intersection x = TwoLanes();
   x.phases = {{"P1", {0}}, {"P2", {1}}, {"P3", {0}}};
   x.phase_orders = {{"o", {0, 1, 2}}};
-  DetectorLog log = ThreePhaseCycles(3, {3, 4, 0}, {2, 1, 0}, {30, 25, 35});
+  DetectorLog log = CyclesOf(3, {30, 25, 35}, {3, 4, 0}, {2, 1, 0});
   EXPECT_DOUBLE_EQ(log.cycles[0].GreenStart(2), 65);
   LaneCycleSummary s;
   const std::vector<LaneCycle> cycles = BuildLaneCycles(x, log, 0.5, &s);
