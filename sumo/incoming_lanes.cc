@@ -42,10 +42,10 @@ void IncomingLanes::Observe(double now, bool sample,
                             const std::vector<bool>& in_green,
                             std::ostream& counts) {
   const int L = static_cast<int>(observers_.size());
-  on_lane_next_.clear();
+  ++step_;
   pending_.Update();
   for (int l = 0; l < L; ++l) {
-    now_[l] = observers_[l].Observe(truth_, &vehicles_, &on_lane_next_);
+    now_[l] = observers_[l].Observe(truth_, &vehicles_, step_);
     const LaneSecond& s = now_[l];
     if (sample) {
       counts << FormatNumber(now) << ',' << x_.lanes[l].id << ','
@@ -62,19 +62,22 @@ void IncomingLanes::Observe(double now, bool sample,
     }
   }
   samples_ += sample;
-  // Vehicles gone from the incoming lanes crossed a stop line.
-  for (const auto& [v, l] : on_lane_)
-    if (!on_lane_next_.count(v)) {
-      auto it = vehicles_.find(v);
-      flow_[l] += 1;
-      ++crossed_;
-      if (x_.lanes[l].signalized) {
-        open_[l].AddServed(it->second);
-        served_ += 1;
-      }
-      vehicles_.erase(it);
+  // Vehicles gone from the incoming lanes crossed a stop line (of the lane
+  // they were last seen on). No per-vehicle map is rebuilt each second.
+  for (auto it = vehicles_.begin(); it != vehicles_.end();) {
+    if (it->second.seen_step == step_) {
+      ++it;
+      continue;
     }
-  std::swap(on_lane_, on_lane_next_);
+    const int l = it->second.lane;
+    flow_[l] += 1;
+    ++crossed_;
+    if (x_.lanes[l].signalized) {
+      open_[l].AddServed(it->second);
+      served_ += 1;
+    }
+    it = vehicles_.erase(it);
+  }
 }
 
 bool IncomingLanes::StartLaneCycle(int l, double start_s, double red_s,

@@ -67,7 +67,7 @@ class IncomingLanes {
 
   long crossed() const { return crossed_; }
   double total_delay_veh_s() const { return total_delay_veh_s_; }
-  long vehicles_on_lanes() const { return static_cast<long>(on_lane_.size()); }
+  long vehicles_on_lanes() const { return static_cast<long>(vehicles_.size()); }
 
  private:
   const Intersection& x_;
@@ -76,8 +76,10 @@ class IncomingLanes {
   std::vector<std::string> approach_edge_;
   std::vector<LaneCycleTruth> open_;
   std::vector<LaneSecond> now_;
-  std::unordered_map<std::string, int> on_lane_, on_lane_next_;
+  // The vehicles on the incoming lanes (each knows its lane), and the
+  // number of the last observation.
   ObservedVehicles vehicles_;
+  long step_ = 0;
   PendingInsertions pending_;
   std::vector<double> flow_, count_sum_, count_max_, queue_;
   int samples_ = 0;

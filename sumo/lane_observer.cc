@@ -15,9 +15,8 @@ LaneObserver::LaneObserver(int index, std::string sumo_lane,
       length_m_(libsumo::Lane::getLength(sumo_lane_)),
       speed_limit_m_s_(libsumo::Lane::getMaxSpeed(sumo_lane_)) {}
 
-LaneSecond LaneObserver::Observe(
-    const QueueTruthOptions& o, ObservedVehicles* vehicles,
-    std::unordered_map<std::string, int>* on_lane) {
+LaneSecond LaneObserver::Observe(const QueueTruthOptions& o,
+                                 ObservedVehicles* vehicles, long step) {
   LaneSecond s;
   scratch_.clear();
   // Two calls a second per vehicle (position, speed), one more for a halted
@@ -37,7 +36,8 @@ LaneSecond LaneObserver::Observe(
       m->second.max_speed_m_s = libsumo::Vehicle::getMaxSpeed(id);
     }
     ObservedVehicle& v = m->second;
-    (*on_lane)[id] = index_;
+    v.lane = index_;
+    v.seen_step = step;
     if (pos >= length_m_ - detection_range_m_) s.count_in_range += 1;
     const bool at_stop = speed < o.halt_speed_m_s &&
                          (libsumo::Vehicle::getStopState(id) & 1) != 0;

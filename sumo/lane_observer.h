@@ -22,6 +22,8 @@ struct ObservedVehicle {
   VehicleQueueState queue;      // the queue tracker's state
   // Time loss on the incoming lanes so far, s: sum of (1 - v / v_free) dt.
   double time_loss_s = 0.0;
+  int lane = -1;        // the lane it was last seen on (intersection index)
+  long seen_step = -1;  // the observation that last saw it
 };
 using ObservedVehicles = std::unordered_map<std::string, ObservedVehicle>;
 
@@ -40,10 +42,9 @@ class LaneObserver {
   LaneObserver(int index, std::string sumo_lane, double detection_range_m);
 
   // Reads the lane after a step. Adds each vehicle seen to `vehicles` (first
-  // sight reads its constants) and records its lane index in `on_lane`.
+  // sight reads its constants) and marks it seen on this lane at `step`.
   LaneSecond Observe(const QueueTruthOptions& options,
-                     ObservedVehicles* vehicles,
-                     std::unordered_map<std::string, int>* on_lane);
+                     ObservedVehicles* vehicles, long step);
 
   double length_m() const { return length_m_; }
   const std::string& sumo_lane() const { return sumo_lane_; }

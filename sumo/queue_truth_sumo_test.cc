@@ -95,13 +95,11 @@ TEST(QueueTruthSumoTest, ContiguousQueueCountsAndVehiclesFarUpstreamDoNot) {
   QueueTruthOptions options;
   LaneObserver lane(0, "in_0", 150.0);
   ObservedVehicles vehicles;
-  std::unordered_map<std::string, int> on_lane;
   std::map<int, LaneSecond> at;  // by time after the step
   for (int t = 0; t < 340; ++t) {
     libsumo::TrafficLight::setRedYellowGreenState(tls, t < 200 ? red : green);
     libsumo::Simulation::step();
-    on_lane.clear();
-    at[t + 1] = lane.Observe(options, &vehicles, &on_lane);
+    at[t + 1] = lane.Observe(options, &vehicles, t);
   }
   libsumo::Simulation::close();
 
