@@ -343,16 +343,22 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
   for (int k : kept_phase) phases += k >= 0;
   x.phases.resize(phases);
   for (int p = 0; p < phases; ++p) x.phases[p].id = "P" + std::to_string(p + 1);
-  // Each kept phase's clearance, with that of dropped phases after it (the
-  // recorder counts their time the same way).
+  // The kept phase each green phase's time goes to: its own, or the kept
+  // phase before it (the cycle's last for dropped phases before the first).
+  // It gets their clearance, and the recorder their seconds.
+  std::vector<int> owner(G, -1);
+  {
+    int last = -1;
+    for (int g = 0; g < G; ++g)
+      if (kept_phase[g] >= 0) last = kept_phase[g];
+    for (int g = 0; g < G; ++g)
+      owner[g] =
+          kept_phase[g] >= 0 ? kept_phase[g] : (g > 0 ? owner[g - 1] : last);
+  }
   for (Phase& ph : x.phases) ph.yellow_s = ph.all_red_s = 0.0;
   for (int g = 0; g < G; ++g) {
-    int k = kept_phase[g];
-    for (int h = g; k < 0 && h >= 0; --h) k = kept_phase[h];
-    if (k < 0)  // dropped phases before the first kept: the cycle's last
-      for (int h = G - 1; k < 0; --h) k = kept_phase[h];
-    x.phases[k].yellow_s += yellow[g];
-    x.phases[k].all_red_s += all_red[g];
+    x.phases[owner[g]].yellow_s += yellow[g];
+    x.phases[owner[g]].all_red_s += all_red[g];
   }
   for (const Described& d : described) {
     const std::string base = d.approach + "_" + d.code;
@@ -387,17 +393,7 @@ NetIntersection DescribeRunningTrafficLight(const NetIntersectionOptions& o) {
   // Each program phase to the kept phase it belongs to; a dropped phase's
   // time goes to the kept phase before it.
   out.program_phase.assign(n, -1);
-  {
-    int last = -1;
-    for (int g = 0; g < G; ++g)
-      if (kept_phase[g] >= 0) last = kept_phase[g];  // the cycle's last
-    for (int p = 0; p < n; ++p) {
-      const int g = group_of(p);
-      int k = kept_phase[g];
-      for (int h = g; k < 0 && h >= 0; --h) k = kept_phase[h];
-      out.program_phase[p] = k >= 0 ? k : last;
-    }
-  }
+  for (int p = 0; p < n; ++p) out.program_phase[p] = owner[group_of(p)];
   sum.described = static_cast<int>(x.lanes.size());
   sum.green_phases = phases;
   PhaseOrder order;
