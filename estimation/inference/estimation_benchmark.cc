@@ -156,6 +156,30 @@ BENCHMARK(BM_CeresFit)
     ->Arg(36)
     ->Unit(benchmark::kMillisecond);
 
+// The queue, delay (with the realised-arrival correction) and residual of
+// one draw: what the summaries compute for every distinct draw. 64 draws
+// per cycle of the Newell lane's day, reported per draw.
+void BM_NewellQuantities(benchmark::State& state) {
+  const testing::NewellLaneDay day;
+  const NewellLane nl = NewellLaneOf(day.lane, 3.0);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> v_n(0.02, 0.3), v_s(0.35, 0.55),
+      r0(0.0, 8.0);
+  std::vector<Point3> draws(64);
+  for (Point3& x : draws) x = Point3(v_n(rng), v_s(rng), r0(rng));
+  std::vector<NewellQuantities> q;
+  for (const LaneCycle& c : day.cycles)
+    q.emplace_back(nl, NewellCycle{c.red_s, c.green_s, c.prev_green_s, NAN}, &c,
+                   day.factor.get());
+  double sum = 0.0;
+  for (auto _ : state)
+    for (const NewellQuantities& f : q)
+      for (const Point3& x : draws) sum += f(x).delay_veh_s;
+  benchmark::DoNotOptimize(sum);
+  state.SetItemsProcessed(state.iterations() * q.size() * draws.size());
+}
+BENCHMARK(BM_NewellQuantities);
+
 // The default fit of one lane's cycles (Ceres MAP, copula chains 4 x 1000
 // with a rerun where the diagnostics fail, summaries, backward pass):
 // reported per lane-cycle. Arg 3: the same without the rerun; 1: the

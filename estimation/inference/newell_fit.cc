@@ -224,9 +224,11 @@ NewellQuantities::NewellQuantities(const NewellLane& lane,
   t_ = Eigen::Map<const Eigen::VectorXd>(counts->t_s.data(), n);
   y_ = Eigen::Map<const Eigen::VectorXd>(counts->count_veh.data(), n);
   r_.resize(n);
-  // Rows of the smoother as contiguous columns: a draw needs only the rows
-  // of the samples its queue is standing at.
-  smoother_rows_ = factor_->smoother().transpose();
+  g_.resize(factor_->padded_size());
+  term_.resize(n);
+  dt_.resize(n);
+  for (int i = 0; i < n; ++i)
+    dt_[i] = (i + 1 < n ? t_[i + 1] : cycle_.cycle_s()) - t_[i];
 }
 
 DrawQuantities NewellQuantities::operator()(const Point3& x) const {
@@ -236,19 +238,28 @@ DrawQuantities NewellQuantities::operator()(const Point3& x) const {
                      qd.departures_veh, qd.oversaturated};
   if (factor_ == nullptr) return out;
   const int n = static_cast<int>(t_.size());
-  for (int i = 0; i < n; ++i) r_[i] = y_[i] - m.Count(t_[i]);
-  const double lead = m.lead_s(), tc = cycle_.cycle_s();
-  // Delay: each sample stands for the stretch up to the next one.
-  double extra = 0.0;
-  for (int i = 0; i < n; ++i) {
-    const double s = t_[i] + lead;
-    if (s >= qd.clear_s) break;  // the samples are in time order
-    if (!m.FreeAt(t_[i])) continue;
-    const double dt = (i + 1 < n ? t_[i + 1] : tc) - t_[i];
+  const double* t = t_.data();
+  double* r = r_.data();
+  for (int i = 0; i < n; ++i) r[i] = y_[i] - m.Count(t[i]);
+  // The samples are in time order: those before the queue clears are a
+  // prefix, and their smooth residuals S r one product with the smoother's
+  // top rows.
+  const double lead = m.lead_s();
+  int k = 0;
+  while (k < n && t[k] + lead < qd.clear_s) ++k;
+  factor_->SmoothPrefix(r, k, g_.data());
+  // Delay: each sample stands for the stretch dt up to the next one. The
+  // terms are branch-free (so the loop vectorises) and summed in order.
+  const double* g = g_.data();
+  double* term = term_.data();
+  for (int i = 0; i < k; ++i) {
+    const double s = t[i] + lead;
     const double v = m.Arrivals(s) - m.Departures(s);
-    const double g = smoother_rows_.col(i).dot(r_);
-    extra += dt * (std::max(0.0, v + g) - v);
+    const double e = dt_[i] * (std::max(0.0, v + g[i]) - v);
+    term[i] = m.FreeAt(t[i]) ? e : 0.0;
   }
+  double extra = 0.0;
+  for (int i = 0; i < k; ++i) extra += term[i];
   out.delay_veh_s = std::max(0.0, qd.delay_veh_s + extra);
   return out;
 }

@@ -197,9 +197,8 @@ class NewellQuantities {
   NewellLane lane_;
   NewellCycle cycle_;
   const GpFactor* factor_;
-  Eigen::VectorXd t_, y_;
-  Eigen::MatrixXd smoother_rows_;  // the smoother's transpose
-  mutable Eigen::VectorXd r_;
+  Eigen::VectorXd t_, y_, dt_;
+  mutable Eigen::VectorXd r_, g_, term_;  // g_: padded to the factor's blocks
 };
 
 // The count residuals x^n - xi(theta) of the lane-cycles `ids` of one lane

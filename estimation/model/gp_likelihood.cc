@@ -47,6 +47,8 @@ GpFactor::GpFactor(const std::vector<double>& t, const GpKernelOptions& o) {
   w.topLeftCorner(n, n) = whiten_;
   whiten_blocks_.resize(static_cast<Eigen::Index>(blocks) * (blocks + 1) / 2 *
                         kBlock * kBlock);
+  padded_smoother_ = Eigen::MatrixXd::Zero(padded_, n);
+  padded_smoother_.topRows(n) = smoother_;
   double* out = whiten_blocks_.data();
   for (int bi = 0; bi < blocks; ++bi)
     for (int bj = 0; bj <= bi; ++bj)
@@ -85,6 +87,34 @@ double GpFactor::LogDensity(const double* residual) const {
   double total = 0.0;
   for (int k = 0; k < kBlock; ++k) total += sq[k];
   return log_normaliser_ - 0.5 * total;
+}
+
+void GpFactor::SmoothPrefix(const double* residual, int rows,
+                            double* out) const {
+  using Block = Eigen::Matrix<double, kBlock, 1>;
+  const int n = size();
+  const double* s = padded_smoother_.data();
+  const int stride = padded_;
+  for (int b = 0; b * kBlock < rows; ++b) {
+    // The block's rows of S r accumulate column by column over four named
+    // accumulators, so that they stay in registers (an indexed array of
+    // them went through memory on every FMA).
+    Block a0 = Block::Zero(), a1 = Block::Zero(), a2 = Block::Zero(),
+          a3 = Block::Zero();
+    const double* col = s + b * kBlock;
+    auto column = [&](int j) {
+      return Eigen::Map<const Block>(col + static_cast<size_t>(j) * stride);
+    };
+    int j = 0;
+    for (; j + 4 <= n; j += 4) {
+      a0 += column(j) * residual[j];
+      a1 += column(j + 1) * residual[j + 1];
+      a2 += column(j + 2) * residual[j + 2];
+      a3 += column(j + 3) * residual[j + 3];
+    }
+    for (; j < n; ++j) a0 += column(j) * residual[j];
+    Eigen::Map<Block>(out + b * kBlock) = (a0 + a1) + (a2 + a3);
+  }
 }
 
 const GpFactor& GpFactorCache::Get(const std::vector<double>& t) {

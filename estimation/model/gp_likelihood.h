@@ -62,11 +62,16 @@ class GpFactor {
   // model's misfit that is signal (vehicles the mean curve does not place
   // where they were) rather than white noise.
   const Eigen::MatrixXd& smoother() const { return smoother_; }
+  // Rows 0..rows-1 of S residual (the smooth part at the first `rows`
+  // samples), written to out, which must hold `rows` rounded up to a
+  // multiple of 8 doubles (the last block is written whole).
+  void SmoothPrefix(const double* residual, int rows, double* out) const;
 
  private:
   Eigen::MatrixXd chol_;
   Eigen::MatrixXd whiten_;  // L^{-1}, lower triangular
   Eigen::MatrixXd smoother_;
+  Eigen::MatrixXd padded_smoother_;  // S with zero rows up to padded_
   // Blocks (I, J), J <= I, of the zero-padded L^{-1}, row block after row
   // block, each 8x8 column-major; 64-byte aligned.
   Eigen::VectorXd whiten_blocks_;

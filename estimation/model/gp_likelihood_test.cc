@@ -58,6 +58,25 @@ TEST_P(GpLikelihoodTest, MatchesDenseEvaluation) {
     double q = 0;
     for (double v : w) q += v * v;
     EXPECT_NEAR(f.log_normaliser() - 0.5 * q, want, 1e-9 * std::abs(want));
+    // The smoother's leading rows times r, against I - eta^2 K^{-1} formed
+    // densely, for every prefix length (the last block written whole).
+    Eigen::MatrixXd K(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double z = std::abs(t[i] - t[j]) / o.length_scale_s;
+        K(i, j) =
+            o.h0 * (o.shape == GpKernelShape::kExponential ? std::exp(-z)
+                                                           : std::exp(-z * z)) +
+            (i == j ? o.eta * o.eta : 0.0);
+      }
+    const Eigen::VectorXd smooth = rv - o.eta * o.eta * K.fullPivLu().solve(rv);
+    for (int rows = 0; rows <= n; ++rows) {
+      std::vector<double> g(f.padded_size(), NAN);
+      f.SmoothPrefix(r.data(), rows, g.data());
+      for (int i = 0; i < rows; ++i)
+        EXPECT_NEAR(g[i], smooth[i], 1e-9 * (1.0 + rv.norm())) << rows << i;
+      if (rows == 0) EXPECT_TRUE(std::isnan(g[0]));  // nothing written
+    }
   }
 }
 
