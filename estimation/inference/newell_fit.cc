@@ -14,15 +14,17 @@ namespace {
 
 constexpr double kLogSqrt2Pi = 0.91893853320467274178;  // log sqrt(2 pi)
 
-double LogNormalPdf(double x, double mean, double sd) {
+// With log(sd) given: the departures' term takes it once per lane-cycle.
+double LogNormalPdf(double x, double mean, double sd, double log_sd) {
   const double z = (x - mean) / sd;
-  return -0.5 * z * z - std::log(sd) - kLogSqrt2Pi;
+  return -0.5 * z * z - log_sd - kLogSqrt2Pi;
 }
 
 // log(sum exp(a_i)) of a few terms, -inf terms allowed. The largest term's
 // exp is 1, and a term 40 below it adds less than 1e-17 to the sum: neither
 // costs an exp (this runs at every step of every chain).
-double LogSumExp(std::initializer_list<double> terms) {
+template <size_t N>
+inline double LogSumExp(const double (&terms)[N]) {
   double top = -INFINITY;
   for (double a : terms) top = std::max(top, a);
   if (!std::isfinite(top)) return top;
@@ -94,6 +96,7 @@ NewellCycleDensity::NewellCycleDensity(const LaneCycle& cycle, const Lane& lane,
   flow_veh_ = std::max(0.0, cycle.cycle_flow_veh);
   flow_sd_veh_ =
       std::hypot(priors.flow_sd_veh, priors.flow_sd_share * flow_veh_);
+  flow_log_sd_ = std::log(flow_sd_veh_);
   demand_log_sd_ = std::sqrt(
       priors.demand_log_sd * priors.demand_log_sd +
       1.0 / std::max(std::max(carried.demand_veh_s, 1e-4) * cycle.cycle_s(),
@@ -206,7 +209,8 @@ double NewellCycleDensity::operator()(const Point3& x) const {
   samples_.Residual(r);
   const double departures = model.CycleDepartures();
   return factor_.LogDensity(r) +
-         LogNormalPdf(departures, flow_veh_, flow_sd_veh_) + LogPrior(x);
+         LogNormalPdf(departures, flow_veh_, flow_sd_veh_, flow_log_sd_) +
+         LogPrior(x);
 }
 
 NewellCycle ToNewellCycle(const LaneCycle& cycle, const CarriedState& carried) {

@@ -150,7 +150,7 @@ class NewellCycleDensity : public LogDensity {
   NewellOptions priors_;
   Box box_;
   CarriedState carried_;
-  double flow_veh_ = 0.0, flow_sd_veh_ = 1.0;
+  double flow_veh_ = 0.0, flow_sd_veh_ = 1.0, flow_log_sd_ = 0.0;
   double demand_veh_s_ = 0.0, demand_log_sd_ = 1.0;
   double residual_sd_ = 1.0;
   // A weighted normal density's log, constants folded in.
