@@ -31,17 +31,29 @@ if(D2TSC_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 option(D2TSC_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
-# The GP likelihood is 3-4x faster with the machine's vector units (AVX2 or
-# AVX-512). Results are reproducible for a given build on a given CPU; a build
-# for another CPU may differ in the last bits.
-option(D2TSC_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
-if(D2TSC_NATIVE)
+# The instruction set the build targets. The default, x86-64-v3 (AVX2 and
+# FMA: Intel Haswell, AMD Zen and later), runs on every such node of a
+# cluster; the GP kernels inside the sampler (estimation/model/gp_kernels.h)
+# carry their AVX-512 path as well and pick it at run time, with the same
+# bits as the AVX2 one, so one binary gives the same estimates on every
+# machine it runs on. "native" tunes everything to the build machine (its
+# binary may not run elsewhere); "x86-64" is the oldest baseline.
+set(D2TSC_ARCH "x86-64-v3" CACHE STRING
+    "-march= of the build: x86-64-v3 (portable, AVX2), native, x86-64, ...")
+if(D2TSC_ARCH)
   # GCC 12 reports false -Wmaybe-uninitialized inside its own AVX-512
   # intrinsics when inlining Eigen's packet code.
-  add_compile_options(-march=native -Wno-maybe-uninitialized)
+  add_compile_options(-march=${D2TSC_ARCH} -Wno-maybe-uninitialized)
 endif()
+# The model's loops over samples select between computed values; GCC
+# if-converts them for AVX2 (vectorises them) only when it may assume that
+# floating-point operations do not trap. No result changes: nothing here
+# reads the floating-point environment.
+add_compile_options(-fno-trapping-math)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# Google Highway 1.0 (libhwy-dev): the SIMD kernels, dispatched at run time.
+find_package(hwy 1.0 REQUIRED CONFIG)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)

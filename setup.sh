@@ -7,6 +7,7 @@ cd "$(dirname "$0")"
 PACKAGES=(
   cmake g++ make pkg-config
   libeigen3-dev            # Eigen 3.4: GP kernel algebra
+  libhwy-dev               # Google Highway: SIMD kernels dispatched at run time
   libboost-dev             # Boost.Math (normal quantiles), Boost.Random
   libboost-program-options-dev
   nlohmann-json3-dev       # intersection.json

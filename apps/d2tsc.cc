@@ -14,6 +14,7 @@
 #include "apps/commands.h"
 #include "apps/exit_codes.h"
 #include "estimation/inference/process_memory.h"
+#include "estimation/model/gp_kernels.h"
 
 namespace {
 
@@ -117,8 +118,19 @@ int main(int argc, char** argv) {
     std::fputs(kUsage, stdout);
     return 0;
   }
+  try {
+    d2tsc::gp_kernels::LimitToTargetFromEnvironment();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "d2tsc: %s\n", e.what());
+    return d2tsc::kExitUsage;
+  }
   if (cmd == "--version") {
-    std::printf("d2tsc %s\n", D2TSC_VERSION);
+    // The SIMD path the sampler's kernels dispatch to on this machine.
+    std::string others;
+    for (std::int64_t t : d2tsc::gp_kernels::RunnableTargets())
+      others += " " + d2tsc::gp_kernels::TargetName(t);
+    std::printf("d2tsc %s\nSIMD: %s (runnable here:%s)\n", D2TSC_VERSION,
+                d2tsc::gp_kernels::ActiveTarget().c_str(), others.c_str());
     return 0;
   }
   if (cmd == "infer") return Guarded(d2tsc::InferCommand);

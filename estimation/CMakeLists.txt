@@ -22,6 +22,7 @@ add_library(d2tsc_estimation
   io/reject_log.cc
   io/run_record.cc
   cycles/lane_cycle.cc
+  model/gp_kernels.cc
   model/gp_likelihood.cc
   model/shockwave.cc
   inference/ceres_fit.cc
@@ -49,11 +50,15 @@ add_library(d2tsc_estimation
   report/svg_plot.cc
 )
 target_include_directories(d2tsc_estimation PUBLIC ${PROJECT_SOURCE_DIR})
+# Highway's targets include AVX-512 with the Ice Lake extensions, which a
+# -march=native build on such a CPU has as its baseline (Highway requires
+# the baseline among the targets of every file that includes it).
+target_compile_definitions(d2tsc_estimation PUBLIC HWY_WANT_AVX3_DL)
 target_link_libraries(d2tsc_estimation
   PUBLIC Eigen3::Eigen Threads::Threads Ceres::ceres
-  PRIVATE nlohmann_json::nlohmann_json Boost::headers NLopt::nlopt_cxx)
+  PRIVATE nlohmann_json::nlohmann_json Boost::headers NLopt::nlopt_cxx hwy::hwy)
 
-set(D2TSC_TEST_LIBS d2tsc_estimation)
+set(D2TSC_TEST_LIBS d2tsc_estimation hwy::hwy)
 d2tsc_add_test(estimation_test
   io/csv_reader_test.cc
   io/output_file_test.cc
@@ -68,6 +73,7 @@ d2tsc_add_test(estimation_test
   io/detector_log_test.cc
   io/intersection_test.cc
   cycles/lane_cycle_test.cc
+  model/gp_kernels_test.cc
   model/gp_likelihood_test.cc
   model/newell_model_test.cc
   model/queue_model_test.cc

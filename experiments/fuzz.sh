@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 runs=${1:-400000}
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_COMPILER=clang++ -DD2TSC_FUZZ=ON -DD2TSC_BUILD_TESTS=OFF \
-  -DD2TSC_BUILD_BENCHMARKS=OFF -DD2TSC_NATIVE=OFF > build-fuzz.log 2>&1 ||
+  -DD2TSC_BUILD_BENCHMARKS=OFF -DD2TSC_ARCH= > build-fuzz.log 2>&1 ||
   { tail -30 build-fuzz.log; exit 1; }
 cmake --build build-fuzz -j"$(nproc)" --target csv_reader_fuzzer \
   intersection_fuzzer detector_log_fuzzer >> build-fuzz.log 2>&1 ||

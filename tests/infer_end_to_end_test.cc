@@ -19,6 +19,7 @@ namespace {
 using d2tsc::testing::InferInputs;
 using d2tsc::testing::Rows;
 using d2tsc::testing::RunD2tsc;
+using d2tsc::testing::RunShell;
 using d2tsc::testing::Slurp;
 
 class InferEndToEnd : public ::testing::Test {
@@ -62,6 +63,34 @@ TEST_F(InferEndToEnd, OutputIsByteIdenticalWithOneAndTwoThreads) {
   // A model-generated day has nothing to reject.
   const std::string log = Slurp(dir_ + "/t1.log");
   EXPECT_NE(log.find("+ rejected 0 "), std::string::npos) << log;
+}
+
+// One binary on an AVX2 node and on an AVX-512 one: the sampler's kernels
+// dispatch to either with the same bits, so the estimates are the same.
+TEST_F(InferEndToEnd, OutputIsByteIdenticalOnTheAvx2Path) {
+  const std::string day = dir_ + "/day";
+  const std::string infer = std::string(D2TSC_BINARY) + " infer " +
+                            InferInputs(day) + " --threads 2 --seed 9 --out ";
+  ASSERT_EQ(RunShell(infer + dir_ + "/best", dir_ + "/best.log"), 0)
+      << Slurp(dir_ + "/best.log");
+  ASSERT_EQ(RunShell("D2TSC_SIMD_TARGET=AVX2 " + infer + dir_ + "/avx2",
+                     dir_ + "/avx2.log"),
+            0)
+      << Slurp(dir_ + "/avx2.log");
+  for (const char* f : {"lane_cycles.csv", "rewards.csv"}) {
+    const std::string a = Slurp(dir_ + "/best/" + f),
+                      b = Slurp(dir_ + "/avx2/" + f);
+    ASSERT_FALSE(a.empty()) << f;
+    EXPECT_EQ(a, b) << f;
+  }
+  // A target the binary cannot run here is refused, naming the value.
+  EXPECT_EQ(RunShell("D2TSC_SIMD_TARGET=NEON " + infer + dir_ + "/neon",
+                     dir_ + "/neon.log"),
+            64);
+  EXPECT_NE(Slurp(dir_ + "/neon.log").find("D2TSC_SIMD_TARGET=NEON"),
+            std::string::npos)
+      << Slurp(dir_ + "/neon.log");
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/neon"));
 }
 
 double Correlation(const std::vector<double>& a, const std::vector<double>& b) {

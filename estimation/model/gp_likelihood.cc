@@ -5,11 +5,10 @@
 #include <numbers>
 
 #include "estimation/io/input_error.h"
+#include "estimation/model/gp_kernels.h"
 
 namespace d2tsc {
-namespace {
-constexpr int kBlock = 8;  // doubles per block side: one AVX-512 register
-}  // namespace
+using gp_kernels::kBlock;
 
 void GpKernelOptions::Validate() const {
   if (!(h0 >= 0.0) || !std::isfinite(h0))
@@ -64,57 +63,17 @@ void GpFactor::Whiten(const double* residual, double* out) const {
   w.noalias() = whiten_.triangularView<Eigen::Lower>() * r;
 }
 
+// Both products run in the SIMD kernels dispatched for the CPU.
 double GpFactor::LogDensity(const double* residual) const {
-  using Block = Eigen::Matrix<double, kBlock, 1>;
-  const int blocks = padded_ / kBlock;
-  const double* a = whiten_blocks_.data();
-  Block sq = Block::Zero();
-  for (int bi = 0; bi < blocks; ++bi) {
-    // Row block bi of L^{-1} r, one broadcast-and-FMA per column, spread
-    // over four accumulators: one chain of dependent FMAs would leave the
-    // FMA units waiting on latency.
-    Block acc[4] = {Block::Zero(), Block::Zero(), Block::Zero(), Block::Zero()};
-    for (int bj = 0; bj <= bi; ++bj) {
-      const double* r = residual + bj * kBlock;
-      for (int col = 0; col < kBlock; ++col, a += kBlock)
-        acc[col % 4] += Eigen::Map<const Block, Eigen::Aligned64>(a) * r[col];
-    }
-    const Block w = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    sq += w.cwiseProduct(w);
-  }
-  // A scalar sum: Eigen's AVX-512 reduction trips a false GCC 12
-  // -Wuninitialized warning in _mm512_extractf64x4_pd.
-  double total = 0.0;
-  for (int k = 0; k < kBlock; ++k) total += sq[k];
-  return log_normaliser_ - 0.5 * total;
+  return log_normaliser_ -
+         0.5 * gp_kernels::WhitenedSquaredNorm(whiten_blocks_.data(),
+                                               padded_ / kBlock, residual);
 }
 
 void GpFactor::SmoothPrefix(const double* residual, int rows,
                             double* out) const {
-  using Block = Eigen::Matrix<double, kBlock, 1>;
-  const int n = size();
-  const double* s = padded_smoother_.data();
-  const int stride = padded_;
-  for (int b = 0; b * kBlock < rows; ++b) {
-    // The block's rows of S r accumulate column by column over four named
-    // accumulators, so that they stay in registers (an indexed array of
-    // them went through memory on every FMA).
-    Block a0 = Block::Zero(), a1 = Block::Zero(), a2 = Block::Zero(),
-          a3 = Block::Zero();
-    const double* col = s + b * kBlock;
-    auto column = [&](int j) {
-      return Eigen::Map<const Block>(col + static_cast<size_t>(j) * stride);
-    };
-    int j = 0;
-    for (; j + 4 <= n; j += 4) {
-      a0 += column(j) * residual[j];
-      a1 += column(j + 1) * residual[j + 1];
-      a2 += column(j + 2) * residual[j + 2];
-      a3 += column(j + 3) * residual[j + 3];
-    }
-    for (; j < n; ++j) a0 += column(j) * residual[j];
-    Eigen::Map<Block>(out + b * kBlock) = (a0 + a1) + (a2 + a3);
-  }
+  gp_kernels::SmoothPrefix(padded_smoother_.data(), padded_, size(), residual,
+                           rows, out);
 }
 
 const GpFactor& GpFactorCache::Get(const std::vector<double>& t) {

@@ -75,7 +75,9 @@ TEST_P(GpLikelihoodTest, MatchesDenseEvaluation) {
       f.SmoothPrefix(r.data(), rows, g.data());
       for (int i = 0; i < rows; ++i)
         EXPECT_NEAR(g[i], smooth[i], 1e-9 * (1.0 + rv.norm())) << rows << i;
-      if (rows == 0) EXPECT_TRUE(std::isnan(g[0]));  // nothing written
+      if (rows == 0) {
+        EXPECT_TRUE(std::isnan(g[0]));  // nothing written
+      }
     }
   }
 }
