@@ -192,8 +192,12 @@ TEST(InferNewell, RecoversTheQueuesOfItsOwnModel) {
     if (m[3] != "model") continue;
     if (m[0] == "regime" && m[1] == "undersaturated") {
       ++checked;
-      if (m[2] == "max_queue_m") EXPECT_LT(std::stod(m[9]), 0.1) << "MAPE";
-      if (m[2] == "delay_veh_s") EXPECT_GT(std::stod(m[7]), 0.9) << "R^2";
+      if (m[2] == "max_queue_m") {
+        EXPECT_LT(std::stod(m[9]), 0.1) << "MAPE";
+      }
+      if (m[2] == "delay_veh_s") {
+        EXPECT_GT(std::stod(m[7]), 0.9) << "R^2";
+      }
     }
     if (m[0] == "overall" && m[2] == "max_queue_m") {
       ++checked;

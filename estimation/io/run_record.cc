@@ -11,6 +11,7 @@
 #include "estimation/io/csv_metadata.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/output_file.h"
+#include "estimation/model/gp_kernels.h"
 
 namespace d2tsc {
 namespace {
@@ -85,6 +86,9 @@ void RunRecord::Finish() {
   nlohmann::json j;
   j["command"] = command_;
   j["version"] = D2TSC_VERSION;
+  // Provenance only: the SIMD paths give the same bits (gp_kernels.h), so a
+  // run finished on one kind of node stands for one on another.
+  j["simd"] = gp_kernels::ActiveTarget();
   j["options"] = options_;
   j["started"] = Iso8601(started_);
   const auto now = std::chrono::system_clock::now();

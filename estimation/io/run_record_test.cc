@@ -4,10 +4,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "estimation/io/output_file.h"
 #include "estimation/io/test_files.h"
+#include "estimation/model/gp_kernels.h"
 
 namespace d2tsc {
 namespace {
@@ -44,6 +46,14 @@ TEST(RunRecordTest, AFinishedRunIsRecognisedWithItsSummary) {
             "");
   EXPECT_EQ(recorded.summary.at("fitted"), 7.0);
   EXPECT_EQ(recorded.options, r.options);
+  // The SIMD path that computed it is recorded, and not compared: another
+  // path gives the same bits.
+  std::ifstream in(r.dir + "/run.json");
+  const std::string json((std::istreambuf_iterator<char>(in)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"simd\": \"" + gp_kernels::ActiveTarget() + "\""),
+            std::string::npos)
+      << json;
   // Another command's result is not this one's.
   EXPECT_NE(
       CheckRecordedRun(r.dir, "calibrate", r.options, {r.input}, {}, &recorded),
@@ -89,9 +99,9 @@ namespace {
 TEST(RunRecordTest, WithoutOptionsDropsByNameNotByPrefix) {
   const std::vector<std::string> options = {"--seed 1", "--threads 2",
                                             "--threads-per-rank 3", "--fd "};
-  EXPECT_EQ(WithoutOptions(options, ResultNeutralOptions()),
-            (std::vector<std::string>{"--seed 1", "--threads-per-rank 3",
-                                      "--fd "}));
+  EXPECT_EQ(
+      WithoutOptions(options, ResultNeutralOptions()),
+      (std::vector<std::string>{"--seed 1", "--threads-per-rank 3", "--fd "}));
 }
 
 }  // namespace
