@@ -74,7 +74,7 @@ int SplitCommand(const std::vector<std::string>& args) {
       "fd_lanes.json for every day (copied beside the manifest)")(
       "out", po::value(&out_dir)->required(),
       "output directory: day_<k>/{counts,flows,timing}.csv, manifest.csv "
-      "for d2tsc label, intersection.json, run.json last")(
+      "for d2tsc label (last), intersection.json, run.json")(
       "labels", po::value(&labels)->default_value("labels"),
       "where the manifest sends each day's labels: LABELS/day_<k>, relative "
       "to --out");
@@ -102,7 +102,7 @@ int SplitCommand(const std::vector<std::string>& args) {
   PrepareOutputDirectory(out_dir);
   ClearEarlierSplit(out_dir);
   RunRecord run("split", out_dir, effective,
-                {"manifest.csv", "intersection.json", "fd_lanes.json"});
+                {"intersection.json", "fd_lanes.json"});
   for (const std::string& p : {intersection, counts, flows, timing})
     run.AddInput(p);
   if (!fd.empty()) run.AddInput(fd);
@@ -123,7 +123,19 @@ int SplitCommand(const std::vector<std::string>& args) {
   Copy(intersection, "intersection.json");
   if (!fd.empty()) Copy(fd, "fd_lanes.json");
 
-  {
+  run.AddSummary("days", static_cast<double>(s.days.size()));
+  run.AddSummary("counts_rows", static_cast<double>(s.counts_rows));
+  run.AddSummary("flows_rows", static_cast<double>(s.flows_rows));
+  run.AddSummary("timing_rows", static_cast<double>(s.timing_rows));
+  run.AddSummary("shared_counts_rows",
+                 static_cast<double>(s.shared_counts_rows));
+  run.AddSummary("shared_flows_rows", static_cast<double>(s.shared_flows_rows));
+  run.Finish();
+  // The manifest after the run.json, so that a kill at any moment leaves no
+  // manifest without it (a run.json without a manifest, its marker still
+  // there, is a killed split that a rerun clears); a manifest that cannot
+  // be written takes the run.json with it.
+  try {
     OutputFile m(out_dir + "/manifest.csv");
     m << "intersection,counts,flows,timing,out" << (fd.empty() ? "" : ",fd")
       << "\n";
@@ -136,15 +148,11 @@ int SplitCommand(const std::vector<std::string>& args) {
       m << "\n";
     }
     m.Commit();
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(out_dir + "/" + RunRecord::kFileName, ec);
+    throw;
   }
-  run.AddSummary("days", static_cast<double>(s.days.size()));
-  run.AddSummary("counts_rows", static_cast<double>(s.counts_rows));
-  run.AddSummary("flows_rows", static_cast<double>(s.flows_rows));
-  run.AddSummary("timing_rows", static_cast<double>(s.timing_rows));
-  run.AddSummary("shared_counts_rows",
-                 static_cast<double>(s.shared_counts_rows));
-  run.AddSummary("shared_flows_rows", static_cast<double>(s.shared_flows_rows));
-  run.Finish();
   fs::remove(out_dir + "/" + kInProgress);
   std::cout << "d2tsc split: " << s.ToString() << "; manifest " << out_dir
             << "/manifest.csv\n";

@@ -35,8 +35,6 @@ GpFactor::GpFactor(const std::vector<double>& t, const GpKernelOptions& o) {
   whiten_ = Eigen::MatrixXd::Identity(n, n);
   llt.matrixL().solveInPlace(whiten_);
   whiten_.triangularView<Eigen::StrictlyUpper>().setZero();
-  smoother_ = Eigen::MatrixXd::Identity(n, n) -
-              o.eta * o.eta * (whiten_.transpose() * whiten_);
   double log_det_half = 0.0;
   for (int i = 0; i < n; ++i) log_det_half += std::log(chol_(i, i));
   log_normaliser_ = -log_det_half - 0.5 * n * std::log(2.0 * std::numbers::pi);
@@ -46,8 +44,10 @@ GpFactor::GpFactor(const std::vector<double>& t, const GpKernelOptions& o) {
   w.topLeftCorner(n, n) = whiten_;
   whiten_blocks_.resize(static_cast<Eigen::Index>(blocks) * (blocks + 1) / 2 *
                         kBlock * kBlock);
-  padded_smoother_ = Eigen::MatrixXd::Zero(padded_, n);
-  padded_smoother_.topRows(n) = smoother_;
+  // S = I - eta^2 K^{-1}, its rows padded to whole blocks with zeros.
+  smoother_ = Eigen::MatrixXd::Zero(padded_, n);
+  smoother_.topRows(n) = Eigen::MatrixXd::Identity(n, n) -
+                         o.eta * o.eta * (whiten_.transpose() * whiten_);
   double* out = whiten_blocks_.data();
   for (int bi = 0; bi < blocks; ++bi)
     for (int bj = 0; bj <= bi; ++bj)
@@ -72,7 +72,7 @@ double GpFactor::LogDensity(const double* residual) const {
 
 void GpFactor::SmoothPrefix(const double* residual, int rows,
                             double* out) const {
-  gp_kernels::SmoothPrefix(padded_smoother_.data(), padded_, size(), residual,
+  gp_kernels::SmoothPrefix(smoother_.data(), padded_, size(), residual,
                            rows, out);
 }
 

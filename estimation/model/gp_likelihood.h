@@ -60,18 +60,15 @@ class GpFactor {
   // S = I - eta^2 K^{-1}: the posterior mean of the smooth (correlated)
   // part of the residual at the sample times is S r, the part of the
   // model's misfit that is signal (vehicles the mean curve does not place
-  // where they were) rather than white noise.
-  const Eigen::MatrixXd& smoother() const { return smoother_; }
-  // Rows 0..rows-1 of S residual (the smooth part at the first `rows`
-  // samples), written to out, which must hold `rows` rounded up to a
-  // multiple of 8 doubles (the last block is written whole).
+  // where they were) rather than white noise. Writes rows 0..rows-1 of
+  // S residual to out, which must hold `rows` rounded up to a multiple of
+  // 8 doubles (the last block is written whole).
   void SmoothPrefix(const double* residual, int rows, double* out) const;
 
  private:
   Eigen::MatrixXd chol_;
   Eigen::MatrixXd whiten_;  // L^{-1}, lower triangular
-  Eigen::MatrixXd smoother_;
-  Eigen::MatrixXd padded_smoother_;  // S with zero rows up to padded_
+  Eigen::MatrixXd smoother_;  // S, zero rows up to padded_
   // Blocks (I, J), J <= I, of the zero-padded L^{-1}, row block after row
   // block, each 8x8 column-major; 64-byte aligned.
   Eigen::VectorXd whiten_blocks_;
