@@ -126,11 +126,9 @@ int main(int argc, char** argv) {
   }
   if (cmd == "--version") {
     // The SIMD path the sampler's kernels dispatch to on this machine.
-    std::string others;
-    for (std::int64_t t : d2tsc::gp_kernels::RunnableTargets())
-      others += " " + d2tsc::gp_kernels::TargetName(t);
-    std::printf("d2tsc %s\nSIMD: %s (runnable here:%s)\n", D2TSC_VERSION,
-                d2tsc::gp_kernels::ActiveTarget().c_str(), others.c_str());
+    std::printf("d2tsc %s\nSIMD: %s (runnable here: %s)\n", D2TSC_VERSION,
+                d2tsc::gp_kernels::ActiveTarget().c_str(),
+                d2tsc::gp_kernels::RunnableTargetNames().c_str());
     return 0;
   }
   if (cmd == "infer") return Guarded(d2tsc::InferCommand);

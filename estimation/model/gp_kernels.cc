@@ -12,11 +12,8 @@
 #ifndef HWY_COMPILE_ALL_ATTAINABLE
 #define HWY_COMPILE_ALL_ATTAINABLE
 #endif
-// AVX-512 with the Ice Lake extensions: a -march=native build on such a CPU
-// has it as its baseline, which must be among the dispatched targets.
-#ifndef HWY_WANT_AVX3_DL
-#define HWY_WANT_AVX3_DL
-#endif
+// (HWY_WANT_AVX3_DL comes from estimation/CMakeLists.txt, for every file
+// that includes Highway.)
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "estimation/model/gp_kernels.cc"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
@@ -127,6 +124,13 @@ std::vector<std::int64_t> RunnableTargets() {
 
 std::string TargetName(std::int64_t target) { return hwy::TargetName(target); }
 
+std::string RunnableTargetNames() {
+  std::string names;
+  for (std::int64_t t : RunnableTargets())
+    names += (names.empty() ? "" : " ") + TargetName(t);
+  return names;
+}
+
 bool LimitToTarget(const std::string& name) {
   const std::vector<std::int64_t> targets = RunnableTargets();
   std::int64_t mask = 0;
@@ -144,12 +148,10 @@ void LimitToTargetFromEnvironment() {
   const char* name = std::getenv("D2TSC_SIMD_TARGET");
   if (name == nullptr || *name == '\0') return;
   if (LimitToTarget(name)) return;
-  std::string known;
-  for (std::int64_t t : RunnableTargets()) known += " " + TargetName(t);
   throw std::runtime_error(std::string("D2TSC_SIMD_TARGET=") + name +
                            ": not a target this binary can run here (it "
-                           "can:" +
-                           known + ")");
+                           "can: " +
+                           RunnableTargetNames() + ")");
 }
 
 std::string ActiveTarget() {

@@ -39,6 +39,8 @@ std::string ActiveTarget();
 // (Highway's bits, for hwy::SetSupportedTargetsForTest in tests).
 std::vector<std::int64_t> RunnableTargets();
 std::string TargetName(std::int64_t target);
+// RunnableTargets' names, space-separated ("AVX3 AVX2 SSE4 ...").
+std::string RunnableTargetNames();
 // Dispatches to `name` (a TargetName, "AVX2" say) and the targets below it
 // only: for checking that a binary gives the same results on a smaller
 // machine. False, and nothing changed, when this CPU cannot run it or the
