@@ -1,10 +1,11 @@
 # The offline dataset, plan actions and state features need no LibTorch:
 # the d2tsc binary links them. LibTorch from Debian (libtorch-dev 1.13, CPU)
 # is in d2tsc_rl_torch only (the learners and the policy controller), which
-# d2tsc-torch links; torch/torch.h is included by offline_learner.cc and the
-# rl tests only: each such file takes about 17 s and 1 GB to compile.
+# d2tsc-torch links; torch/torch.h is included by its files and the rl tests
+# only: each such file takes about 17 s and 1 GB to compile.
 add_library(d2tsc_rl
   offline_dataset.cc
+  offline_learner_config.cc
   plan_action.cc
   state_features.cc
 )
@@ -13,12 +14,23 @@ target_link_libraries(d2tsc_rl
   PUBLIC d2tsc_estimation d2tsc_sumo
   PRIVATE nlohmann_json::nlohmann_json)
 add_library(d2tsc_rl_torch
+  learner_state.cc
+  learners/bc.cc
+  learners/cql.cc
+  learners/in_sample_step.cc
+  learners/iql.cc
+  learners/sql.cc
+  learners/td3bc.cc
+  networks.cc
   offline_learner.cc
+  plan_distribution.cc
   policy_controller.cc
 )
 target_link_libraries(d2tsc_rl_torch
   PUBLIC d2tsc_rl
   PRIVATE torch nlohmann_json::nlohmann_json)
+# torch/torch.h parsed once for the library's files, not once per file.
+target_precompile_headers(d2tsc_rl_torch PRIVATE <torch/torch.h>)
 
 set(D2TSC_TEST_LIBS d2tsc_rl_torch torch)
 d2tsc_add_test(rl_test

@@ -2,10 +2,11 @@
 // dataset, network set and training loop: Sparse Q-Learning as in the paper
 // (value loss (lv), Bellman loss, policy weighted by (lpi) or by the
 // official code's max(Q - V, 0); Gaussian state noise in the V and Q losses),
-// and the baselines BC, IQL, TD3+BC and CQL. The policy is a Gaussian over
-// z = (logit of the normalised cycle, additive log-ratios of the green
-// shares) pushed through the inverse maps, so every sample is a feasible plan
-// (PlanAction) and the log-probability of a dataset action is exact.
+// and the baselines BC, IQL, TD3+BC and CQL, one file each in rl/learners/.
+// The policy is a Gaussian over z = (logit of the normalised cycle, additive
+// log-ratios of the green shares) pushed through the inverse maps
+// (rl/plan_distribution.h), so every sample is a feasible plan (PlanAction)
+// and the log-probability of a dataset action is exact.
 // Every random number comes from the learner's own seeded generator, saved
 // in checkpoints, so a resumed run equals an uninterrupted one. Torch stays
 // behind this header (pimpl): including it costs nothing.
@@ -18,72 +19,9 @@
 #include <vector>
 
 #include "rl/offline_dataset.h"
+#include "rl/offline_learner_config.h"
 
 namespace d2tsc {
-
-enum class OfflineAlgorithm { kSql, kIql, kTd3Bc, kCql, kBc };
-const char* OfflineAlgorithmName(OfflineAlgorithm a);
-// "sql", "iql", "td3bc", "cql", "bc"; throws OptionError("algo") otherwise.
-OfflineAlgorithm ParseOfflineAlgorithm(const std::string& name);
-
-struct NetworkConfig {
-  int hidden = 256;              // units per hidden layer (paper: 256)
-  int layers = 2;                // hidden layers of every MLP (paper: 2)
-  double learning_rate = 3e-5;   // Adam, every network (paper: 3e-5)
-  int batch_size = 256;          // transitions per step
-  double discount = 0.99;        // gamma
-  double target_update = 0.005;  // Polyak rate of the target Q networks
-  // Rewards are standardised, then shifted by this (the paper: N(5, 1)).
-  double reward_offset = 5.0;
-  double log_std_min = -5.0;  // policy log-std clamp
-  double log_std_max = 1.0;
-};
-
-struct SqlConfig {
-  double alpha = 0.01;  // regularisation weight (paper: 0.01)
-  // Policy weight max(Q - V, 0) of the official code instead of the paper's
-  // (1 + (Q - V) / 2 alpha)_+.
-  bool official_policy_weight = false;
-  double noise_sd = 0.01;     // state augmentation in the V and Q losses
-  double noise_clip = 0.025;  // |noise| clip
-};
-
-struct IqlConfig {
-  double expectile = 0.7;     // tau of the value regression
-  double temperature = 3.0;   // beta of the advantage weights
-  double max_weight = 100.0;  // cap of exp(beta (Q - V))
-};
-
-struct Td3BcConfig {
-  double alpha = 2.5;         // lambda = alpha / mean |Q|
-  int policy_delay = 2;       // critic steps per actor step
-  double policy_noise = 0.2;  // target smoothing noise in z-space
-  double noise_clip = 0.5;
-};
-
-struct CqlConfig {
-  double penalty = 1.0;      // weight of the CQL(H) penalty
-  int sampled_actions = 10;  // per state, from the policy and uniform each
-  double entropy = 0.2;      // fixed SAC temperature
-};
-
-struct OfflineLearnerConfig {
-  OfflineAlgorithm algorithm = OfflineAlgorithm::kSql;
-  NetworkConfig net;
-  SqlConfig sql;
-  IqlConfig iql;
-  Td3BcConfig td3bc;
-  CqlConfig cql;
-  std::uint64_t seed = 1;
-  // Days of the dataset to train on (empty: all).
-  std::vector<int> train_days;
-  void Validate() const;  // throws OptionError naming the field
-  std::string ToJson() const;
-  static OfflineLearnerConfig FromJson(const std::string& text,
-                                       const std::string& source);
-  // A checkpoint's config.json; throws InputError naming the file.
-  static OfflineLearnerConfig FromFile(const std::string& path);
-};
 
 struct TrainStepLosses {
   double value = 0.0, q = 0.0, policy = 0.0;  // NaN where not used

@@ -1,0 +1,81 @@
+// OfflineLearnerConfig: everything that defines a training run of the
+// offline learners (DESIGN.md §13): the algorithm, the network sizes and
+// each learner's hyperparameters, and the seed. It is written to a
+// checkpoint's config.json and read back to deploy the policy, so it needs
+// no LibTorch.
+#ifndef D2TSC_RL_OFFLINE_LEARNER_CONFIG_H_
+#define D2TSC_RL_OFFLINE_LEARNER_CONFIG_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace d2tsc {
+
+enum class OfflineAlgorithm { kSql, kIql, kTd3Bc, kCql, kBc };
+const char* OfflineAlgorithmName(OfflineAlgorithm a);
+// "sql", "iql", "td3bc", "cql", "bc"; throws OptionError("algo") otherwise.
+OfflineAlgorithm ParseOfflineAlgorithm(const std::string& name);
+
+struct NetworkConfig {
+  int hidden = 256;              // units per hidden layer (paper: 256)
+  int layers = 2;                // hidden layers of every MLP (paper: 2)
+  double learning_rate = 3e-5;   // Adam, every network (paper: 3e-5)
+  int batch_size = 256;          // transitions per step
+  double discount = 0.99;        // gamma
+  double target_update = 0.005;  // Polyak rate of the target Q networks
+  // Rewards are standardised, then shifted by this (the paper: N(5, 1)).
+  double reward_offset = 5.0;
+  double log_std_min = -5.0;  // policy log-std clamp
+  double log_std_max = 1.0;
+};
+
+struct SqlConfig {
+  double alpha = 0.01;  // regularisation weight (paper: 0.01)
+  // Policy weight max(Q - V, 0) of the official code instead of the paper's
+  // (1 + (Q - V) / 2 alpha)_+.
+  bool official_policy_weight = false;
+  double noise_sd = 0.01;     // state augmentation in the V and Q losses
+  double noise_clip = 0.025;  // |noise| clip
+};
+
+struct IqlConfig {
+  double expectile = 0.7;     // tau of the value regression
+  double temperature = 3.0;   // beta of the advantage weights
+  double max_weight = 100.0;  // cap of exp(beta (Q - V))
+};
+
+struct Td3BcConfig {
+  double alpha = 2.5;         // lambda = alpha / mean |Q|
+  int policy_delay = 2;       // critic steps per actor step
+  double policy_noise = 0.2;  // target smoothing noise in z-space
+  double noise_clip = 0.5;
+};
+
+struct CqlConfig {
+  double penalty = 1.0;      // weight of the CQL(H) penalty
+  int sampled_actions = 10;  // per state, from the policy and uniform each
+  double entropy = 0.2;      // fixed SAC temperature
+};
+
+struct OfflineLearnerConfig {
+  OfflineAlgorithm algorithm = OfflineAlgorithm::kSql;
+  NetworkConfig net;
+  SqlConfig sql;
+  IqlConfig iql;
+  Td3BcConfig td3bc;
+  CqlConfig cql;
+  std::uint64_t seed = 1;
+  // Days of the dataset to train on (empty: all).
+  std::vector<int> train_days;
+  void Validate() const;  // throws OptionError naming the field
+  std::string ToJson() const;
+  static OfflineLearnerConfig FromJson(const std::string& text,
+                                       const std::string& source);
+  // A checkpoint's config.json; throws InputError naming the file.
+  static OfflineLearnerConfig FromFile(const std::string& path);
+};
+
+}  // namespace d2tsc
+
+#endif  // D2TSC_RL_OFFLINE_LEARNER_CONFIG_H_
