@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <boost/program_options.hpp>
 #include <climits>
 #include <cmath>
@@ -50,7 +51,7 @@ struct Run {
 int EvaluateCommand(const std::vector<std::string>& args) {
   std::vector<std::string> policies, baselines;
   std::vector<int> days;
-  std::string scenario, out_dir;
+  std::string scenario, out_dir, plans;
   double hours = 24.0, begin = 0.0;
   int jobs = 2;
   std::uint64_t seed = 1;
@@ -68,7 +69,10 @@ int EvaluateCommand(const std::vector<std::string>& args) {
       po::value(&baselines)
           ->multitoken()
           ->default_value({"fixed", "balance"}, "fixed balance"),
-      "conventional controllers to run next to the policies")(
+      "conventional controllers to run next to the policies: fixed, "
+      "webster, balance, max-pressure, tod (with --plans)")(
+      "plans", po::value(&plans)->default_value(""),
+      "plans.csv of the tod baseline (d2tsc simulate --plans)")(
       "scenario", po::value(&scenario)->required(),
       "directory made by d2tsc scenario")(
       "days", po::value(&days)->required()->multitoken(),
@@ -90,6 +94,10 @@ int EvaluateCommand(const std::vector<std::string>& args) {
             if (jobs < 1) throw OptionError("jobs", "must be at least 1");
             if (policies.empty() && baselines.empty())
               throw OptionError("policy", "give a policy or a baseline");
+            const bool tod = std::count(baselines.begin(), baselines.end(),
+                                        std::string("tod")) > 0;
+            if (tod && plans.empty())
+              throw OptionError("plans", "the tod baseline needs --plans");
           },
           &exit_code))
     return exit_code;
@@ -112,8 +120,10 @@ int EvaluateCommand(const std::vector<std::string>& args) {
                       out_dir + "/" + name + "/day" + std::to_string(day)});
     }
     for (const std::string& b : baselines)
-      runs.push_back({b, "--controller " + b, day,
-                      out_dir + "/" + b + "/day" + std::to_string(day)});
+      runs.push_back({b,
+                      "--controller " + b +
+                          (b == "tod" ? " --plans " + plans : std::string()),
+                      day, out_dir + "/" + b + "/day" + std::to_string(day)});
   }
   const std::string self = SelfPath();
   std::filesystem::create_directories(out_dir);

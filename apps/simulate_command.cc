@@ -160,7 +160,7 @@ int ScenarioCommand(const std::vector<std::string>& args) {
 
 int SimulateCommand(const std::vector<std::string>& args) {
   ClosedLoopOptions o;
-  std::string scenario, out_dir, policy;
+  std::string scenario, out_dir, policy, plans;
   po::options_description all(
       "d2tsc simulate: run one day of the SUMO scenario in closed loop "
       "(libsumo,\n"
@@ -168,14 +168,18 @@ int SimulateCommand(const std::vector<std::string>& args) {
       "infer\n"
       "reads), truth_lane_cycles.csv and truth_intervals.csv\n\n"
       "usage: d2tsc simulate --scenario DIR --day N --controller "
-      "fixed|webster|balance --out DIR [options]\n"
+      "fixed|webster|balance|max-pressure|tod --out DIR [options]\n"
       "       d2tsc simulate --scenario DIR --day N --policy DIR --out DIR");
   all.add_options()("help,h", "show this help")(
       "scenario", po::value(&scenario)->required(),
       "directory made by d2tsc scenario")("day", po::value(&o.day)->required(),
                                           "day number: days differ in demand")(
       "controller", po::value(&o.controller)->default_value("balance"),
-      "fixed | webster | balance")(
+      "fixed | webster | balance | max-pressure (cyclic, Le et al. 2015, "
+      "--fixed-cycle) | tod (the plan table of --plans)")(
+      "plans", po::value(&plans)->default_value(""),
+      "tod controller: plans.csv, begin_h,cycle_s,split_1..split_P per "
+      "period of the day")(
       "policy", po::value(&policy)->default_value(""),
       "checkpoint directory of d2tsc train: the learned policy controls "
       "instead of --controller")("out", po::value(&out_dir)->required(),
@@ -190,14 +194,22 @@ int SimulateCommand(const std::vector<std::string>& args) {
       "demand-noise", DoubleValue(&o.demand_noise, 0.1),
       "day-to-day log-normal sd of each route-hour flow")(
       "fixed-cycle", DoubleValue(&o.controller_options.fixed_cycle_s, 120.0),
-      "cycle of the fixed plan, s")(
+      "cycle of the fixed plan and of max-pressure, s")(
       "target-saturation",
       DoubleValue(&o.controller_options.target_saturation, 0.9),
       "balance controller: target degree of saturation");
   po::variables_map vm;
   int exit_code = 0;
   if (!ParseCommandLine(
-          "simulate", all, args, &vm, [&] { o.Validate(); }, &exit_code))
+          "simulate", all, args, &vm,
+          [&] {
+            if (o.controller == "tod" && plans.empty())
+              throw OptionError("plans", "the tod controller needs --plans");
+            if (o.controller != "tod" && !plans.empty())
+              throw OptionError("plans", "only the tod controller reads it");
+            o.Validate();
+          },
+          &exit_code))
     return exit_code;
   try {
     const std::vector<std::string> effective = EffectiveOptions(vm, {"help"});
@@ -208,6 +220,12 @@ int SimulateCommand(const std::vector<std::string>& args) {
          "fixed_plan.add.xml", "policy_decisions.csv"});
     run.AddInput(scenario + "/net.net.xml");
     run.AddInput(scenario + "/intersection.json");
+    if (!plans.empty()) {
+      run.AddInput(plans);
+      o.controller_options.time_of_day_plans = ReadTimeOfDayPlans(
+          plans,
+          ReadIntersection(scenario + "/intersection.json").phases_per_cycle());
+    }
     std::unique_ptr<SignalController> learned;
     if (!policy.empty()) {
 #ifdef D2TSC_WITH_TORCH

@@ -21,7 +21,7 @@ namespace d2tsc {
 
 int TrainCommand(const std::vector<std::string>& args) {
   OfflineLearnerConfig c;
-  std::string algo, dataset_dir, out_dir;
+  std::string algo, action, dataset_dir, out_dir;
   long steps = 0, every = 0, checkpoint_every = 0;
   bool resume = false, no_augment = false;
   po::options_description all(
@@ -72,13 +72,18 @@ int TrainCommand(const std::vector<std::string>& args) {
       "td3bc-alpha", DoubleValue(&c.td3bc.alpha, 2.5),
       "TD3+BC: alpha of lambda = alpha / mean |Q|")(
       "cql-penalty", DoubleValue(&c.cql.penalty, 1.0),
-      "CQL: weight of the conservative penalty");
+      "CQL: weight of the conservative penalty")(
+      "action", po::value(&action)->default_value("median"),
+      "the plan the trained policy executes: median (the z-space mean "
+      "mapped to a plan), mean (the mean plan) or mode (the most probable "
+      "plan); kept in config.json");
   po::variables_map vm;
   int exit_code = 0;
   if (!ParseCommandLine(
           "train", all, args, &vm,
           [&] {
             c.algorithm = ParseOfflineAlgorithm(algo);
+            c.action = ParsePlanSummary(action);
             if (no_augment) c.sql.noise_sd = 0;
             if (steps < 1) throw OptionError("steps", "must be at least 1");
             if (every < 1) throw OptionError("log-every", "must be at least 1");
@@ -114,7 +119,8 @@ int TrainCommand(const std::vector<std::string>& args) {
     }
     std::cerr << "d2tsc train: " << OfflineAlgorithmName(c.algorithm) << " on "
               << learner.train_transitions() << " transitions from step "
-              << learner.step() << " to " << steps << "\n";
+              << learner.step() << " to " << steps << " (BLAS " << BlasLibrary()
+              << ")\n";
     double sums[3] = {0, 0, 0};
     int counts[3] = {0, 0, 0};
     auto t0 = std::chrono::steady_clock::now();

@@ -36,11 +36,17 @@ set(D2TSC_TEST_LIBS d2tsc_rl_torch torch)
 d2tsc_add_test(rl_test
   offline_learner_test.cc
   plan_action_test.cc
+  plan_distribution_test.cc
   offline_dataset_test.cc
   policy_controller_test.cc
 )
+if(TARGET rl_test)
+  d2tsc_link_openblas_first(rl_test)
+endif()
 
 if(D2TSC_BUILD_BENCHMARKS)
   add_executable(rl_benchmark rl_benchmark.cc)
   target_link_libraries(rl_benchmark PRIVATE d2tsc_rl_torch benchmark::benchmark d2tsc_benchmark_main)
+  # The BLAS d2tsc-torch trains on, so the benchmark measures what it runs.
+  d2tsc_link_openblas_first(rl_benchmark)
 endif()

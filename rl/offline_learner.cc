@@ -1,5 +1,6 @@
 #include "rl/offline_learner.h"
 
+#include <dlfcn.h>
 #include <torch/torch.h>
 
 #include <filesystem>
@@ -89,6 +90,13 @@ OfflineLearner::OfflineLearner(const OfflineDataset& d,
 
 OfflineLearner::~OfflineLearner() = default;
 
+std::string BlasLibrary() {
+  Dl_info info;
+  void* f = dlsym(RTLD_DEFAULT, "sgemm_");
+  if (!f || !dladdr(f, &info) || !info.dli_fname) return "";
+  return info.dli_fname;
+}
+
 TrainStepLosses OfflineLearner::Step() { return impl_->Step(); }
 long OfflineLearner::step() const { return impl_->m.step; }
 int OfflineLearner::train_transitions() const { return impl_->m.N; }
@@ -108,14 +116,15 @@ void WriteNormalisation(const std::string& dir, const rl::Normaliser& norm,
   }
 }
 
-// The policy's action for one state: the Gaussian's mean, mapped to a plan.
+// The plan the policy executes for one raw state, under the config's summary.
 std::vector<double> DeterministicAction(torch::nn::Sequential& policy,
                                         const rl::Normaliser& norm,
-                                        const NetworkConfig& net,
+                                        const OfflineLearnerConfig& cfg,
                                         const std::vector<double>& s) {
   torch::NoGradGuard g;
+  auto [mu, log_std] = rl::PolicyHead(policy, norm.Apply(s), cfg.net);
   const torch::Tensor a =
-      rl::ZToAction(rl::PolicyHead(policy, norm.Apply(s), net).first);
+      rl::SummarisePlan(mu, log_std, cfg.action).contiguous();
   return std::vector<double>(a.data_ptr<float>(),
                              a.data_ptr<float>() + a.numel());
 }
@@ -174,7 +183,7 @@ void OfflineLearner::Load(const std::string& dir) {
 }
 
 std::vector<double> OfflineLearner::Act(const std::vector<double>& s) const {
-  return DeterministicAction(impl_->m.policy, impl_->norm, impl_->m.cfg.net, s);
+  return DeterministicAction(impl_->m.policy, impl_->norm, impl_->m.cfg, s);
 }
 
 double OfflineLearner::LogProb(const std::vector<double>& s,
@@ -232,7 +241,7 @@ OfflinePolicy::OfflinePolicy(const std::string& dir)
 OfflinePolicy::~OfflinePolicy() = default;
 
 std::vector<double> OfflinePolicy::Act(const std::vector<double>& s) const {
-  return DeterministicAction(impl_->policy, impl_->norm, impl_->cfg.net, s);
+  return DeterministicAction(impl_->policy, impl_->norm, impl_->cfg, s);
 }
 bool OfflinePolicy::phase_pooling() const { return impl_->ppl; }
 const std::vector<std::string>& OfflinePolicy::state_names() const {

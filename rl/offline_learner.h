@@ -39,8 +39,8 @@ class OfflineLearner {
   void Save(const std::string& dir) const;
   // Restores a Save of a learner with the same dataset and config.
   void Load(const std::string& dir);
-  // The policy's deterministic action (the mean in z-space mapped back) for
-  // raw (unnormalised) state features.
+  // The plan the policy executes (config.action's summary of its
+  // distribution) for raw (unnormalised) state features.
   std::vector<double> Act(const std::vector<double>& state) const;
   // log pi(a|s) of raw states and normalised actions (exact density).
   double LogProb(const std::vector<double>& state,
@@ -52,6 +52,11 @@ class OfflineLearner {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The shared object whose sgemm_ serves torch's matrix products in this
+// process (the BLAS that sets the training speed; "" if none is loaded).
+// d2tsc train and rl_benchmark print it, so the two can be compared.
+std::string BlasLibrary();
 
 // A trained policy loaded for deployment: DIR holds a Save and
 // dataset.json's statistics are in the checkpoint.

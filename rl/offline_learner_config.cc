@@ -35,6 +35,26 @@ OfflineAlgorithm ParseOfflineAlgorithm(const std::string& name) {
                     "must be sql, iql, td3bc, cql or bc (got '" + name + "')");
 }
 
+const char* PlanSummaryName(PlanSummary s) {
+  switch (s) {
+    case PlanSummary::kMedian:
+      return "median";
+    case PlanSummary::kMean:
+      return "mean";
+    case PlanSummary::kMode:
+      return "mode";
+  }
+  return "?";
+}
+
+PlanSummary ParsePlanSummary(const std::string& name,
+                             const std::string& field) {
+  for (PlanSummary s :
+       {PlanSummary::kMedian, PlanSummary::kMean, PlanSummary::kMode})
+    if (name == PlanSummaryName(s)) return s;
+  throw OptionError(field, "must be median, mean or mode (got '" + name + "')");
+}
+
 void OfflineLearnerConfig::Validate() const {
   if (net.hidden < 1) throw OptionError("net.hidden", "must be at least 1");
   if (net.layers < 1) throw OptionError("net.layers", "must be at least 1");
@@ -66,6 +86,7 @@ void OfflineLearnerConfig::Validate() const {
 
 std::string OfflineLearnerConfig::ToJson() const {
   const json j = {{"algorithm", OfflineAlgorithmName(algorithm)},
+                  {"action", PlanSummaryName(action)},
                   {"seed", seed},
                   {"train_days", train_days},
                   {"net",
@@ -105,6 +126,7 @@ OfflineLearnerConfig OfflineLearnerConfig::FromJson(const std::string& text,
   try {
     const json j = json::parse(text);
     c.algorithm = ParseOfflineAlgorithm(j.at("algorithm").get<std::string>());
+    c.action = ParsePlanSummary(j.value("action", "median"));
     c.seed = j.at("seed").get<std::uint64_t>();
     c.train_days = j.at("train_days").get<std::vector<int>>();
     const json& n = j.at("net");
@@ -123,6 +145,8 @@ OfflineLearnerConfig OfflineLearnerConfig::FromJson(const std::string& text,
     c.cql = {q.at("penalty"), q.at("sampled_actions"), q.at("entropy")};
   } catch (const json::exception& e) {
     throw InputError(source, 0, "", "", e.what());
+  } catch (const OptionError& e) {
+    throw InputError(source, 0, e.field(), "", e.what());
   }
   c.Validate();
   return c;

@@ -58,6 +58,20 @@ struct CqlConfig {
   double entropy = 0.2;      // fixed SAC temperature
 };
 
+// The plan a trained policy executes for a state. The policy is a Gaussian
+// over z and a plan is a nonlinear map of z, so "the policy's action" is a
+// choice; it changes what a deterministic policy does where the data put
+// mass near a bound.
+enum class PlanSummary {
+  kMedian,  // the z-space mean mapped to a plan (the cycle's median)
+  kMean,    // the mean plan E[a(z)], z ~ N(mu, sigma)
+  kMode,    // the most probable plan: the mode of the density on plans
+};
+const char* PlanSummaryName(PlanSummary s);
+// "median", "mean", "mode"; throws OptionError(field) otherwise.
+PlanSummary ParsePlanSummary(const std::string& name,
+                             const std::string& field = "action");
+
 struct OfflineLearnerConfig {
   OfflineAlgorithm algorithm = OfflineAlgorithm::kSql;
   NetworkConfig net;
@@ -65,6 +79,9 @@ struct OfflineLearnerConfig {
   IqlConfig iql;
   Td3BcConfig td3bc;
   CqlConfig cql;
+  // What the deployed policy executes. Checkpoints from before the field
+  // read as kMedian, which is what they executed.
+  PlanSummary action = PlanSummary::kMedian;
   std::uint64_t seed = 1;
   // Days of the dataset to train on (empty: all).
   std::vector<int> train_days;

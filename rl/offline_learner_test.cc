@@ -210,5 +210,35 @@ TEST(OfflineLearnerConfigTest, ValidateNamesTheField) {
   EXPECT_THROW(OfflineLearner(Bandit(10, 1), c), OptionError);  // no day 5
 }
 
+// The test binary links OpenBLAS first, as d2tsc-torch and rl_benchmark do:
+// Debian's Ceres would otherwise bring ATLAS's sgemm_ to torch.
+TEST(BlasLibraryTest, TorchMultipliesWithOpenBlas) {
+  EXPECT_NE(BlasLibrary().find("openblas"), std::string::npos) << BlasLibrary();
+}
+
+// The executed plan is part of the checkpoint, and old checkpoints without
+// it executed the median.
+TEST(OfflineLearnerConfigTest, ActionSummaryRoundTripsAndDefaultsToMedian) {
+  OfflineLearnerConfig c;
+  c.action = PlanSummary::kMode;
+  EXPECT_EQ(OfflineLearnerConfig::FromJson(c.ToJson(), "x").action,
+            PlanSummary::kMode);
+  std::string old = OfflineLearnerConfig().ToJson();
+  const size_t at = old.find("  \"action\": \"median\",\n");
+  ASSERT_NE(at, std::string::npos) << old;
+  old.erase(at, std::string("  \"action\": \"median\",\n").size());
+  EXPECT_EQ(OfflineLearnerConfig::FromJson(old, "x").action,
+            PlanSummary::kMedian);
+  std::string bad = c.ToJson();
+  bad.replace(bad.find("\"mode\""), 6, "\"peak\"");
+  try {
+    OfflineLearnerConfig::FromJson(bad, "cfg.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cfg.json"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("action"), std::string::npos);
+  }
+}
+
 }  // namespace
 }  // namespace d2tsc

@@ -36,6 +36,19 @@ std::pair<torch::Tensor, torch::Tensor> PolicyHead(
 torch::Tensor PlanLogProb(torch::nn::Sequential& policy, const torch::Tensor& s,
                           const torch::Tensor& a, const NetworkConfig& n);
 
+// The plan (rows of [c, y_1..y_P]) a policy of z-space mean mu and log-std
+// log_std executes under the summary `how` (OfflineLearnerConfig::action):
+//   median: a(mu);
+//   mean:   E[a(z)], by a fixed set of antithetic normal points (the same at
+//           every call, so the policy stays deterministic);
+//   mode:   argmax of log N(z(a); mu, sigma) - log |det da/dz|, the fixed
+//           point z = mu - sigma^2 d log|det| / dz iterated from mu. Where
+//           the density has two modes near the bounds (the logit-normal
+//           with sigma > sqrt 2) it finds the one on mu's side, the higher
+//           one (z about mu + sigma^2 for the upper); |z| <= 8.
+torch::Tensor SummarisePlan(const torch::Tensor& mu,
+                            const torch::Tensor& log_std, PlanSummary how);
+
 }  // namespace d2tsc::rl
 
 #endif  // D2TSC_RL_PLAN_DISTRIBUTION_H_

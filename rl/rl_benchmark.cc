@@ -35,8 +35,14 @@ OfflineDataset RandomDataset(int n) {
   return d;
 }
 
+// The BLAS decides the step time: the context line shows it is d2tsc
+// train's. Set before main, while the context is still open.
+const bool kBlasContext =
+    (benchmark::AddCustomContext("blas", BlasLibrary()), true);
+
 void BM_TrainStep(benchmark::State& state) {
   static const OfflineDataset d = RandomDataset(20000);
+
   OfflineLearnerConfig c;
   c.algorithm = static_cast<OfflineAlgorithm>(state.range(0));
   OfflineLearner learner(d, c);

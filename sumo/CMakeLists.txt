@@ -1,7 +1,8 @@
 # The SUMO bridge: scenario, closed loop through libsumo, controllers.
 add_library(d2tsc_sumo closed_loop.cc lane_cycle_truth.cc lane_observer.cc
             incoming_lanes.cc junction_recorder.cc net_intersection.cc queue_truth.cc scenario.cc
-            signal_controller.cc)
+            signal_controller.cc
+            time_of_day_plans.cc)
 target_include_directories(d2tsc_sumo PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2tsc_sumo PUBLIC d2tsc_estimation SUMO::libsumocpp)
 

@@ -154,6 +154,50 @@ class BalanceController : public SignalController {
   ControllerOptions o_;
 };
 
+// Cyclic max-pressure (Le et al. 2015, Transp. Res. C 58): a fixed cycle
+// whose greens are shared in proportion to the phases' pressures. A phase's
+// pressure sums, over its lanes, the queue times the saturation flow; the
+// exits of an isolated junction are taken as empty, so the downstream term
+// is 0. The queue of a lane is its mean 5-s camera count over the interval
+// (what the field detector gives; it also holds moving vehicles, as every
+// camera-based max-pressure does).
+class MaxPressureController : public SignalController {
+ public:
+  MaxPressureController(const Intersection& x, const ControllerOptions& o)
+      : x_(x), o_(o) {}
+  std::string name() const override { return "max-pressure"; }
+  TimingPlan NextPlan(const CoarseState& s) override {
+    const PhaseOrder& order = x_.phase_orders[s.phase_order];
+    std::vector<double> pressure(order.phases.size(), 0.0);
+    for (size_t p = 0; p < order.phases.size(); ++p)
+      for (int l : x_.phases[order.phases[p]].lanes)
+        if (l < static_cast<int>(s.mean_count_veh.size()))
+          pressure[p] += s.mean_count_veh[l] * o_.saturation_flow_veh_s;
+    return FeasiblePlan(x_, o_.fixed_cycle_s, pressure);
+  }
+
+ private:
+  const Intersection& x_;
+  ControllerOptions o_;
+};
+
+// A plan table by time of day: the fixed plan of the period the next
+// interval begins in.
+class TimeOfDayController : public SignalController {
+ public:
+  TimeOfDayController(const Intersection& x, const ControllerOptions& o)
+      : x_(x), o_(o) {}
+  std::string name() const override { return "tod"; }
+  TimingPlan NextPlan(const CoarseState& s) override {
+    const TimeOfDayPlan& t = PlanAt(o_.time_of_day_plans, s.time_s);
+    return FeasiblePlan(x_, t.cycle_s, t.splits);
+  }
+
+ private:
+  const Intersection& x_;
+  ControllerOptions o_;
+};
+
 }  // namespace
 
 std::unique_ptr<SignalController> MakeController(const std::string& kind,
@@ -163,8 +207,22 @@ std::unique_ptr<SignalController> MakeController(const std::string& kind,
   if (kind == "fixed") return std::make_unique<FixedController>(x, o);
   if (kind == "webster") return std::make_unique<WebsterController>(x, o);
   if (kind == "balance") return std::make_unique<BalanceController>(x, o);
-  throw OptionError("controller", "unknown controller '" + kind +
-                                      "' (fixed|webster|balance)");
+  if (kind == "max-pressure")
+    return std::make_unique<MaxPressureController>(x, o);
+  if (kind == "tod") {
+    if (o.time_of_day_plans.empty())
+      throw OptionError("plans", "the tod controller needs a plan table");
+    for (const TimeOfDayPlan& t : o.time_of_day_plans)
+      if (static_cast<int>(t.splits.size()) != x.phases_per_cycle())
+        throw OptionError(
+            "plans", "a plan has " + std::to_string(t.splits.size()) +
+                         " splits for " + std::to_string(x.phases_per_cycle()) +
+                         " phases");
+    return std::make_unique<TimeOfDayController>(x, o);
+  }
+  throw OptionError("controller",
+                    "unknown controller '" + kind +
+                        "' (fixed|webster|balance|max-pressure|tod)");
 }
 
 }  // namespace d2tsc

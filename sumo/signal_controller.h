@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "estimation/io/intersection.h"
+#include "sumo/time_of_day_plans.h"
 
 namespace d2tsc {
 
@@ -38,14 +39,17 @@ class SignalController {
 };
 
 struct ControllerOptions {
-  double fixed_cycle_s = 120.0;        // fixed plan: cycle
+  double fixed_cycle_s = 120.0;        // fixed plan and max-pressure: cycle
   double saturation_flow_veh_s = 0.5;  // per lane, for flow ratios
   double target_saturation = 0.9;      // balance: target degree of saturation
   double max_cycle_step_s = 10.0;      // balance: largest cycle change per plan
+  // tod: the plan of each period of the day (ReadTimeOfDayPlans).
+  std::vector<TimeOfDayPlan> time_of_day_plans;
   void Validate() const;
 };
 
-// kind: "fixed", "webster" or "balance". Throws OptionError otherwise.
+// kind: "fixed", "webster", "balance", "max-pressure" or "tod" (which needs
+// options.time_of_day_plans). Throws OptionError otherwise.
 std::unique_ptr<SignalController> MakeController(
     const std::string& kind, const Intersection& intersection,
     const ControllerOptions& options);

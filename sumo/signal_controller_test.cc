@@ -5,6 +5,8 @@
 #include <numeric>
 #include <random>
 
+#include "estimation/io/input_error.h"
+#include "estimation/io/test_files.h"
 #include "estimation/validation/synthetic_data.h"
 
 namespace d2tsc {
@@ -19,15 +21,22 @@ TEST(SignalControllerTest, EveryPlanIsFeasible) {
   const Intersection x = FourArmIntersection();
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> u(0, 1);
-  for (const char* kind : {"fixed", "webster", "balance"}) {
-    auto c = MakeController(kind, x, ControllerOptions{});
+  ControllerOptions o;
+  o.time_of_day_plans = {{0, 80, {1, 1, 1, 1}},
+                         {7 * 3600.0, 150, {4, 1, 3, 0}}};
+  for (const char* kind :
+       {"fixed", "webster", "balance", "max-pressure", "tod"}) {
+    auto c = MakeController(kind, x, o);
     for (int k = 0; k < 500; ++k) {
       CoarseState s;
       s.phase_order = k % 2;
       // From empty to far beyond capacity.
       const double level = u(rng) * u(rng) * 400;
-      for (size_t l = 0; l < x.lanes.size(); ++l)
+      for (size_t l = 0; l < x.lanes.size(); ++l) {
         s.flow_veh.push_back(level * u(rng));
+        s.mean_count_veh.push_back(level / 20 * u(rng));
+      }
+      s.time_s = 86400 * u(rng);
       s.last_cycle_s = 60 + 120 * u(rng);
       const TimingPlan p = c->NextPlan(s);
       EXPECT_GE(p.cycle_s, x.limits.min_cycle_s) << kind;
@@ -93,6 +102,82 @@ TEST(SignalControllerTest, BalanceGivesMoreGreenToTheMoreSaturatedPhase) {
     s.flow_veh[l] = 27.0;
   const TimingPlan p = c->NextPlan(s);
   EXPECT_GT(p.green_s[0], p.green_s[1] + 5);
+}
+
+TEST(SignalControllerTest, MaxPressureSharesTheCycleByQueues) {
+  // Cycle 120 s, lost time 4 x 5 s: 100 s of green, 60 s above the 10-s
+  // minimums. Queues (summed over each phase's lanes) 6, 3, 0, 3 share it
+  // 30/15/0/15: greens 40, 25, 10, 25.
+  const Intersection x = FourArmIntersection();
+  auto c = MakeController("max-pressure", x, ControllerOptions{});
+  CoarseState s;
+  s.phase_order = 0;
+  s.flow_veh.assign(x.lanes.size(), 0.0);
+  s.mean_count_veh.assign(x.lanes.size(), 0.0);
+  const double queue[] = {6, 3, 0, 3};
+  const PhaseOrder& order = x.phase_orders[0];
+  for (int p = 0; p < 4; ++p) {
+    const std::vector<int>& lanes = x.phases[order.phases[p]].lanes;
+    for (int l : lanes) s.mean_count_veh[l] = queue[p] / lanes.size();
+  }
+  const TimingPlan plan = c->NextPlan(s);
+  EXPECT_DOUBLE_EQ(plan.cycle_s, 120);
+  EXPECT_EQ(plan.green_s, (std::vector<double>{40, 25, 10, 25}));
+  // No queue anywhere: equal greens.
+  s.mean_count_veh.assign(x.lanes.size(), 0.0);
+  EXPECT_EQ(c->NextPlan(s).green_s, (std::vector<double>{25, 25, 25, 25}));
+}
+
+TEST(SignalControllerTest, TimeOfDayRunsThePlanOfThePeriod) {
+  const Intersection x = FourArmIntersection();
+  const std::string path = d2tsc::testing::WriteFile(
+      d2tsc::testing::ScratchDir(), "plans.csv",
+      "begin_h,cycle_s,split_1,split_2,split_3,split_4\n"
+      "0,80,1,1,1,1\n"
+      "6.5,140,3,1,1,1\n"
+      "19,100,1,1,1,1\n");
+  ControllerOptions o;
+  o.time_of_day_plans = ReadTimeOfDayPlans(path, 4);
+  auto c = MakeController("tod", x, o);
+  CoarseState s;
+  s.phase_order = 0;
+  s.time_s = 6.5 * 3600 - 300;  // the interval before the AM plan
+  EXPECT_DOUBLE_EQ(c->NextPlan(s).cycle_s, 80);
+  s.time_s = 6.5 * 3600;
+  // 140 - 20 lost = 120 s, 80 above the minimums shared 3:1:1:1.
+  EXPECT_EQ(c->NextPlan(s).green_s, (std::vector<double>{50, 23, 23, 24}));
+  s.time_s = 23.9 * 3600;
+  EXPECT_DOUBLE_EQ(c->NextPlan(s).cycle_s, 100);
+  s.time_s = 86400 + 3600;  // past midnight: the night plan again
+  EXPECT_DOUBLE_EQ(c->NextPlan(s).cycle_s, 80);
+  EXPECT_THROW(MakeController("tod", x, ControllerOptions{}), OptionError);
+}
+
+TEST(SignalControllerTest, TimeOfDayPlansNameTheBadField) {
+  const std::string dir = d2tsc::testing::ScratchDir();
+  auto error = [&](const std::string& rows) {
+    const std::string path = d2tsc::testing::WriteFile(
+        dir, "bad_plans.csv", "begin_h,cycle_s,split_1,split_2\n" + rows);
+    try {
+      ReadTimeOfDayPlans(path, 2);
+    } catch (const InputError& e) {
+      return "line " + std::to_string(e.line()) + ": " + e.what();
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("1,80,1,1\n").find("begin at 0"), std::string::npos);
+  const std::string order = error("0,80,1,1\n7,90,1,1\n6,90,1,1\n");
+  EXPECT_EQ(order.rfind("line 4: ", 0), 0u) << order;
+  EXPECT_NE(order.find("begin_h"), std::string::npos) << order;
+  EXPECT_NE(error("0,80,1,-1\n").find("split_2"), std::string::npos);
+  EXPECT_NE(error("0,0,1,1\n").find("cycle_s"), std::string::npos);
+  EXPECT_NE(error("").find("no plan"), std::string::npos);
+  // Splits for another number of phases: the header tells.
+  EXPECT_NE(error("0,80,1,1\n").find("no error"), std::string::npos);
+  const std::string path = d2tsc::testing::WriteFile(
+      dir, "three.csv",
+      "begin_h,cycle_s,split_1,split_2,split_3\n0,80,1,1,1\n");
+  EXPECT_THROW(ReadTimeOfDayPlans(path, 2), InputError);
 }
 
 TEST(SignalControllerTest, UnknownKindNamesTheOption) {

@@ -114,6 +114,11 @@ TEST_F(RlEndToEnd, TrainingLogsFiniteLossesAndACheckpointWithItsConfig) {
   EXPECT_NE(config.find("\"sql\""), std::string::npos) << config;
   EXPECT_NE(Slurp(dir_ + "/sql/trainer_state.json").find("\"step\": 300"),
             std::string::npos);
+  // Trained on OpenBLAS, not on the ATLAS that Debian's Ceres pulls in (2.5x
+  // slower steps): the log says which BLAS served torch.
+  EXPECT_NE(Slurp(dir_ + "/train.log").find("(BLAS /"), std::string::npos);
+  EXPECT_NE(Slurp(dir_ + "/train.log").find("openblas"), std::string::npos)
+      << Slurp(dir_ + "/train.log");
 }
 
 TEST_F(RlEndToEnd, EvaluationTotalsAreTheGroundTruthOfEachRun) {
@@ -231,14 +236,12 @@ TEST_F(RlEndToEnd, TrainRunsInTheTorchBinaryBesideD2tsc) {
       << Slurp(dir_ + "/ldd.log");
   const std::string alone = dir_ + "/alone";
   std::filesystem::create_directories(alone);
-  std::filesystem::copy_file(
-      D2TSC_BINARY, alone + "/d2tsc",
-      std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::copy_file(D2TSC_BINARY, alone + "/d2tsc",
+                             std::filesystem::copy_options::overwrite_existing);
   EXPECT_EQ(d2tsc::testing::RunShell(alone + "/d2tsc train --help",
                                      alone + "/train.log"),
             71);
-  EXPECT_NE(Slurp(alone + "/train.log").find("d2tsc-torch"),
-            std::string::npos)
+  EXPECT_NE(Slurp(alone + "/train.log").find("d2tsc-torch"), std::string::npos)
       << Slurp(alone + "/train.log");
   // Beside it, the same command runs.
   EXPECT_EQ(RunD2tsc("train --help", dir_ + "/train_help.log"), 0)
