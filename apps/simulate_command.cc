@@ -178,8 +178,8 @@ int SimulateCommand(const std::vector<std::string>& args) {
       "fixed | webster | balance | max-pressure (cyclic, Le et al. 2015, "
       "--fixed-cycle) | tod (the plan table of --plans)")(
       "plans", po::value(&plans)->default_value(""),
-      "tod controller: plans.csv, begin_h,cycle_s,split_1..split_P per "
-      "period of the day")(
+      "tod controller: plans.csv, begin_h,cycle_s and a green weight per "
+      "phase id, a row per period of the day")(
       "policy", po::value(&policy)->default_value(""),
       "checkpoint directory of d2tsc train: the learned policy controls "
       "instead of --controller")("out", po::value(&out_dir)->required(),
@@ -223,8 +223,7 @@ int SimulateCommand(const std::vector<std::string>& args) {
     if (!plans.empty()) {
       run.AddInput(plans);
       o.controller_options.time_of_day_plans = ReadTimeOfDayPlans(
-          plans,
-          ReadIntersection(scenario + "/intersection.json").phases_per_cycle());
+          plans, ReadIntersection(scenario + "/intersection.json"));
     }
     std::unique_ptr<SignalController> learned;
     if (!policy.empty()) {

@@ -190,7 +190,10 @@ class TimeOfDayController : public SignalController {
   std::string name() const override { return "tod"; }
   TimingPlan NextPlan(const CoarseState& s) override {
     const TimeOfDayPlan& t = PlanAt(o_.time_of_day_plans, s.time_s);
-    return FeasiblePlan(x_, t.cycle_s, t.splits);
+    std::vector<double> w;
+    for (int ph : x_.phase_orders[s.phase_order].phases)
+      w.push_back(t.splits[ph]);
+    return FeasiblePlan(x_, t.cycle_s, w);
   }
 
  private:

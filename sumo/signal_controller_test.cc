@@ -130,14 +130,14 @@ TEST(SignalControllerTest, MaxPressureSharesTheCycleByQueues) {
 
 TEST(SignalControllerTest, TimeOfDayRunsThePlanOfThePeriod) {
   const Intersection x = FourArmIntersection();
-  const std::string path = d2tsc::testing::WriteFile(
-      d2tsc::testing::ScratchDir(), "plans.csv",
-      "begin_h,cycle_s,split_1,split_2,split_3,split_4\n"
-      "0,80,1,1,1,1\n"
-      "6.5,140,3,1,1,1\n"
-      "19,100,1,1,1,1\n");
+  const std::string path =
+      d2tsc::testing::WriteFile(d2tsc::testing::ScratchDir(), "plans.csv",
+                                "begin_h,cycle_s,NS_T,NS_L,EW_T,EW_L\n"
+                                "0,80,1,1,1,1\n"
+                                "6.5,140,3,1,1,1\n"
+                                "19,100,1,1,1,1\n");
   ControllerOptions o;
-  o.time_of_day_plans = ReadTimeOfDayPlans(path, 4);
+  o.time_of_day_plans = ReadTimeOfDayPlans(path, x);
   auto c = MakeController("tod", x, o);
   CoarseState s;
   s.phase_order = 0;
@@ -146,6 +146,11 @@ TEST(SignalControllerTest, TimeOfDayRunsThePlanOfThePeriod) {
   s.time_s = 6.5 * 3600;
   // 140 - 20 lost = 120 s, 80 above the minimums shared 3:1:1:1.
   EXPECT_EQ(c->NextPlan(s).green_s, (std::vector<double>{50, 23, 23, 24}));
+  // The weights follow the phase, not the position: in the lead order NS_L
+  // runs first and NS_T second.
+  s.phase_order = 1;
+  EXPECT_EQ(c->NextPlan(s).green_s, (std::vector<double>{23, 50, 23, 24}));
+  s.phase_order = 0;
   s.time_s = 23.9 * 3600;
   EXPECT_DOUBLE_EQ(c->NextPlan(s).cycle_s, 100);
   s.time_s = 86400 + 3600;  // past midnight: the night plan again
@@ -155,11 +160,12 @@ TEST(SignalControllerTest, TimeOfDayRunsThePlanOfThePeriod) {
 
 TEST(SignalControllerTest, TimeOfDayPlansNameTheBadField) {
   const std::string dir = d2tsc::testing::ScratchDir();
+  const Intersection x = ParseIntersection(d2tsc::testing::kTwoLaneJson, "x");
   auto error = [&](const std::string& rows) {
     const std::string path = d2tsc::testing::WriteFile(
-        dir, "bad_plans.csv", "begin_h,cycle_s,split_1,split_2\n" + rows);
+        dir, "bad_plans.csv", "begin_h,cycle_s,P1,P2\n" + rows);
     try {
-      ReadTimeOfDayPlans(path, 2);
+      ReadTimeOfDayPlans(path, x);
     } catch (const InputError& e) {
       return "line " + std::to_string(e.line()) + ": " + e.what();
     }
@@ -169,15 +175,14 @@ TEST(SignalControllerTest, TimeOfDayPlansNameTheBadField) {
   const std::string order = error("0,80,1,1\n7,90,1,1\n6,90,1,1\n");
   EXPECT_EQ(order.rfind("line 4: ", 0), 0u) << order;
   EXPECT_NE(order.find("begin_h"), std::string::npos) << order;
-  EXPECT_NE(error("0,80,1,-1\n").find("split_2"), std::string::npos);
+  EXPECT_NE(error("0,80,1,-1\n").find("P2"), std::string::npos);
   EXPECT_NE(error("0,0,1,1\n").find("cycle_s"), std::string::npos);
   EXPECT_NE(error("").find("no plan"), std::string::npos);
-  // Splits for another number of phases: the header tells.
   EXPECT_NE(error("0,80,1,1\n").find("no error"), std::string::npos);
+  // Columns for other phases than the intersection's: the header tells.
   const std::string path = d2tsc::testing::WriteFile(
-      dir, "three.csv",
-      "begin_h,cycle_s,split_1,split_2,split_3\n0,80,1,1,1\n");
-  EXPECT_THROW(ReadTimeOfDayPlans(path, 2), InputError);
+      dir, "other.csv", "begin_h,cycle_s,P1,P3\n0,80,1,1\n");
+  EXPECT_THROW(ReadTimeOfDayPlans(path, x), InputError);
 }
 
 TEST(SignalControllerTest, UnknownKindNamesTheOption) {

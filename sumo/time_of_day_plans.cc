@@ -8,12 +8,12 @@
 
 namespace d2tsc {
 
-std::vector<TimeOfDayPlan> ReadTimeOfDayPlans(const std::string& path,
-                                              int phases) {
+std::vector<TimeOfDayPlan> ReadTimeOfDayPlans(
+    const std::string& path, const Intersection& intersection) {
   CsvReader csv(path);
   std::vector<std::string> expected = {"begin_h", "cycle_s"};
-  for (int p = 1; p <= phases; ++p)
-    expected.push_back("split_" + std::to_string(p));
+  for (const Phase& p : intersection.phases) expected.push_back(p.id);
+  const int phases = static_cast<int>(intersection.phases.size());
   csv.RequireHeader(expected);
   std::vector<TimeOfDayPlan> plans;
   while (csv.Next()) {
