@@ -51,7 +51,7 @@ struct Run {
 int EvaluateCommand(const std::vector<std::string>& args) {
   std::vector<std::string> policies, baselines;
   std::vector<int> days;
-  std::string scenario, out_dir, plans;
+  std::string scenario, out_dir, plans, controller_options;
   double hours = 24.0, begin = 0.0;
   int jobs = 2;
   std::uint64_t seed = 1;
@@ -73,6 +73,9 @@ int EvaluateCommand(const std::vector<std::string>& args) {
       "webster, balance, max-pressure, tod (with --plans)")(
       "plans", po::value(&plans)->default_value(""),
       "plans.csv of the tod baseline (d2tsc simulate --plans)")(
+      "controller-options", po::value(&controller_options)->default_value(""),
+      "more simulate options for every baseline, as one string (e.g. "
+      "\"--saturation-flow 0.45 --startup-lost 2\")")(
       "scenario", po::value(&scenario)->required(),
       "directory made by d2tsc scenario")(
       "days", po::value(&days)->required()->multitoken(),
@@ -122,7 +125,8 @@ int EvaluateCommand(const std::vector<std::string>& args) {
     for (const std::string& b : baselines)
       runs.push_back({b,
                       "--controller " + b +
-                          (b == "tod" ? " --plans " + plans : std::string()),
+                          (b == "tod" ? " --plans " + plans : std::string()) +
+                          " " + controller_options,
                       day, out_dir + "/" + b + "/day" + std::to_string(day)});
   }
   const std::string self = SelfPath();

@@ -197,7 +197,14 @@ int SimulateCommand(const std::vector<std::string>& args) {
       "cycle of the fixed plan and of max-pressure, s")(
       "target-saturation",
       DoubleValue(&o.controller_options.target_saturation, 0.9),
-      "balance controller: target degree of saturation");
+      "balance controller: target degree of saturation")(
+      "saturation-flow",
+      DoubleValue(&o.controller_options.saturation_flow_veh_s, 0.5),
+      "webster, balance, max-pressure: saturation flow per lane, veh/s of "
+      "green")("startup-lost",
+               DoubleValue(&o.controller_options.startup_lost_s, 0.0),
+               "webster: start-up lost time per phase, s (added to the "
+               "clearances in L)");
   po::variables_map vm;
   int exit_code = 0;
   if (!ParseCommandLine(

@@ -17,6 +17,8 @@ void ControllerOptions::Validate() const {
     throw OptionError("target_saturation", "must be in (0, 1)");
   if (!(max_cycle_step_s > 0))
     throw OptionError("max_cycle_step_s", "must be positive");
+  if (!(startup_lost_s >= 0))
+    throw OptionError("startup_lost_s", "must be >= 0");
 }
 
 TimingPlan FeasiblePlan(const Intersection& x, double cycle_s,
@@ -88,7 +90,8 @@ class FixedController : public SignalController {
   ControllerOptions o_;
 };
 
-// Webster (1958): C0 = (1.5 L + 5) / (1 - Y), greens proportional to y.
+// Webster (1958): C0 = (1.5 L + 5) / (1 - Y), greens proportional to y; L
+// is the clearances plus the start-up lost time of every phase.
 class WebsterController : public SignalController {
  public:
   WebsterController(const Intersection& x, const ControllerOptions& o)
@@ -97,7 +100,8 @@ class WebsterController : public SignalController {
   TimingPlan NextPlan(const CoarseState& s) override {
     const std::vector<double> y = FlowRatios(x_, s, o_.saturation_flow_veh_s);
     const double Y = std::accumulate(y.begin(), y.end(), 0.0);
-    const double lost = x_.lost_time_s();
+    const double lost = x_.lost_time_s(s.phase_order) +
+                        x_.phases_per_cycle() * o_.startup_lost_s;
     const double cycle =
         Y < 0.95 ? (1.5 * lost + 5.0) / (1.0 - Y) : x_.limits.max_cycle_s;
     return FeasiblePlan(x_, cycle, y);

@@ -39,10 +39,16 @@ class SignalController {
 };
 
 struct ControllerOptions {
-  double fixed_cycle_s = 120.0;        // fixed plan and max-pressure: cycle
-  double saturation_flow_veh_s = 0.5;  // per lane, for flow ratios
-  double target_saturation = 0.9;      // balance: target degree of saturation
-  double max_cycle_step_s = 10.0;      // balance: largest cycle change per plan
+  double fixed_cycle_s = 120.0;  // fixed plan and max-pressure: cycle
+  // Per lane, veh/s of green: flow ratios (webster), capacities (balance),
+  // pressures (max-pressure). Field value: the median fitted v_s of cycles
+  // with long queues in d2tsc infer's estimates of the historical days.
+  double saturation_flow_veh_s = 0.5;
+  // webster: start-up lost time per phase, s, added to the clearance in
+  // Webster's lost time L.
+  double startup_lost_s = 0.0;
+  double target_saturation = 0.9;  // balance: target degree of saturation
+  double max_cycle_step_s = 10.0;  // balance: largest cycle change per plan
   // tod: the plan of each period of the day (ReadTimeOfDayPlans).
   std::vector<TimeOfDayPlan> time_of_day_plans;
   void Validate() const;

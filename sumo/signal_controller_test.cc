@@ -66,6 +66,17 @@ TEST(SignalControllerTest, WebsterCycleByHand) {
   const TimingPlan plan = c->NextPlan(s);
   EXPECT_DOUBLE_EQ(plan.cycle_s, 70);
   EXPECT_EQ(plan.green_s, (std::vector<double>{14, 12, 13, 11}));
+  // 2.5 s of start-up lost per phase: L = 30 s, C0 = (45 + 5) / 0.5 = 100.
+  ControllerOptions lost;
+  lost.startup_lost_s = 2.5;
+  EXPECT_DOUBLE_EQ(MakeController("webster", x, lost)->NextPlan(s).cycle_s,
+                   100);
+  // A lower saturation flow raises the flow ratios: y = 0.25, 0.125, 0.1875,
+  // 0.0625 at 0.4 veh/s, Y = 0.625, C0 = 35 / 0.375 = 93.3 -> 93 s.
+  ControllerOptions slow;
+  slow.saturation_flow_veh_s = 0.4;
+  EXPECT_DOUBLE_EQ(MakeController("webster", x, slow)->NextPlan(s).cycle_s,
+                   93);
 }
 
 TEST(SignalControllerTest, BalanceMovesTheCycleByBoundedSteps) {
