@@ -32,7 +32,7 @@ int DatasetCommand(const std::vector<std::string>& args) {
       "data", po::value(&data)->required()->composing(),
       "a day's directory: intersection.json, counts.csv, flows.csv, "
       "timing.csv (repeatable)")(
-      "estimates", po::value(&estimates)->required()->composing(),
+      "estimates", po::value(&estimates)->composing(),
       "d2tsc infer output of that day (its rewards.csv)")(
       "day", po::value(&days)->required()->composing(),
       "that day's number, kept with each transition")(
@@ -41,7 +41,10 @@ int DatasetCommand(const std::vector<std::string>& args) {
       "no-phase-pooling", po::bool_switch(&no_ppl),
       "leave the phase pooling layer out of the state (ablation)")(
       "action-margin", po::value(&o.action.margin)->default_value(1e-3),
-      "plans at a bound move inside the open plan set by this");
+      "plans at a bound move inside the open plan set by this")(
+      "truth-rewards", po::bool_switch(&o.truth_rewards),
+      "the control: rewards from each --data day's truth_lane_cycles.csv "
+      "(simulated days), not from infer; --estimates is then not read");
   po::variables_map vm;
   int exit_code = 0;
   if (!ParseCommandLine(
@@ -49,7 +52,8 @@ int DatasetCommand(const std::vector<std::string>& args) {
           [&] {
             o.features.phase_pooling = !no_ppl;
             o.Validate();
-            if (data.size() != estimates.size() || data.size() != days.size())
+            if (data.size() != days.size() ||
+                (!o.truth_rewards && data.size() != estimates.size()))
               throw OptionError(
                   "day", "give one --estimates and one --day per --data");
           },
@@ -69,8 +73,10 @@ int DatasetCommand(const std::vector<std::string>& args) {
         std::cerr << "d2tsc dataset: " << data[i] << ": "
                   << rejects.rejected_rows()
                   << " rows rejected (see d2tsc infer's rejects.csv)\n";
-      AppendDay(x, log, estimates[i] + "/rewards.csv", days[i], o, &d,
-                &summary);
+      AppendDay(x, log,
+                o.truth_rewards ? data[i] + "/truth_lane_cycles.csv"
+                                : estimates[i] + "/rewards.csv",
+                days[i], o, &d, &summary);
     }
     d.ComputeStatistics();
     WriteOfflineDataset(
@@ -78,8 +84,8 @@ int DatasetCommand(const std::vector<std::string>& args) {
         d);
     std::cout << "d2tsc dataset: days " << data.size() << "; "
               << summary.ToString() << "; state " << d.state_size
-              << " features, action " << d.action_size << "; out " << out_dir
-              << "\n";
+              << " features, action " << d.action_size << "; rewards from "
+              << d.reward_source << "; out " << out_dir << "\n";
   }
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "estimation/io/csv_reader.h"
@@ -65,6 +66,37 @@ std::map<long long, double> ReadRewards(const std::string& path) {
 
 }  // namespace
 
+std::map<long long, double> TruthRewards(const std::string& truth_csv,
+                                         const Intersection& x) {
+  CsvReader csv(truth_csv);
+  const int lane = csv.ColumnIndex("lane");
+  const int start = csv.ColumnIndex("cycle_start_s");
+  const int red = csv.ColumnIndex("red_s");
+  const int green = csv.ColumnIndex("green_s");
+  const int delay = csv.ColumnIndex("delay_veh_s");
+  const int served = csv.ColumnIndex("served_veh");
+  const double dt = x.flow_interval_s;
+  std::map<long long, std::pair<double, double>> sums;  // sum d x, sum x
+  while (csv.Next()) {
+    const std::optional<int> l = x.LaneIndex(csv.Text(lane));
+    if (!l)
+      throw InputError(truth_csv, csv.line(), "lane", csv.Text(lane),
+                       "not a lane of intersection.json");
+    if (!x.lanes[*l].signalized) continue;
+    const double mid =
+        csv.Number(start) + 0.5 * (csv.Number(red) + csv.Number(green));
+    const double t = std::floor(mid / dt) * dt;
+    const double n = csv.Number(served);
+    auto& s = sums[std::llround(1000 * t)];
+    s.first += csv.Number(delay) * n;
+    s.second += n;
+  }
+  std::map<long long, double> out;
+  for (const auto& [t, s] : sums)
+    out[t] = s.second > 0 ? s.first / s.second : 0.0;
+  return out;
+}
+
 void AppendDay(const Intersection& x, const DetectorLog& log,
                const std::string& rewards_csv, int day,
                const OfflineDatasetOptions& o, OfflineDataset* d,
@@ -86,7 +118,9 @@ void AppendDay(const Intersection& x, const DetectorLog& log,
                      "phase orders than the first day's; one dataset holds "
                      "one intersection");
   }
-  const std::map<long long, double> rewards = ReadRewards(rewards_csv);
+  const std::map<long long, double> rewards =
+      o.truth_rewards ? TruthRewards(rewards_csv, x) : ReadRewards(rewards_csv);
+  d->reward_source = o.truth_rewards ? "truth" : "infer";
   const int L = static_cast<int>(x.lanes.size());
   const double dt = x.flow_interval_s;
   // Interval starts present for every lane.
@@ -206,7 +240,8 @@ void WriteOfflineDataset(const std::string& dir, const std::string& header,
       {"state_names", d.state_names},     {"action_names", d.action_names},
       {"phase_pooling", d.phase_pooling}, {"state_mean", d.state_mean},
       {"state_sd", d.state_sd},           {"reward_mean", d.reward_mean},
-      {"reward_sd", d.reward_sd},         {"transitions", d.size()}};
+      {"reward_sd", d.reward_sd},         {"transitions", d.size()},
+      {"reward_source", d.reward_source}};
   OutputFile json_file(dir + "/dataset.json");
   json_file << meta.dump(2) << "\n";
   file.Commit();
@@ -228,6 +263,7 @@ OfflineDataset ReadOfflineDataset(const std::string& dir) {
     d.state_sd = meta.at("state_sd").get<std::vector<float>>();
     d.reward_mean = meta.at("reward_mean").get<float>();
     d.reward_sd = meta.at("reward_sd").get<float>();
+    d.reward_source = meta.value("reward_source", "infer");
   } catch (const nlohmann::json::exception& e) {
     throw InputError(meta_path, 0, "", "", e.what());
   }

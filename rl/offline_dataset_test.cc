@@ -106,6 +106,35 @@ TEST(OfflineDatasetTest, WriteReadRoundTrip) {
   EXPECT_EQ(back.state_names, d.state_names);
 }
 
+// The control's r_t from ground truth, worked by hand: A's cycle at 0 s
+// (midpoint 30 s) and B's at 100 s (midpoint 210 s) fall in [0, 300): (100
+// veh s x 5 + 50 x 10) / 15; A's at 250 s (midpoint 300 s) in [300, 600);
+// the free right turn R counts in neither.
+TEST(OfflineDatasetTest, TruthRewardsAreThePapersRewardOfTheTrueDelays) {
+  const std::string dir = testing::ScratchDir();
+  const Intersection x = ParseIntersection(testing::kTwoLaneJson, "x");
+  const std::string header =
+      "lane,cycle_start_s,red_s,green_s,max_queue_m,delay_veh_s,served_veh\n";
+  const std::string path = testing::WriteFile(
+      dir, "truth_lane_cycles.csv",
+      header +
+          "A,0,30,30,20,100,5\nB,100,200,20,30,50,10\nR,0,30,30,5,900,9\n"
+          "A,250,60,40,10,30,3\n");
+  const std::map<long long, double> r = TruthRewards(path, x);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_NEAR(r.at(0), 1000.0 / 15, 1e-9);
+  EXPECT_NEAR(r.at(300000), 30.0, 1e-9);
+  const std::string bad = testing::WriteFile(
+      dir, "bad.csv", header + "A,0,30,30,20,100,5\nQ,0,30,30,20,100,5\n");
+  try {
+    TruthRewards(bad, x);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3);
+    EXPECT_EQ(e.column(), "lane");
+  }
+}
+
 TEST(OfflineDatasetTest, PhasePoolingCanBeSwitchedOff) {
   const std::string dir = testing::ScratchDir();
   const Toy toy(dir);

@@ -102,6 +102,31 @@ TEST_F(RlEndToEnd, DatasetRewardsAreTheEstimatesNotTheTruth) {
   EXPECT_EQ(compared, static_cast<int>(tr.size()));
 }
 
+// The control: the same transitions with rewards from ground truth, and the
+// dataset says where its rewards came from.
+TEST_F(RlEndToEnd, TheTruthRewardControlIsLabelledAndPairsTheSameDecisions) {
+  Run("dataset --truth-rewards --data " + dir_ + "/day1 --day 1 --data " +
+          dir_ + "/day2 --day 2 --out " + dir_ + "/ds_truth",
+      "dataset_truth");
+  EXPECT_NE(Slurp(dir_ + "/ds_truth/dataset.json")
+                .find("\"reward_source\": \"truth\""),
+            std::string::npos);
+  EXPECT_NE(
+      Slurp(dir_ + "/ds/dataset.json").find("\"reward_source\": \"infer\""),
+      std::string::npos);
+  const auto inferred = Records(dir_ + "/ds/transitions.csv");
+  const auto truth = Records(dir_ + "/ds_truth/transitions.csv");
+  ASSERT_EQ(inferred.size(), truth.size());
+  int differ = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    EXPECT_EQ(Num(truth[i], "decision_s"), Num(inferred[i], "decision_s"));
+    EXPECT_EQ(Num(truth[i], "a_cycle"), Num(inferred[i], "a_cycle"));
+    EXPECT_LT(Num(truth[i], "reward"), 0);
+    differ += Num(truth[i], "reward") != Num(inferred[i], "reward");
+  }
+  EXPECT_GT(differ, 0);
+}
+
 TEST_F(RlEndToEnd, TrainingLogsFiniteLossesAndACheckpointWithItsConfig) {
   const auto log = Records(dir_ + "/sql/train_log.csv");
   ASSERT_EQ(log.size(), 3u);
