@@ -3,7 +3,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <boost/program_options.hpp>
 #include <climits>
 #include <cmath>
@@ -70,9 +69,11 @@ int EvaluateCommand(const std::vector<std::string>& args) {
           ->multitoken()
           ->default_value({"fixed", "balance"}, "fixed balance"),
       "conventional controllers to run next to the policies: fixed, "
-      "webster, balance, max-pressure, tod (with --plans)")(
+      "webster, balance, max-pressure, tod and max-pressure-tod (with "
+      "--plans)")(
       "plans", po::value(&plans)->default_value(""),
-      "plans.csv of the tod baseline (d2tsc simulate --plans)")(
+      "plans.csv of the tod and max-pressure-tod baselines (d2tsc simulate "
+      "--plans)")(
       "controller-options", po::value(&controller_options)->default_value(""),
       "more simulate options for every baseline, as one string (e.g. "
       "\"--saturation-flow 0.45 --startup-lost 2\")")(
@@ -97,10 +98,10 @@ int EvaluateCommand(const std::vector<std::string>& args) {
             if (jobs < 1) throw OptionError("jobs", "must be at least 1");
             if (policies.empty() && baselines.empty())
               throw OptionError("policy", "give a policy or a baseline");
-            const bool tod = std::count(baselines.begin(), baselines.end(),
-                                        std::string("tod")) > 0;
-            if (tod && plans.empty())
-              throw OptionError("plans", "the tod baseline needs --plans");
+            for (const std::string& b : baselines)
+              if ((b == "tod" || b == "max-pressure-tod") && plans.empty())
+                throw OptionError("plans",
+                                  "the " + b + " baseline needs --plans");
           },
           &exit_code))
     return exit_code;
@@ -123,11 +124,13 @@ int EvaluateCommand(const std::vector<std::string>& args) {
                       out_dir + "/" + name + "/day" + std::to_string(day)});
     }
     for (const std::string& b : baselines)
-      runs.push_back({b,
-                      "--controller " + b +
-                          (b == "tod" ? " --plans " + plans : std::string()) +
-                          " " + controller_options,
-                      day, out_dir + "/" + b + "/day" + std::to_string(day)});
+      runs.push_back(
+          {b,
+           "--controller " + b +
+               (b == "tod" || b == "max-pressure-tod" ? " --plans " + plans
+                                                      : std::string()) +
+               " " + controller_options,
+           day, out_dir + "/" + b + "/day" + std::to_string(day)});
   }
   const std::string self = SelfPath();
   std::filesystem::create_directories(out_dir);

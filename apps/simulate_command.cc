@@ -168,18 +168,20 @@ int SimulateCommand(const std::vector<std::string>& args) {
       "infer\n"
       "reads), truth_lane_cycles.csv and truth_intervals.csv\n\n"
       "usage: d2tsc simulate --scenario DIR --day N --controller "
-      "fixed|webster|balance|max-pressure|tod --out DIR [options]\n"
+      "fixed|webster|balance|max-pressure|tod|max-pressure-tod --out DIR "
+      "[options]\n"
       "       d2tsc simulate --scenario DIR --day N --policy DIR --out DIR");
   all.add_options()("help,h", "show this help")(
       "scenario", po::value(&scenario)->required(),
       "directory made by d2tsc scenario")("day", po::value(&o.day)->required(),
                                           "day number: days differ in demand")(
       "controller", po::value(&o.controller)->default_value("balance"),
-      "fixed | webster | balance | max-pressure (cyclic, Le et al. 2015, "
-      "--fixed-cycle) | tod (the plan table of --plans)")(
+      "fixed | webster | balance | max-pressure (cyclic, Le et al. 2015, at "
+      "--fixed-cycle) | tod (the plan table of --plans) | max-pressure-tod "
+      "(max-pressure on the cycles of --plans)")(
       "plans", po::value(&plans)->default_value(""),
-      "tod controller: plans.csv, begin_h,cycle_s and a green weight per "
-      "phase id, a row per period of the day")(
+      "tod, max-pressure-tod: plans.csv, begin_h,cycle_s and a green weight "
+      "per phase id, a row per period of the day")(
       "policy", po::value(&policy)->default_value(""),
       "checkpoint directory of d2tsc train: the learned policy controls "
       "instead of --controller")("out", po::value(&out_dir)->required(),
@@ -210,10 +212,15 @@ int SimulateCommand(const std::vector<std::string>& args) {
   if (!ParseCommandLine(
           "simulate", all, args, &vm,
           [&] {
-            if (o.controller == "tod" && plans.empty())
-              throw OptionError("plans", "the tod controller needs --plans");
-            if (o.controller != "tod" && !plans.empty())
-              throw OptionError("plans", "only the tod controller reads it");
+            const bool table =
+                o.controller == "tod" || o.controller == "max-pressure-tod";
+            if (table && plans.empty())
+              throw OptionError(
+                  "plans", "the " + o.controller + " controller needs --plans");
+            if (!table && !plans.empty())
+              throw OptionError("plans",
+                                "only the tod and max-pressure-tod "
+                                "controllers read it");
             o.Validate();
           },
           &exit_code))

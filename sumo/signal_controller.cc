@@ -164,12 +164,17 @@ class BalanceController : public SignalController {
 // exits of an isolated junction are taken as empty, so the downstream term
 // is 0. The queue of a lane is its mean 5-s camera count over the interval
 // (what the field detector gives; it also holds moving vehicles, as every
-// camera-based max-pressure does).
+// camera-based max-pressure does). The cycle is fixed_cycle_s, or for
+// "max-pressure-tod" the cycle of the plan table's period: max-pressure's
+// splits on the time-of-day cycles.
 class MaxPressureController : public SignalController {
  public:
-  MaxPressureController(const Intersection& x, const ControllerOptions& o)
-      : x_(x), o_(o) {}
-  std::string name() const override { return "max-pressure"; }
+  MaxPressureController(const Intersection& x, const ControllerOptions& o,
+                        bool tod_cycles)
+      : x_(x), o_(o), tod_cycles_(tod_cycles) {}
+  std::string name() const override {
+    return tod_cycles_ ? "max-pressure-tod" : "max-pressure";
+  }
   TimingPlan NextPlan(const CoarseState& s) override {
     const PhaseOrder& order = x_.phase_orders[s.phase_order];
     std::vector<double> pressure(order.phases.size(), 0.0);
@@ -177,12 +182,16 @@ class MaxPressureController : public SignalController {
       for (int l : x_.phases[order.phases[p]].lanes)
         if (l < static_cast<int>(s.mean_count_veh.size()))
           pressure[p] += s.mean_count_veh[l] * o_.saturation_flow_veh_s;
-    return FeasiblePlan(x_, o_.fixed_cycle_s, pressure);
+    const double cycle = tod_cycles_
+                             ? PlanAt(o_.time_of_day_plans, s.time_s).cycle_s
+                             : o_.fixed_cycle_s;
+    return FeasiblePlan(x_, cycle, pressure);
   }
 
  private:
   const Intersection& x_;
   ControllerOptions o_;
+  bool tod_cycles_;
 };
 
 // A plan table by time of day: the fixed plan of the period the next
@@ -215,21 +224,25 @@ std::unique_ptr<SignalController> MakeController(const std::string& kind,
   if (kind == "webster") return std::make_unique<WebsterController>(x, o);
   if (kind == "balance") return std::make_unique<BalanceController>(x, o);
   if (kind == "max-pressure")
-    return std::make_unique<MaxPressureController>(x, o);
-  if (kind == "tod") {
+    return std::make_unique<MaxPressureController>(x, o, false);
+  if (kind == "tod" || kind == "max-pressure-tod") {
     if (o.time_of_day_plans.empty())
-      throw OptionError("plans", "the tod controller needs a plan table");
+      throw OptionError("plans",
+                        "the " + kind + " controller needs a plan table");
     for (const TimeOfDayPlan& t : o.time_of_day_plans)
       if (static_cast<int>(t.splits.size()) != x.phases_per_cycle())
         throw OptionError(
             "plans", "a plan has " + std::to_string(t.splits.size()) +
                          " splits for " + std::to_string(x.phases_per_cycle()) +
                          " phases");
+    if (kind == "max-pressure-tod")
+      return std::make_unique<MaxPressureController>(x, o, true);
     return std::make_unique<TimeOfDayController>(x, o);
   }
-  throw OptionError("controller",
-                    "unknown controller '" + kind +
-                        "' (fixed|webster|balance|max-pressure|tod)");
+  throw OptionError(
+      "controller",
+      "unknown controller '" + kind +
+          "' (fixed|webster|balance|max-pressure|tod|max-pressure-tod)");
 }
 
 }  // namespace d2tsc

@@ -54,8 +54,9 @@ struct ControllerOptions {
   void Validate() const;
 };
 
-// kind: "fixed", "webster", "balance", "max-pressure" or "tod" (which needs
-// options.time_of_day_plans). Throws OptionError otherwise.
+// kind: "fixed", "webster", "balance", "max-pressure", "tod" or
+// "max-pressure-tod" (max-pressure's splits on the plan table's cycles); the
+// last two need options.time_of_day_plans. Throws OptionError otherwise.
 std::unique_ptr<SignalController> MakeController(
     const std::string& kind, const Intersection& intersection,
     const ControllerOptions& options);

@@ -75,8 +75,7 @@ TEST(SignalControllerTest, WebsterCycleByHand) {
   // 0.0625 at 0.4 veh/s, Y = 0.625, C0 = 35 / 0.375 = 93.3 -> 93 s.
   ControllerOptions slow;
   slow.saturation_flow_veh_s = 0.4;
-  EXPECT_DOUBLE_EQ(MakeController("webster", x, slow)->NextPlan(s).cycle_s,
-                   93);
+  EXPECT_DOUBLE_EQ(MakeController("webster", x, slow)->NextPlan(s).cycle_s, 93);
 }
 
 TEST(SignalControllerTest, BalanceMovesTheCycleByBoundedSteps) {
@@ -137,6 +136,24 @@ TEST(SignalControllerTest, MaxPressureSharesTheCycleByQueues) {
   // No queue anywhere: equal greens.
   s.mean_count_veh.assign(x.lanes.size(), 0.0);
   EXPECT_EQ(c->NextPlan(s).green_s, (std::vector<double>{25, 25, 25, 25}));
+  // max-pressure-tod: the same splits on the plan table's cycle of the
+  // period, 80 s from 7 h: 60 s of green, 20 above the minimums.
+  ControllerOptions o;
+  o.time_of_day_plans = {{0, 150, {1, 1, 1, 1}},
+                         {7 * 3600.0, 80, {1, 1, 1, 1}}};
+  auto t = MakeController("max-pressure-tod", x, o);
+  s.time_s = 8 * 3600;
+  for (int p = 0; p < 4; ++p) {
+    const std::vector<int>& lanes = x.phases[order.phases[p]].lanes;
+    for (int l : lanes) s.mean_count_veh[l] = queue[p] / lanes.size();
+  }
+  const TimingPlan short_plan = t->NextPlan(s);
+  EXPECT_DOUBLE_EQ(short_plan.cycle_s, 80);
+  EXPECT_EQ(short_plan.green_s, (std::vector<double>{20, 15, 10, 15}));
+  s.time_s = 3600;
+  EXPECT_DOUBLE_EQ(t->NextPlan(s).cycle_s, 150);
+  EXPECT_THROW(MakeController("max-pressure-tod", x, ControllerOptions{}),
+               OptionError);
 }
 
 TEST(SignalControllerTest, TimeOfDayRunsThePlanOfThePeriod) {
