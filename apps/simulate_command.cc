@@ -200,6 +200,9 @@ int SimulateCommand(const std::vector<std::string>& args) {
       "target-saturation",
       DoubleValue(&o.controller_options.target_saturation, 0.9),
       "balance controller: target degree of saturation")(
+      "max-cycle-step",
+      DoubleValue(&o.controller_options.max_cycle_step_s, 10.0),
+      "balance controller: largest cycle change per plan, s")(
       "saturation-flow",
       DoubleValue(&o.controller_options.saturation_flow_veh_s, 0.5),
       "webster, balance, max-pressure: saturation flow per lane, veh/s of "
