@@ -219,6 +219,48 @@ TEST_F(SimulateEndToEnd, SameSeedGivesIdenticalFiles) {
     EXPECT_EQ(Slurp(dir_ + "/a/" + f), Slurp(dir_ + "/b/" + f)) << f;
 }
 
+// The plan table through the command line: 80 s cycles until 0.1 h, 150 s
+// after, for tod and for max-pressure on its cycles; --plans with another
+// controller is a usage error.
+TEST_F(SimulateEndToEnd, TimeOfDayPlansRunThroughTheCommand) {
+  const std::string plans = dir_ + "/plans.csv";
+  std::ofstream(plans) << "begin_h,cycle_s,NS_T,NS_L,EW_T,EW_L\n"
+                          "0,80,3,1,3,1\n0.1,150,3,1,3,1\n";
+  for (const char* kind : {"tod", "max-pressure-tod"}) {
+    const std::string out = dir_ + "/" + kind;
+    ASSERT_EQ(RunD2tsc("simulate --scenario " + dir_ +
+                           "/scenario --day 2 --hours 0.25 --controller " +
+                           kind + " --plans " + plans + " --out " + out,
+                       out + ".log"),
+              0)
+        << Slurp(out + ".log");
+    // Before the first decision (300 s) the fixed plan runs; a decision
+    // takes effect at the next cycle boundary.
+    int early = 0, late = 0;
+    for (const auto& r : Rows(out + "/timing.csv")) {
+      const double start = std::stod(r[0]), cycle = std::stod(r[1]);
+      if (start < 300) continue;
+      if (start < 600) {
+        EXPECT_EQ(cycle, 80) << kind << " " << start;
+        ++early;
+      } else {
+        EXPECT_EQ(cycle, 150) << kind << " " << start;
+        ++late;
+      }
+    }
+    EXPECT_GT(early, 1) << kind;
+    EXPECT_GT(late, 1) << kind;
+  }
+  EXPECT_EQ(RunD2tsc("simulate --scenario " + dir_ +
+                         "/scenario --day 2 --hours 0.25 --controller webster "
+                         "--plans " +
+                         plans + " --out " + dir_ + "/wrong",
+                     dir_ + "/wrong.log"),
+            64)
+      << Slurp(dir_ + "/wrong.log");
+  EXPECT_NE(Slurp(dir_ + "/wrong.log").find("plans"), std::string::npos);
+}
+
 TEST_F(SimulateEndToEnd, PlansRespectMinimumGreensAndCycleBounds) {
   const auto rows = ExpectFeasibleScenarioPlans(dir_ + "/peak/timing.csv");
   ASSERT_FALSE(rows.empty());
