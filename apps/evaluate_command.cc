@@ -67,8 +67,10 @@ int EvaluateCommand(const std::vector<std::string>& args) {
       "baseline",
       po::value(&baselines)
           ->multitoken()
+          ->zero_tokens()
           ->default_value({"fixed", "balance"}, "fixed balance"),
-      "conventional controllers to run next to the policies: fixed, "
+      "conventional controllers to run next to the policies (none: "
+      "--baseline alone): fixed, "
       "webster, balance, max-pressure, tod and max-pressure-tod (with "
       "--plans)")(
       "plans", po::value(&plans)->default_value(""),
