@@ -21,6 +21,7 @@
 #include "estimation/io/csv_reader.h"
 #include "estimation/io/input_error.h"
 #include "estimation/io/output_file.h"
+#include "sumo/signal_controller.h"
 
 namespace po = boost::program_options;
 
@@ -101,7 +102,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
             if (policies.empty() && baselines.empty())
               throw OptionError("policy", "give a policy or a baseline");
             for (const std::string& b : baselines)
-              if ((b == "tod" || b == "max-pressure-tod") && plans.empty())
+              if (ControllerReadsPlans(b) && plans.empty())
                 throw OptionError("plans",
                                   "the " + b + " baseline needs --plans");
           },
@@ -129,8 +130,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
       runs.push_back(
           {b,
            "--controller " + b +
-               (b == "tod" || b == "max-pressure-tod" ? " --plans " + plans
-                                                      : std::string()) +
+               (ControllerReadsPlans(b) ? " --plans " + plans : std::string()) +
                " " + controller_options,
            day, out_dir + "/" + b + "/day" + std::to_string(day)});
   }

@@ -215,8 +215,7 @@ int SimulateCommand(const std::vector<std::string>& args) {
   if (!ParseCommandLine(
           "simulate", all, args, &vm,
           [&] {
-            const bool table =
-                o.controller == "tod" || o.controller == "max-pressure-tod";
+            const bool table = ControllerReadsPlans(o.controller);
             if (table && plans.empty())
               throw OptionError(
                   "plans", "the " + o.controller + " controller needs --plans");

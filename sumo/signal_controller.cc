@@ -216,6 +216,10 @@ class TimeOfDayController : public SignalController {
 
 }  // namespace
 
+bool ControllerReadsPlans(const std::string& kind) {
+  return kind == "tod" || kind == "max-pressure-tod";
+}
+
 std::unique_ptr<SignalController> MakeController(const std::string& kind,
                                                  const Intersection& x,
                                                  const ControllerOptions& o) {
@@ -225,7 +229,7 @@ std::unique_ptr<SignalController> MakeController(const std::string& kind,
   if (kind == "balance") return std::make_unique<BalanceController>(x, o);
   if (kind == "max-pressure")
     return std::make_unique<MaxPressureController>(x, o, false);
-  if (kind == "tod" || kind == "max-pressure-tod") {
+  if (ControllerReadsPlans(kind)) {
     if (o.time_of_day_plans.empty())
       throw OptionError("plans",
                         "the " + kind + " controller needs a plan table");

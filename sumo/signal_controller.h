@@ -57,6 +57,10 @@ struct ControllerOptions {
 // kind: "fixed", "webster", "balance", "max-pressure", "tod" or
 // "max-pressure-tod" (max-pressure's splits on the plan table's cycles); the
 // last two need options.time_of_day_plans. Throws OptionError otherwise.
+// The controllers that run a plan table (options.time_of_day_plans):
+// "tod" and "max-pressure-tod".
+bool ControllerReadsPlans(const std::string& kind);
+
 std::unique_ptr<SignalController> MakeController(
     const std::string& kind, const Intersection& intersection,
     const ControllerOptions& options);
