@@ -73,6 +73,9 @@ int TrainCommand(const std::vector<std::string>& args) {
       "TD3+BC: alpha of lambda = alpha / mean |Q|")(
       "cql-penalty", DoubleValue(&c.cql.penalty, 1.0),
       "CQL: weight of the conservative penalty")(
+      "cql-actions", po::value(&c.cql.sampled_actions)->default_value(10),
+      "CQL: penalty actions per state from the policy, and as many uniform "
+      "(the cost of a step grows with it; BENCHMARKS.md)")(
       "action", po::value(&action)->default_value("median"),
       "the plan the trained policy executes: median (the z-space mean "
       "mapped to a plan), mean (the mean plan) or mode (the most probable "

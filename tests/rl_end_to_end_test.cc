@@ -227,6 +227,23 @@ TEST_F(RlEndToEnd, AMissingPolicyIsAClearError) {
   EXPECT_NE(Slurp(log).find("no_such_policy"), std::string::npos) << Slurp(log);
 }
 
+// CQL's penalty sample count is a cost knob (BENCHMARKS.md): it reaches the
+// checkpoint's config, and a count below one names the field.
+TEST_F(RlEndToEnd, CqlActionsReachTheConfigAndAreChecked) {
+  Run("train --algo cql --cql-actions 3 --dataset " + dir_ +
+          "/ds --steps 4 --hidden 16 --batch 16 --out " + dir_ + "/cql3",
+      "cql3");
+  const std::string config = Slurp(dir_ + "/cql3/config.json");
+  EXPECT_NE(config.find("\"sampled_actions\": 3"), std::string::npos) << config;
+  const std::string log = dir_ + "/cql0.log";
+  EXPECT_EQ(RunD2tsc("train --algo cql --cql-actions 0 --dataset " + dir_ +
+                         "/ds --steps 4 --out " + dir_ + "/cql0",
+                     log),
+            64);  // usage
+  EXPECT_NE(Slurp(log).find("cql.sampled_actions"), std::string::npos)
+      << Slurp(log);
+}
+
 TEST_F(RlEndToEnd, TwoPoliciesWithOneNameAreAnError) {
   const std::string log = dir_ + "/same_name.log";
   EXPECT_EQ(RunD2tsc("evaluate --policy " + dir_ + "/sql --policy " + dir_ +
