@@ -203,6 +203,9 @@ int SimulateCommand(const std::vector<std::string>& args) {
       "max-cycle-step",
       DoubleValue(&o.controller_options.max_cycle_step_s, 10.0),
       "balance controller: largest cycle change per plan, s")(
+      "max-cycle", DoubleValue(&o.controller_options.max_cycle_s, 0.0),
+      "webster, balance: the site's longest cycle, s (0: the "
+      "intersection's limit)")(
       "saturation-flow",
       DoubleValue(&o.controller_options.saturation_flow_veh_s, 0.5),
       "webster, balance, max-pressure: saturation flow per lane, veh/s of "

@@ -19,6 +19,8 @@ void ControllerOptions::Validate() const {
     throw OptionError("max_cycle_step_s", "must be positive");
   if (!(startup_lost_s >= 0))
     throw OptionError("startup_lost_s", "must be >= 0");
+  if (!(max_cycle_s >= 0))
+    throw OptionError("max_cycle_s", "must be >= 0 (0: the intersection's)");
 }
 
 TimingPlan FeasiblePlan(const Intersection& x, double cycle_s,
@@ -59,6 +61,12 @@ TimingPlan FeasiblePlan(const Intersection& x, double cycle_s,
 }
 
 namespace {
+
+// The cycle limit of webster and balance: the site's maximum if set.
+double MaxCycle(const Intersection& x, const ControllerOptions& o) {
+  return o.max_cycle_s > 0 ? std::min(o.max_cycle_s, x.limits.max_cycle_s)
+                           : x.limits.max_cycle_s;
+}
 
 // Largest flow ratio y = flow rate / saturation flow over each phase's lanes.
 std::vector<double> FlowRatios(const Intersection& x, const CoarseState& s,
@@ -102,8 +110,9 @@ class WebsterController : public SignalController {
     const double Y = std::accumulate(y.begin(), y.end(), 0.0);
     const double lost = x_.lost_time_s(s.phase_order) +
                         x_.phases_per_cycle() * o_.startup_lost_s;
+    const double longest = MaxCycle(x_, o_);
     const double cycle =
-        Y < 0.95 ? (1.5 * lost + 5.0) / (1.0 - Y) : x_.limits.max_cycle_s;
+        Y < 0.95 ? std::min((1.5 * lost + 5.0) / (1.0 - Y), longest) : longest;
     return FeasiblePlan(x_, cycle, y);
   }
 
@@ -150,7 +159,7 @@ class BalanceController : public SignalController {
     double next = cycle;
     if (critical > o_.target_saturation) next += o_.max_cycle_step_s;
     if (critical < o_.target_saturation - 0.15) next -= o_.max_cycle_step_s;
-    return FeasiblePlan(x_, next, weight);
+    return FeasiblePlan(x_, std::min(next, MaxCycle(x_, o_)), weight);
   }
 
  private:

@@ -49,6 +49,11 @@ struct ControllerOptions {
   double startup_lost_s = 0.0;
   double target_saturation = 0.9;  // balance: target degree of saturation
   double max_cycle_step_s = 10.0;  // balance: largest cycle change per plan
+  // webster, balance: the longest cycle they may choose, s, as an engineer
+  // sets a site's maximum (SCATS's CL max); 0 = the intersection's limit.
+  // Past the cycle at which short turn bays spill back, a longer cycle
+  // loses capacity instead of gaining it (BENCHMARKS.md, issue 15).
+  double max_cycle_s = 0.0;
   // tod: the plan of each period of the day (ReadTimeOfDayPlans).
   std::vector<TimeOfDayPlan> time_of_day_plans;
   void Validate() const;

@@ -99,6 +99,43 @@ TEST(SignalControllerTest, BalanceMovesTheCycleByBoundedSteps) {
   EXPECT_DOUBLE_EQ(c->NextPlan(s).cycle_s, 110);
 }
 
+TEST(SignalControllerTest, TheSitesMaximumCycleCapsWebsterAndBalance) {
+  const Intersection x = FourArmIntersection();
+  ControllerOptions o;
+  o.max_cycle_s = 120;
+  CoarseState s;
+  s.phase_order = 0;
+  s.last_cycle_s = 115;
+  s.last_green_s = {20, 20, 20, 20};
+  // Y = 4 x 0.3 > 0.95: Webster would run the intersection's 180 s.
+  s.flow_veh.assign(x.lanes.size(), 0.3 * 0.5 * 300);
+  s.max_count_veh.assign(x.lanes.size(), 20.0);
+  EXPECT_DOUBLE_EQ(
+      MakeController("webster", x, ControllerOptions{})->NextPlan(s).cycle_s,
+      180);
+  EXPECT_DOUBLE_EQ(MakeController("webster", x, o)->NextPlan(s).cycle_s, 120);
+  // Y = 0.5 gives C0 = 70 s (WebsterCycleByHand), below the cap: unchanged.
+  s.flow_veh.assign(x.lanes.size(), 0.125 * 0.5 * 300);
+  EXPECT_DOUBLE_EQ(MakeController("webster", x, o)->NextPlan(s).cycle_s, 70);
+  // Balance at saturation steps 115 -> 125, held at 120.
+  s.flow_veh.assign(x.lanes.size(), 40.0);
+  EXPECT_DOUBLE_EQ(
+      MakeController("balance", x, ControllerOptions{})->NextPlan(s).cycle_s,
+      125);
+  EXPECT_DOUBLE_EQ(MakeController("balance", x, o)->NextPlan(s).cycle_s, 120);
+  // A cap above the intersection's limit is the limit.
+  o.max_cycle_s = 500;
+  EXPECT_DOUBLE_EQ(MakeController("webster", x, o)->NextPlan(s).cycle_s, 180);
+  o.max_cycle_s = -1;
+  try {
+    MakeController("webster", x, o);
+    ADD_FAILURE() << "a negative max_cycle_s was accepted";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_cycle_s"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(SignalControllerTest, BalanceGivesMoreGreenToTheMoreSaturatedPhase) {
   const Intersection x = FourArmIntersection();
   auto c = MakeController("balance", x, ControllerOptions{});

@@ -219,6 +219,29 @@ TEST_F(SimulateEndToEnd, SameSeedGivesIdenticalFiles) {
     EXPECT_EQ(Slurp(dir_ + "/a/" + f), Slurp(dir_ + "/b/" + f)) << f;
 }
 
+// --max-cycle holds Webster's peak cycles at the site's maximum.
+TEST_F(SimulateEndToEnd, TheSitesMaximumCycleReachesTheController) {
+  double longest[2] = {0, 0};
+  for (int capped : {0, 1}) {
+    const std::string out = dir_ + "/webster_cap" + std::to_string(capped);
+    ASSERT_EQ(RunD2tsc("simulate --scenario " + dir_ +
+                           "/scenario --day 2 --begin 7.5 --hours 8 "
+                           "--controller webster --saturation-flow 0.45" +
+                           std::string(capped ? " --max-cycle 80" : "") +
+                           " --out " + out,
+                       out + ".log"),
+              0)
+        << Slurp(out + ".log");
+    // The first interval runs the 120 s start-up plan.
+    for (const auto& r : Rows(out + "/timing.csv"))
+      if (std::stod(r[0]) >= 7.5 * 3600 + 420)
+        longest[capped] = std::max(longest[capped], std::stod(r[1]));
+  }
+  EXPECT_GT(longest[0], 80);  // the peak asks for more
+  EXPECT_LE(longest[1], 80);
+  EXPECT_GT(longest[1], 60);
+}
+
 // The plan table through the command line: 80 s cycles until 0.1 h, 150 s
 // after, for tod and for max-pressure on its cycles; --plans with another
 // controller is a usage error.
