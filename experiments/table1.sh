@@ -19,6 +19,7 @@
 #   LEARNERS     ["sql sql_official iql td3bc cql bc sql_truth sql_no_pooling"]
 #   CYCLES       the plan search's cycles ["60 80 100 120 150 180"]
 #   JOBS         processes at once [2]
+#   D2TSC        the binary [build/apps/d2tsc]
 # Writes OUT/table1.md (the table, paired differences with 95% intervals)
 # and OUT/table1.csv (every run). Estimated from the stage costs measured
 # so far (not yet run at the defaults): the search 6 min, 30 historical
@@ -42,10 +43,11 @@ cql_steps=${CQL_STEPS:-2500}
 learners=${LEARNERS:-sql sql_official iql td3bc cql bc sql_truth sql_no_pooling}
 cycles=${CYCLES:-60 80 100 120 150 180}
 jobs=${JOBS:-2}
-d2tsc=$PWD/build/apps/d2tsc
+d2tsc=${D2TSC:-$PWD/build/apps/d2tsc}
 window="--begin $begin --hours $end"
 mkdir -p "$out"
 log() { echo "[$(date +%H:%M:%S)] $*" | tee -a "$out/table1.log"; }
+fail() { log "FAILED: $*"; exit 1; }
 
 # 1. The scenario and the best fixed plan per period (search days only).
 [ -f "$out/scenario/net.net.xml" ] || $d2tsc scenario --out "$out/scenario" > /dev/null
@@ -59,9 +61,11 @@ plans=$out/search/plans.csv
 log "historical days: $(echo $hist | wc -w)"
 mkdir -p "$out/hist"
 for d in $hist; do echo "$d"; done | xargs -P "$jobs" -I{} sh -c \
-  "[ -f $out/hist/day{}/truth_intervals.csv ] || $d2tsc simulate --scenario $out/scenario --day {} $window --controller max-pressure-tod --plans $plans --out $out/hist/day{} > $out/hist/sim{}.log 2>&1"
+  "[ -f $out/hist/day{}/truth_intervals.csv ] || $d2tsc simulate --scenario $out/scenario --day {} $window --controller max-pressure-tod --plans $plans --out $out/hist/day{} > $out/hist/sim{}.log 2>&1" ||
+  fail "a historical day's simulation failed: $out/hist/sim*.log"
 for d in $hist; do echo "$d"; done | xargs -P "$jobs" -I{} sh -c \
-  "[ -f $out/hist/est{}/rewards.csv ] || $d2tsc infer --intersection $out/hist/day{}/intersection.json --counts $out/hist/day{}/counts.csv --flows $out/hist/day{}/flows.csv --timing $out/hist/day{}/timing.csv --out $out/hist/est{} --threads 1 > $out/hist/infer{}.log 2>&1"
+  "[ -f $out/hist/est{}/rewards.csv ] || $d2tsc infer --intersection $out/hist/day{}/intersection.json --counts $out/hist/day{}/counts.csv --flows $out/hist/day{}/flows.csv --timing $out/hist/day{}/timing.csv --out $out/hist/est{} --threads 1 > $out/hist/infer{}.log 2>&1" ||
+  fail "a historical day's infer failed: $out/hist/infer*.log"
 
 # The site's saturation flow for Webster, from the estimates: the median
 # fitted v_s of lane-cycles whose queue reached 40 m.
@@ -108,7 +112,8 @@ for l in $learners; do for s in $seeds; do
   [ "$l" = cql ] && n=$cql_steps
   echo "$l $s $n $(train_args "$l")"
 done; done | xargs -P "$jobs" -L 1 sh -c \
-  'l=$0 s=$1 n=$2; shift 2; dir='"$out"'/policies/policy_${l}_s$s; grep -qx "  \"step\": $n" $dir/trainer_state.json 2>/dev/null || '"$d2tsc"' train "$@" --steps $n --seed $s --resume --checkpoint-every 5000 --log-every 1000 --out $dir > $dir.log 2>&1'
+  'l=$0 s=$1 n=$2; shift 2; dir='"$out"'/policies/policy_${l}_s$s; grep -qx "  \"step\": $n" $dir/trainer_state.json 2>/dev/null || '"$d2tsc"' train "$@" --steps $n --seed $s --resume --checkpoint-every 5000 --log-every 1000 --out $dir > $dir.log 2>&1' ||
+  fail "a training failed: $out/policies/*.log"
 
 # 5. The closed loop on the held-out days, one evaluate per controller so
 # that a finished one is never run again.
@@ -117,57 +122,27 @@ evaluate() {  # NAME ARGS...
   shift
   [ -f "$out/eval/$name/evaluation.csv" ] && return
   $d2tsc evaluate "$@" --scenario "$out/scenario" --days $eval_days $window \
-    --jobs "$jobs" --out "$out/eval/$name" > "$out/eval/$name.log" 2>&1
+    --jobs "$jobs" --out "$out/eval/$name" > "$out/eval/$name.log" 2>&1 ||
+    fail "evaluate $name: $out/eval/$name.log"
 }
 mkdir -p "$out/eval"
 log "evaluation on days $eval_days"
 evaluate fixed --baseline fixed
-evaluate webster --baseline webster --controller-options "--saturation-flow $sat"
-evaluate balance --baseline balance --controller-options "--max-cycle-step 30"
+# Webster and balance run the site's saturation flow and, as an engineer
+# sets a site's maximum cycle, the longest cycle of the searched plans.
+longest=$(awk -F, 'NR > 1 && $2 > m { m = $2 } END { print m }' "$plans")
+site="--saturation-flow $sat --max-cycle $longest"
+evaluate webster --baseline webster --controller-options "$site"
+evaluate balance --baseline balance --controller-options "$site --max-cycle-step 30"
 evaluate max-pressure --baseline max-pressure
 evaluate tod --baseline tod max-pressure-tod --plans "$plans"
 for l in $learners; do for s in $seeds; do
   evaluate "${l}_s$s" --policy "$out/policies/policy_${l}_s$s" --baseline
 done; done
 
-# 6. The table: mean and sd over days and seeds, and the paired difference
-# against the best conventional controller (per day, averaged over seeds,
-# t interval over days).
-/usr/bin/python3 - "$out" <<'PY'
-import glob, math, re, sys
-import pandas as pd
-out = sys.argv[1]
-rows = []
-for f in glob.glob(f"{out}/eval/*/evaluation.csv"):
-    e = pd.read_csv(f)
-    e["controller"] = e.controller.str.replace(r"^policy_", "", regex=True)
-    rows.append(e)
-e = pd.concat(rows)
-e["seed"] = e.controller.str.extract(r"_s(\d+)$")[0].fillna(0).astype(int)
-e["name"] = e.controller.str.replace(r"_s\d+$", "", regex=True)
-e.to_csv(f"{out}/table1.csv", index=False)
-conv = ["fixed", "webster", "balance", "max-pressure", "tod", "max-pressure-tod"]
-by_day = e.groupby(["name", "day"])[["total_delay_veh_s", "total_queue_m"]].mean()
-best = min((n for n in conv if n in by_day.index.get_level_values(0)),
-           key=lambda n: by_day.loc[n].total_delay_veh_s.mean())
-T = {1: 12.71, 2: 4.30, 3: 3.18, 4: 2.78, 5: 2.57, 6: 2.45, 7: 2.36, 8: 2.31,
-     9: 2.26, 10: 2.23}
-lines = [f"Best conventional controller: {best}.", "",
-         "| controller | runs | total delay (veh s) | sd | total queue (m) | sd | "
-         f"vs {best}, paired [95%] |", "|---|---|---|---|---|---|---|"]
-ref = by_day.loc[best].total_delay_veh_s
-table = []
-for n, g in e.groupby("name"):
-    d = (by_day.loc[n].total_delay_veh_s / ref - 1) * 100
-    k = len(d)
-    h = T.get(k - 1, 1.96) * d.std() / math.sqrt(k) if k > 1 else float("nan")
-    table.append((g.total_delay_veh_s.mean(), n, len(g), g.total_delay_veh_s.std(),
-                  g.total_queue_m.mean(), g.total_queue_m.std(), d.mean(), h))
-for m, n, k, sd, q, qsd, dm, h in sorted(table):
-    num = lambda v: f"{v:,.0f}".replace(",", " ")
-    lines.append(f"| {n} | {k} | {num(m)} | {num(sd)} | {num(q)} | {num(qsd)} | "
-                 f"{dm:+.1f}% [{dm - h:+.1f}, {dm + h:+.1f}] |")
-open(f"{out}/table1.md", "w").write("\n".join(lines) + "\n")
-print("\n".join(lines))
-PY
-log "done: $out/table1.md"
+# 6. The table and plots (experiments/table1_report.py): mean and sd over
+# days and seeds, and the paired difference against the best conventional
+# controller (per day, averaged over seeds, t interval over days).
+log "report"
+/usr/bin/python3 experiments/table1_report.py "$out"
+log "done"
