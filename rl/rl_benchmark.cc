@@ -57,5 +57,26 @@ BENCHMARK(BM_TrainStep)
     ->MinTime(3.0)
     ->UseRealTime();
 
+// CQL's step against its penalty sample count (--cql-actions): the policy
+// and uniform actions per state multiply the critics' rows.
+void BM_CqlStep(benchmark::State& state) {
+  static const OfflineDataset d = RandomDataset(20000);
+  OfflineLearnerConfig c;
+  c.algorithm = OfflineAlgorithm::kCql;
+  c.cql.sampled_actions = static_cast<int>(state.range(0));
+  OfflineLearner learner(d, c);
+  for (auto _ : state) learner.Step();
+  state.counters["steps/s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_CqlStep)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Arg(10)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0)
+    ->UseRealTime();
+
 }  // namespace
 }  // namespace d2tsc
