@@ -45,10 +45,10 @@ for s in $seeds; do echo "$s"; done | xargs -P "$jobs" -I{} sh -c '
   for n in '"$stages"'; do
     snap='"$out"'/'"$algo"'_s{}_n$n
     [ -f $snap/trainer_state.json ] && continue
-    '"$d2tsc $args"' --steps $n --seed {} --resume --log-every 500 \
+    '"$d2tsc train $args"' --steps $n --seed {} --resume --log-every 500 \
       --out '"$out"'/train_s{} >> '"$out"'/train_s{}.log 2>&1 || exit 1
     cp -r '"$out"'/train_s{} $snap
-  done'
+  done' || { log "a training failed: $out/train_s*.log"; exit 1; }
 
 evaluate() {  # NAME ARGS...
   local name=$1
@@ -92,9 +92,9 @@ for n, g in p.groupby("stage"):
     d = (g.groupby("day").total_delay_veh_s.mean() / ref - 1).dropna() * 100
     k = len(d)
     h = stats.t.ppf(0.975, k - 1) * d.std() / math.sqrt(k) if k > 1 else math.nan
-    lines.append(f"| {n} | {len(g)} | {g.total_delay_veh_s.mean():,.0f} | "
-                 f"{d.mean():+.1f}% [{d.mean() - h:+.1f}, {d.mean() + h:+.1f}] |"
-                 .replace(",", " "))
+    delay = f"{g.total_delay_veh_s.mean():,.0f}".replace(",", " ")
+    lines.append(f"| {n} | {len(g)} | {delay} | "
+                 f"{d.mean():+.1f}% [{d.mean() - h:+.1f}, {d.mean() + h:+.1f}] |")
 open(f"{out}/learning_curve.md", "w").write("\n".join(lines) + "\n")
 print("\n".join(lines))
 PY

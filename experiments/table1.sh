@@ -21,10 +21,10 @@
 #   JOBS         processes at once [2]
 #   D2TSC        the binary [build/apps/d2tsc]
 # Writes OUT/table1.md (the table, paired differences with 95% intervals)
-# and OUT/table1.csv (every run). Estimated from the stage costs measured
-# so far (not yet run at the defaults): the search 6 min, 30 historical
-# days 4 min plus 14 min of infer, training 35 min, the closed loop 40 min
-# (46 controllers x 7 days), on 2 cores. A tiny run (2 days, 1 h windows,
+# and OUT/table1.csv (every run), with plots (table1_report.py). At the
+# defaults on 2 cores (2026-12-18, partly shared with other work;
+# BENCHMARKS.md): the search 11 min, 30 historical days 9.5 min, training
+# 54.5 min, the closed loop 62 min. A tiny run (2 days, 1 h windows,
 # 200 steps) takes 2 min: HIST_DAYS="201 202" SEARCH_DAYS=201
 # EVAL_DAYS="301 302" BEGIN=7 END=8 SEEDS="1 2" STEPS=200 CQL_STEPS=200
 # LEARNERS="sql bc sql_truth" CYCLES="80 120".
@@ -115,8 +115,8 @@ done; done | xargs -P "$jobs" -L 1 sh -c \
   'l=$0 s=$1 n=$2; shift 2; dir='"$out"'/policies/policy_${l}_s$s; grep -qx "  \"step\": $n" $dir/trainer_state.json 2>/dev/null || '"$d2tsc"' train "$@" --steps $n --seed $s --resume --checkpoint-every 5000 --log-every 1000 --out $dir > $dir.log 2>&1' ||
   fail "a training failed: $out/policies/*.log"
 
-# 5. The closed loop on the held-out days, one evaluate per controller so
-# that a finished one is never run again.
+# 5. The closed loop on the held-out days, one evaluate per group of
+# controllers, so that a finished group is never run again.
 evaluate() {  # NAME ARGS...
   local name=$1
   shift
@@ -127,18 +127,24 @@ evaluate() {  # NAME ARGS...
 }
 mkdir -p "$out/eval"
 log "evaluation on days $eval_days"
-evaluate fixed --baseline fixed
 # Webster and balance run the site's saturation flow and, as an engineer
-# sets a site's maximum cycle, the longest cycle of the searched plans.
+# sets a site's maximum cycle, the longest cycle of the searched plans
+# (balance's cycle step does not concern Webster). Controllers go in pairs
+# so that both cores stay busy to the last day.
 longest=$(awk -F, 'NR > 1 && $2 > m { m = $2 } END { print m }' "$plans")
 site="--saturation-flow $sat --max-cycle $longest"
-evaluate webster --baseline webster --controller-options "$site"
-evaluate balance --baseline balance --controller-options "$site --max-cycle-step 30"
-evaluate max-pressure --baseline max-pressure
+evaluate fixed --baseline fixed max-pressure
+evaluate webster --baseline webster balance \
+  --controller-options "$site --max-cycle-step 30"
 evaluate tod --baseline tod max-pressure-tod --plans "$plans"
-for l in $learners; do for s in $seeds; do
-  evaluate "${l}_s$s" --policy "$out/policies/policy_${l}_s$s" --baseline
-done; done
+# Seed by seed, every learner at once: a run stopped early has every
+# learner on the seeds it finished.
+for s in $seeds; do
+  policies=""
+  for l in $learners; do policies="$policies --policy $out/policies/policy_${l}_s$s"; done
+  # shellcheck disable=SC2086
+  evaluate "seed$s" $policies --baseline
+done
 
 # 6. The table and plots (experiments/table1_report.py): mean and sd over
 # days and seeds, and the paired difference against the best conventional

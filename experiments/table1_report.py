@@ -60,10 +60,20 @@ def table(e, out):
     present = [n for n in CONVENTIONAL if n in by_day.index.get_level_values(0)]
     best = min(present, key=lambda n: by_day.loc[n].total_delay_veh_s.mean())
     ref = by_day.loc[best].total_delay_veh_s
+    # BC imitates the behaviour controller with the learners' policy class,
+    # so a learner's gain over BC is what its value learning adds.
+    has_bc = "bc" in by_day.index.get_level_values(0)
+    bc = by_day.loc["bc"].total_delay_veh_s if has_bc else None
     rows = []
     for n, g in e.groupby("name"):
         dm, h, k = paired(by_day, n, ref)
-        rows.append(dict(name=n, runs=len(g), days=k,
+        bm, bh, _ = (paired(by_day, n, bc) if has_bc and n not in CONVENTIONAL
+                     else (math.nan, math.nan, 0))
+        # The interval is over days; the seeds' spread is its own column.
+        per_seed = [(gs.set_index("day").total_delay_veh_s / ref - 1).mean() * 100
+                    for _, gs in g.groupby("seed")]
+        rows.append(dict(name=n, runs=len(g), days=k, bc_diff=bm, bc_half=bh,
+                         seed_lo=min(per_seed), seed_hi=max(per_seed),
                          seeds=g.seed.nunique(),
                          delay=g.total_delay_veh_s.mean(),
                          delay_sd=g.total_delay_veh_s.std(),
@@ -75,14 +85,19 @@ def table(e, out):
     lines = [f"Best conventional controller: {best}.", "",
              "| controller | runs (days x seeds) | total delay (veh s) | sd | "
              "delay (s/veh) | total queue (m) | sd | "
-             f"vs {best}, paired [95%] |",
-             "|---|---|---|---|---|---|---|---|"]
+             f"vs {best}, paired [95%] | seeds' range | vs bc, paired [95%] |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in t.itertuples():
         diff = ("0 (reference)" if r.name == best else
                 f"{r.diff:+.1f}% [{r.diff - r.half:+.1f}, {r.diff + r.half:+.1f}]")
+        vs_bc = ("" if math.isnan(r.bc_diff) or r.name == "bc" else
+                 f"{r.bc_diff:+.1f}% [{r.bc_diff - r.bc_half:+.1f}, "
+                 f"{r.bc_diff + r.bc_half:+.1f}]")
         lines.append(f"| {r.name} | {r.runs} ({r.days} x {r.seeds or 1}) | "
                      f"{num(r.delay)} | {num(r.delay_sd)} | {r.s_per_veh:.1f} | "
-                     f"{num(r.queue)} | {num(r.queue_sd)} | {diff} |")
+                     f"{num(r.queue)} | {num(r.queue_sd)} | {diff} | "
+                     + (f"{r.seed_lo:+.1f} to {r.seed_hi:+.1f}% | "
+                        if r.seeds > 1 else " | ") + f"{vs_bc} |")
     open(f"{out}/table1.md", "w").write("\n".join(lines) + "\n")
     print("\n".join(lines))
     return t, best
