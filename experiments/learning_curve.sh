@@ -50,13 +50,10 @@ for s in $seeds; do echo "$s"; done | xargs -P "$jobs" -I{} sh -c '
     cp -r '"$out"'/train_s{} $snap
   done' || { log "a training failed: $out/train_s*.log"; exit 1; }
 
+. experiments/closed_loop.sh
 evaluate() {  # NAME ARGS...
-  local name=$1
-  shift
-  [ -f "$out/eval/$name/evaluation.csv" ] && return
-  $d2tsc evaluate "$@" --scenario "$t1/scenario" --days $days $window \
-    --jobs "$jobs" --out "$out/eval/$name" > "$out/eval/$name.log" 2>&1 ||
-    log "evaluate $name failed: $out/eval/$name.log"
+  closed_loop_evaluate "$out/eval" "$1" "$t1/scenario" "$days" "${@:2}" ||
+    log "evaluate $1 failed: $out/eval/$1.log"
 }
 mkdir -p "$out/eval"
 log "evaluation on days $days"

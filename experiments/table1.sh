@@ -117,13 +117,10 @@ done; done | xargs -P "$jobs" -L 1 sh -c \
 
 # 5. The closed loop on the held-out days, one evaluate per group of
 # controllers, so that a finished group is never run again.
+. experiments/closed_loop.sh
 evaluate() {  # NAME ARGS...
-  local name=$1
-  shift
-  [ -f "$out/eval/$name/evaluation.csv" ] && return
-  $d2tsc evaluate "$@" --scenario "$out/scenario" --days $eval_days $window \
-    --jobs "$jobs" --out "$out/eval/$name" > "$out/eval/$name.log" 2>&1 ||
-    fail "evaluate $name: $out/eval/$name.log"
+  closed_loop_evaluate "$out/eval" "$1" "$out/scenario" "$eval_days" "${@:2}" ||
+    fail "evaluate $1: $out/eval/$1.log"
 }
 mkdir -p "$out/eval"
 log "evaluation on days $eval_days"
