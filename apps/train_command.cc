@@ -55,8 +55,11 @@ int TrainCommand(const std::vector<std::string>& args) {
       "Adam learning rate of every network")(
       "batch", po::value(&c.net.batch_size)->default_value(256),
       "transitions per step")("discount", DoubleValue(&c.net.discount, 0.99),
-                              "gamma")("alpha", DoubleValue(&c.sql.alpha, 0.01),
-                                       "SQL regularisation weight")(
+                              "gamma")("reward-offset",
+                                       DefaultedValue(&c.net.reward_offset),
+                                       "added to the standardised rewards "
+                                       "(the paper's N(5, 1))")(
+      "alpha", DoubleValue(&c.sql.alpha, 0.01), "SQL regularisation weight")(
       "official-weight", po::bool_switch(&c.sql.official_policy_weight),
       "SQL: weigh the policy by max(Q - V, 0) as the official code, not the "
       "paper's (1 + (Q - V) / 2 alpha)_+")(
@@ -71,11 +74,28 @@ int TrainCommand(const std::vector<std::string>& args) {
       "IQL: advantage temperature beta")(
       "td3bc-alpha", DoubleValue(&c.td3bc.alpha, 2.5),
       "TD3+BC: alpha of lambda = alpha / mean |Q|")(
-      "cql-penalty", DoubleValue(&c.cql.penalty, 1.0),
+      "cql-penalty", DefaultedValue(&c.cql.penalty),
       "CQL: weight of the conservative penalty")(
-      "cql-actions", po::value(&c.cql.sampled_actions)->default_value(10),
+      "cql-actions", DefaultedValue(&c.cql.sampled_actions),
       "CQL: penalty actions per state from the policy, and as many uniform "
       "(the cost of a step grows with it; BENCHMARKS.md)")(
+      "cql-target-gap", DefaultedValue(&c.cql.target_gap),
+      "CQL: > 0 learns the penalty's weight (starting at --cql-penalty) so "
+      "that the gap between the sampled plans' log-mean-exp Q and the "
+      "data's stays at this (standardised reward units); 0 keeps the weight "
+      "fixed")(
+      "cql-importance-sampling", DefaultedValue(&c.cql.importance_sampling),
+      "CQL: weigh each penalty plan by the inverse of the density it was "
+      "drawn from")(
+      "cql-uniform-z-box", DefaultedValue(&c.cql.uniform_z_box),
+      "CQL: > 0 draws the uniform penalty plans over [-b, b] in each of the "
+      "policy's latent coordinates (most near the plan set's corners); 0 "
+      "uniform over the plan set")(
+      "cql-entropy", DefaultedValue(&c.cql.entropy),
+      "CQL: the fixed SAC temperature (standardised reward units)")(
+      "cql-policy-warmup", DefaultedValue(&c.cql.policy_warmup),
+      "CQL: first gradient steps in which the policy clones the dataset's "
+      "plans while the critics learn")(
       "action", po::value(&action)->default_value("median"),
       "the plan the trained policy executes: median (the z-space mean "
       "mapped to a plan), mean (the mean plan) or mode (the most probable "
@@ -114,7 +134,7 @@ int TrainCommand(const std::vector<std::string>& args) {
     if (!append) {
       // Appended step by step: the provenance goes to the sidecar now.
       const std::string header =
-          "step,value_loss,q_loss,policy_loss,steps_per_s";
+          "step,value_loss,q_loss,policy_loss,steps_per_s,cql_gap,cql_weight";
       WriteCsvMetadata(
           out_dir + "/train_log.csv",
           ProvenanceHeader("train", EffectiveOptions(vm, {"help"})), header);
@@ -124,8 +144,11 @@ int TrainCommand(const std::vector<std::string>& args) {
               << learner.train_transitions() << " transitions from step "
               << learner.step() << " to " << steps << " (BLAS " << BlasLibrary()
               << ")\n";
-    double sums[3] = {0, 0, 0};
-    int counts[3] = {0, 0, 0};
+    // value, Q and policy losses, CQL's gap and weight: means over the steps
+    // since the last line, of the finite ones.
+    constexpr int kLogged = 5;
+    double sums[kLogged] = {};
+    int counts[kLogged] = {};
     auto t0 = std::chrono::steady_clock::now();
     long since = 0;
     const auto start = std::chrono::steady_clock::now();
@@ -133,8 +156,9 @@ int TrainCommand(const std::vector<std::string>& args) {
     while (learner.step() < steps) {
       const TrainStepLosses l = learner.Step();
       ++since;
-      const double v[3] = {l.value, l.q, l.policy};
-      for (int k = 0; k < 3; ++k)
+      const double v[kLogged] = {l.value, l.q, l.policy, l.cql_gap,
+                                 l.cql_weight};
+      for (int k = 0; k < kLogged; ++k)
         if (std::isfinite(v[k])) {
           sums[k] += v[k];
           ++counts[k];
@@ -148,12 +172,13 @@ int TrainCommand(const std::vector<std::string>& args) {
           return counts[k] ? sums[k] / counts[k] : NAN;
         };
         log << s << ',' << mean(0) << ',' << mean(1) << ',' << mean(2) << ','
-            << rate << '\n';
+            << rate << ',' << mean(3) << ',' << mean(4) << '\n';
         std::cerr << "step " << s << "/" << steps << "  V " << mean(0) << "  Q "
-                  << mean(1) << "  pi " << mean(2) << "  "
-                  << static_cast<long>(rate) << " steps/s\n";
-        sums[0] = sums[1] = sums[2] = 0;
-        counts[0] = counts[1] = counts[2] = 0;
+                  << mean(1) << "  pi " << mean(2);
+        if (counts[3])
+          std::cerr << "  cql gap " << mean(3) << " weight " << mean(4);
+        std::cerr << "  " << static_cast<long>(rate) << " steps/s\n";
+        for (int k = 0; k < kLogged; ++k) sums[k] = counts[k] = 0;
         since = 0;
         t0 = now;
       }

@@ -17,6 +17,8 @@
 #   BEGIN END  the simulated window, h [6 20], as table1.sh
 #   JOBS       processes at once [2]
 #   D2TSC      the binary [build/apps/d2tsc]
+#   TRAIN_ARGS more train options, for tuning a learner on the validation
+#              days [""], e.g. TRAIN_ARGS="--cql-penalty 20" (RESULTS.md)
 # Writes OUT/learning_curve.csv (stage, seed, day, total delay) and
 # OUT/learning_curve.md (per stage: mean delay, and the paired difference
 # against max-pressure-tod with a 95% t interval over days).
@@ -37,10 +39,11 @@ case $algo in
   sql_no_pooling) args="--algo sql --dataset $t1/ds_no_pooling" ;;
   *) args="--algo $algo --dataset $t1/ds" ;;
 esac
+args="$args ${TRAIN_ARGS:-}"
 mkdir -p "$out"
 log() { echo "[$(date +%H:%M:%S)] $*" | tee -a "$out/learning_curve.log"; }
 
-log "training $algo, seeds $seeds, stages $stages"
+log "training $algo ${TRAIN_ARGS:-}, seeds $seeds, stages $stages"
 for s in $seeds; do echo "$s"; done | xargs -P "$jobs" -I{} sh -c '
   for n in '"$stages"'; do
     snap='"$out"'/'"$algo"'_s{}_n$n

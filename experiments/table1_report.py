@@ -140,7 +140,7 @@ def learning_curves(out):
         ax.set_xlabel("gradient step")
         ax.set_title(f"{c} (mean over seeds)")
         ax.set_yscale("symlog")
-    axes[-1].legend(fontsize=7)
+    axes[cols.index("policy_loss")].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(f"{out}/learning_curves.svg")
 

@@ -33,6 +33,16 @@ void LearnerState::BuildNetworks() {
     for (const torch::Tensor& p : q2->parameters()) qp.push_back(p);
     q_opt = std::make_unique<torch::optim::Adam>(qp, adam);
   }
+  if (cfg.algorithm == OfflineAlgorithm::kCql && cfg.cql.target_gap > 0) {
+    cql_log_weight = torch::nn::Sequential(
+        torch::nn::Linear(torch::nn::LinearOptions(1, 1).bias(false)));
+    {
+      torch::NoGradGuard g;
+      cql_log_weight->parameters()[0].fill_(std::log(cfg.cql.penalty));
+    }
+    cql_weight_opt = std::make_unique<torch::optim::Adam>(
+        cql_log_weight->parameters(), adam);
+  }
   if (UsesV(cfg.algorithm)) {
     value = Mlp(S, 1, n);
     value_opt = std::make_unique<torch::optim::Adam>(value->parameters(), adam);
@@ -91,6 +101,7 @@ LearnerState::Networks() {
     n.push_back({"q2_target", &q2_target});
   }
   if (UsesV(cfg.algorithm)) n.push_back({"value", &value});
+  if (cql_log_weight) n.push_back({"cql_log_weight", &cql_log_weight});
   return n;
 }
 
@@ -100,6 +111,7 @@ LearnerState::Optimisers() {
       {"policy_opt", policy_opt.get()}};
   if (q_opt) o.push_back({"q_opt", q_opt.get()});
   if (value_opt) o.push_back({"value_opt", value_opt.get()});
+  if (cql_weight_opt) o.push_back({"cql_weight_opt", cql_weight_opt.get()});
   return o;
 }
 

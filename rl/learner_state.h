@@ -32,7 +32,11 @@ struct LearnerState {
   // Null where the algorithm has no use for them.
   torch::nn::Sequential policy{nullptr}, policy_target{nullptr}, q1{nullptr},
       q2{nullptr}, q1_target{nullptr}, q2_target{nullptr}, value{nullptr};
-  std::unique_ptr<torch::optim::Adam> policy_opt, q_opt, value_opt;
+  // CQL's Lagrangian form: log of the penalty weight, held as a bias-free
+  // 1 -> 1 linear layer so that checkpoints keep it like any network.
+  torch::nn::Sequential cql_log_weight{nullptr};
+  std::unique_ptr<torch::optim::Adam> policy_opt, q_opt, value_opt,
+      cql_weight_opt;
   std::mt19937_64 rng;
   long step = 0;
 

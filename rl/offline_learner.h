@@ -13,6 +13,7 @@
 #ifndef D2TSC_RL_OFFLINE_LEARNER_H_
 #define D2TSC_RL_OFFLINE_LEARNER_H_
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -25,6 +26,9 @@ namespace d2tsc {
 
 struct TrainStepLosses {
   double value = 0.0, q = 0.0, policy = 0.0;  // NaN where not used
+  // CQL: the penalty's gap (log-mean-exp Q of the sampled plans minus Q of
+  // the data's, mean of the two critics) and its weight; NaN otherwise.
+  double cql_gap = NAN, cql_weight = NAN;
 };
 
 class OfflineLearner {

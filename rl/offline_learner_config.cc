@@ -1,5 +1,6 @@
 #include "rl/offline_learner_config.h"
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -82,6 +83,15 @@ void OfflineLearnerConfig::Validate() const {
   if (cql.sampled_actions < 1)
     throw OptionError("cql.sampled_actions", "must be at least 1");
   if (!(cql.penalty >= 0)) throw OptionError("cql.penalty", "must be >= 0");
+  if (!(cql.target_gap >= 0))
+    throw OptionError("cql.target_gap", "must be >= 0");
+  if (cql.target_gap > 0 && !(cql.penalty > 0))
+    throw OptionError("cql.penalty",
+                      "must be positive: the Lagrangian weight starts there");
+  if (!(cql.uniform_z_box >= 0) || !std::isfinite(cql.uniform_z_box))
+    throw OptionError("cql.uniform_z_box", "must be finite and >= 0");
+  if (cql.policy_warmup < 0)
+    throw OptionError("cql.policy_warmup", "must be >= 0");
 }
 
 std::string OfflineLearnerConfig::ToJson() const {
@@ -116,7 +126,11 @@ std::string OfflineLearnerConfig::ToJson() const {
                   {"cql",
                    {{"penalty", cql.penalty},
                     {"sampled_actions", cql.sampled_actions},
-                    {"entropy", cql.entropy}}}};
+                    {"entropy", cql.entropy},
+                    {"target_gap", cql.target_gap},
+                    {"importance_sampling", cql.importance_sampling},
+                    {"policy_warmup", cql.policy_warmup},
+                    {"uniform_z_box", cql.uniform_z_box}}}};
   return j.dump(2) + "\n";
 }
 
@@ -142,7 +156,15 @@ OfflineLearnerConfig OfflineLearnerConfig::FromJson(const std::string& text,
     c.td3bc = {t.at("alpha"), t.at("policy_delay"), t.at("policy_noise"),
                t.at("noise_clip")};
     const json& q = j.at("cql");
-    c.cql = {q.at("penalty"), q.at("sampled_actions"), q.at("entropy")};
+    // Checkpoints from before the Lagrangian, importance sampling and the
+    // warm-up read as what they ran.
+    c.cql.penalty = q.at("penalty");
+    c.cql.sampled_actions = q.at("sampled_actions");
+    c.cql.entropy = q.at("entropy");
+    c.cql.target_gap = q.value("target_gap", 0.0);
+    c.cql.importance_sampling = q.value("importance_sampling", false);
+    c.cql.uniform_z_box = q.value("uniform_z_box", 0.0);
+    c.cql.policy_warmup = q.value("policy_warmup", 0L);
   } catch (const json::exception& e) {
     throw InputError(source, 0, "", "", e.what());
   } catch (const OptionError& e) {

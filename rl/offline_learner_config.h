@@ -52,10 +52,32 @@ struct Td3BcConfig {
   double noise_clip = 0.5;
 };
 
+// The defaults were chosen in closed loop on validation days 231-233, never
+// the test days (RESULTS.md, "CQL"): the first version (weight 1, 10 + 10
+// plans uniform over the plan set) jammed every day.
 struct CqlConfig {
-  double penalty = 1.0;      // weight of the CQL(H) penalty
-  int sampled_actions = 10;  // per state, from the policy and uniform each
-  double entropy = 0.2;      // fixed SAC temperature
+  // Weight of the CQL(H) penalty; with target_gap > 0, its starting value.
+  double penalty = 50.0;
+  int sampled_actions = 2;  // per state, from the policy and uniform each
+  double entropy = 0.2;     // fixed SAC temperature
+  // > 0: CQL's Lagrangian form. The weight is learnt by dual ascent so that
+  // the penalty's gap (log-mean-exp of Q over the sampled actions minus Q
+  // of the dataset's) stays at or below this, in standardised reward units.
+  // 0: the fixed weight `penalty`.
+  double target_gap = 0.0;
+  // Weigh each sampled action by the inverse of the density it was drawn
+  // from (the CQL paper's importance-sampled log-sum-exp). Off by default:
+  // the policy's density on plans grows without bound near the plan set's
+  // corners, so the weights switch the penalty off where the actor goes.
+  bool importance_sampling = false;
+  // > 0: the uniform penalty plans are drawn uniform over [-b, b]^Z in the
+  // policy's z (most of them near the plan set's corners, where an actor
+  // that climbs the critics ends up); 0: uniform over the plan set.
+  double uniform_z_box = 4.0;
+  // Gradient steps at the start in which the policy is fitted by maximum
+  // likelihood of the dataset's plans instead of to the critics (CQL's
+  // policy_eval_start): the critics learn the data before the policy leaves it.
+  long policy_warmup = 2000;
 };
 
 // The plan a trained policy executes for a state. The policy is a Gaussian

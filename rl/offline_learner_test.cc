@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "estimation/io/input_error.h"
@@ -167,17 +168,80 @@ TEST(OfflineLearnerTest, LogProbIsAnExactDensityOnThePlanSet) {
   EXPECT_NEAR(sum / (n * n), 1.0, 0.02);
 }
 
+// CQL's Lagrangian form on the bandit. The weight is the dual variable of
+// "gap <= target": with a target the gap never reaches (the bandit's stays
+// below 1) it falls from its start; started near zero under a tight target,
+// the critics' gap exceeds it early on and the weight grows. With the
+// slack target the policy still executes the paying plan A of the data.
+TEST(OfflineLearnerTest, CqlLagrangianWeightFollowsItsConstraint) {
+  const OfflineDataset d = Bandit(400, 1);
+  OfflineLearnerConfig c = BanditConfig(OfflineAlgorithm::kCql);
+  c.cql.sampled_actions = 4;
+  c.cql.importance_sampling = true;
+  c.cql.policy_warmup = 0;
+  c.cql.penalty = 1.0;
+  c.cql.target_gap = 5.0;
+  OfflineLearner slack(d, c);
+  c.cql.penalty = 1e-3;
+  c.cql.target_gap = 0.01;
+  OfflineLearner tight(d, c);
+  double gap = 0;
+  for (int i = 0; i < 1500; ++i) {
+    const TrainStepLosses l = slack.Step();
+    if (i >= 1400) gap += l.cql_gap / 100;
+    if (i < 400) tight.Step();
+  }
+  EXPECT_LT(gap, 1.0);
+  // The log-weight is the last parameter (LearnerState::Networks).
+  EXPECT_LT(slack.Parameters().back(), std::log(1.0) - 0.5);
+  EXPECT_GT(tight.Parameters().back(), std::log(1e-3) + 0.2);
+  const std::vector<double> a = slack.Act({1.0, 2.0});
+  EXPECT_NEAR(a[0], 0.3, 0.08);
+  EXPECT_NEAR(a[1], 0.7, 0.08);
+}
+
+// During the warm-up the policy clones the data, whatever the critics say:
+// a run that is all warm-up sits between the two clusters, as BC does, and
+// the same run without it goes to the paying plan.
+TEST(OfflineLearnerTest, CqlPolicyWarmupClonesTheData) {
+  const OfflineDataset d = Bandit(400, 1);
+  OfflineLearnerConfig c = BanditConfig(OfflineAlgorithm::kCql);
+  c.cql.sampled_actions = 4;
+  c.cql.penalty = 5.0;
+  c.cql.policy_warmup = 1500;
+  OfflineLearner warm(d, c);
+  c.cql.policy_warmup = 0;
+  OfflineLearner cold(d, c);
+  for (int i = 0; i < 1500; ++i) {
+    warm.Step();
+    cold.Step();
+  }
+  const std::vector<double> s = {1.0, 2.0};
+  EXPECT_NEAR(warm.Act(s)[0], 0.5, 0.08);
+  EXPECT_NEAR(warm.Act(s)[1], 0.5, 0.08);
+  EXPECT_NEAR(cold.Act(s)[0], 0.3, 0.08);
+  EXPECT_NEAR(cold.Act(s)[1], 0.7, 0.08);
+}
+
 TEST(OfflineLearnerTest, ResumeEqualsAnUninterruptedRun) {
   const OfflineDataset d = Bandit(100, 4);
+  // The last entry: CQL with the learnt weight, importance sampling and a
+  // warm-up that ends between the checkpoint and the end.
+  int run = 0;
   for (OfflineAlgorithm algo :
        {OfflineAlgorithm::kSql, OfflineAlgorithm::kIql,
-        OfflineAlgorithm::kTd3Bc, OfflineAlgorithm::kCql,
-        OfflineAlgorithm::kBc}) {
+        OfflineAlgorithm::kTd3Bc, OfflineAlgorithm::kCql, OfflineAlgorithm::kBc,
+        OfflineAlgorithm::kCql}) {
     OfflineLearnerConfig c = BanditConfig(algo);
     c.net.hidden = 16;
     c.net.batch_size = 8;
-    const std::string dir =
-        testing::ScratchDir() + "/" + OfflineAlgorithmName(algo);
+    if (++run == 6) {
+      c.cql.target_gap = 1.0;
+      c.cql.importance_sampling = true;
+      c.cql.policy_warmup = 15;
+    }
+    const std::string dir = testing::ScratchDir() + "/" +
+                            OfflineAlgorithmName(algo) + std::to_string(run);
     OfflineLearner straight(d, c);
     for (int i = 0; i < 10; ++i) straight.Step();
     straight.Save(dir);
@@ -205,6 +269,23 @@ TEST(OfflineLearnerConfigTest, ValidateNamesTheField) {
     EXPECT_EQ(e.field(), "sql.alpha");
   }
   EXPECT_THROW(ParseOfflineAlgorithm("dqn"), OptionError);
+  c = OfflineLearnerConfig();
+  c.cql.target_gap = -1;
+  try {
+    c.Validate();
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "cql.target_gap");
+  }
+  c = OfflineLearnerConfig();
+  c.cql.target_gap = 1;
+  c.cql.penalty = 0;  // the learnt weight's start must be positive
+  try {
+    c.Validate();
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "cql.penalty");
+  }
   c = OfflineLearnerConfig();
   c.train_days = {5};
   EXPECT_THROW(OfflineLearner(Bandit(10, 1), c), OptionError);  // no day 5
@@ -238,6 +319,32 @@ TEST(OfflineLearnerConfigTest, ActionSummaryRoundTripsAndDefaultsToMedian) {
     EXPECT_NE(std::string(e.what()).find("cfg.json"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("action"), std::string::npos);
   }
+}
+
+// CQL's options round-trip, and a checkpoint from before them reads as
+// what it ran: the fixed weight, the plain log-sum-exp, no warm-up.
+TEST(OfflineLearnerConfigTest, CqlOptionsRoundTripAndOldCheckpointsReadAsRun) {
+  OfflineLearnerConfig c;
+  c.cql.target_gap = 2.5;
+  c.cql.importance_sampling = !c.cql.importance_sampling;
+  c.cql.policy_warmup = 1234;
+  c.cql.uniform_z_box = 3.5;
+  const OfflineLearnerConfig back =
+      OfflineLearnerConfig::FromJson(c.ToJson(), "x");
+  EXPECT_EQ(back.cql.target_gap, 2.5);
+  EXPECT_EQ(back.cql.importance_sampling, c.cql.importance_sampling);
+  EXPECT_EQ(back.cql.policy_warmup, 1234);
+  EXPECT_EQ(back.cql.uniform_z_box, 3.5);
+  nlohmann::json old = nlohmann::json::parse(c.ToJson());
+  for (const char* key :
+       {"target_gap", "importance_sampling", "policy_warmup", "uniform_z_box"})
+    ASSERT_EQ(old.at("cql").erase(key), 1u) << key;
+  const OfflineLearnerConfig before =
+      OfflineLearnerConfig::FromJson(old.dump(), "x");
+  EXPECT_EQ(before.cql.target_gap, 0.0);
+  EXPECT_FALSE(before.cql.importance_sampling);
+  EXPECT_EQ(before.cql.policy_warmup, 0);
+  EXPECT_EQ(before.cql.uniform_z_box, 0.0);
 }
 
 }  // namespace

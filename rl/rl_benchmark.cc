@@ -58,12 +58,15 @@ BENCHMARK(BM_TrainStep)
     ->UseRealTime();
 
 // CQL's step against its penalty sample count (--cql-actions): the policy
-// and uniform actions per state multiply the critics' rows.
+// and uniform actions per state multiply the critics' rows. After the
+// policy's warm-up (8 000 of the default 10 000 steps): a benchmark's few
+// hundred steps would otherwise all be warm-up, as BM_TrainStep/3's are.
 void BM_CqlStep(benchmark::State& state) {
   static const OfflineDataset d = RandomDataset(20000);
   OfflineLearnerConfig c;
   c.algorithm = OfflineAlgorithm::kCql;
   c.cql.sampled_actions = static_cast<int>(state.range(0));
+  c.cql.policy_warmup = 0;
   OfflineLearner learner(d, c);
   for (auto _ : state) learner.Step();
   state.counters["steps/s"] =

@@ -227,14 +227,28 @@ TEST_F(RlEndToEnd, AMissingPolicyIsAClearError) {
   EXPECT_NE(Slurp(log).find("no_such_policy"), std::string::npos) << Slurp(log);
 }
 
-// CQL's penalty sample count is a cost knob (BENCHMARKS.md): it reaches the
-// checkpoint's config, and a count below one names the field.
-TEST_F(RlEndToEnd, CqlActionsReachTheConfigAndAreChecked) {
-  Run("train --algo cql --cql-actions 3 --dataset " + dir_ +
-          "/ds --steps 4 --hidden 16 --batch 16 --out " + dir_ + "/cql3",
+// CQL's options reach the checkpoint's config (the penalty sample count is
+// a cost knob, BENCHMARKS.md), the log carries the penalty's gap and
+// weight, and a count below one names the field.
+TEST_F(RlEndToEnd, CqlOptionsReachTheConfigAndAreChecked) {
+  Run("train --algo cql --cql-actions 3 --cql-penalty 7 --cql-target-gap 0.5 "
+      "--cql-importance-sampling true --cql-uniform-z-box 3 "
+      "--cql-policy-warmup 2 --cql-entropy 0.05 --dataset " +
+          dir_ + "/ds --steps 4 --log-every 2 --hidden 16 --batch 16 --out " +
+          dir_ + "/cql3",
       "cql3");
   const std::string config = Slurp(dir_ + "/cql3/config.json");
-  EXPECT_NE(config.find("\"sampled_actions\": 3"), std::string::npos) << config;
+  for (const char* field :
+       {"\"sampled_actions\": 3", "\"penalty\": 7.0", "\"target_gap\": 0.5",
+        "\"importance_sampling\": true", "\"uniform_z_box\": 3.0",
+        "\"policy_warmup\": 2", "\"entropy\": 0.05"})
+    EXPECT_NE(config.find(field), std::string::npos) << field << config;
+  const auto rows = Records(dir_ + "/cql3/train_log.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  for (const auto& row : rows) {
+    EXPECT_TRUE(std::isfinite(Num(row, "cql_gap")));
+    EXPECT_GT(Num(row, "cql_weight"), 0.0);
+  }
   const std::string log = dir_ + "/cql0.log";
   EXPECT_EQ(RunD2tsc("train --algo cql --cql-actions 0 --dataset " + dir_ +
                          "/ds --steps 4 --out " + dir_ + "/cql0",

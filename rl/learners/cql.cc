@@ -1,7 +1,10 @@
 // Conservative Q-Learning, CQL(H) (Kumar et al. 2020) on a SAC learner with
 // a fixed temperature: the critics' Bellman loss plus a penalty pushing Q
 // down on actions sampled from the policy and uniformly over the plan set,
-// and up on the dataset's.
+// and up on the dataset's. Options: the importance-sampled log-sum-exp, the
+// Lagrangian weight, and a warm-up in which the policy clones the data.
+#include <cmath>
+
 #include "rl/learners/learners.h"
 #include "rl/losses.h"
 #include "rl/plan_distribution.h"
@@ -10,13 +13,17 @@ namespace d2tsc::rl {
 
 namespace {
 
-// A reparameterised draw from the policy at states st, with its log-density.
+// A reparameterised draw from the policy at states st, with its log-density
+// on plans and, if logp_z, on z.
 torch::Tensor SamplePolicy(LearnerState& m, const torch::Tensor& st,
-                           torch::Tensor* logp) {
+                           torch::Tensor* logp,
+                           torch::Tensor* logp_z = nullptr) {
   auto [mu, log_std] = PolicyHead(m.policy, st, m.cfg.net);
   const torch::Tensor z = mu + log_std.exp() * m.Randn(st.size(0), m.Z);
   const torch::Tensor act = ZToAction(z);
-  *logp = GaussianLogPdf(z, mu, log_std) - LogDetJacobian(act);
+  const torch::Tensor lz = GaussianLogPdf(z, mu, log_std);
+  *logp = lz - LogDetJacobian(act);
+  if (logp_z) *logp_z = lz;
   return act;
 }
 
@@ -37,33 +44,74 @@ TrainStepLosses CqlStep(LearnerState& m, const Batch& b) {
                                                m.Q(m.q2_target, b.s2, a2)) -
                                     ent * logp2);
   }
-  // Penalty actions: n from the policy, n uniform over the plan set.
-  torch::Tensor s_rep = b.s.repeat_interleave(n, 0), a_pi, a_uni;
+  // Penalty actions: n from the policy and n uniform, either over the
+  // plan set (the cycle's fraction uniform, the splits Dirichlet(1),
+  // density (P-1)! for P phases) or over the box [-b, b]^Z of the policy's
+  // z (uniform_z_box b > 0), which puts most of its draws near the plan
+  // set's corners, where an actor that climbs the critics ends up. With
+  // importance sampling each exp Q is divided by its proposal's density
+  // relative to the uniform's (in the uniform's space), so the
+  // log-mean-exp estimates log of the uniform mean of exp Q, and a Q flat
+  // over the plans has a gap of 0 whatever the number of phases.
+  torch::Tensor s_rep = b.s.repeat_interleave(n, 0), a_pi, a_uni, offset;
   {
     torch::NoGradGuard g;
-    torch::Tensor unused;
-    a_pi = SamplePolicy(m, s_rep, &unused);
-    const torch::Tensor cyc = m.Uniform(B * n, 1, 1e-3f, 1 - 1e-3f);
-    const torch::Tensor e = -torch::log(m.Uniform(B * n, m.A - 1, 1e-6f, 1));
-    a_uni = torch::cat({cyc, e / e.sum(1, true)}, 1);
+    torch::Tensor logp_pi, logp_pi_z;
+    a_pi = SamplePolicy(m, s_rep, &logp_pi, &logp_pi_z);
+    double log_uniform = 0;
+    if (c.uniform_z_box > 0) {
+      const float box = static_cast<float>(c.uniform_z_box);
+      a_uni = ZToAction(m.Uniform(B * n, m.Z, -box, box));
+      log_uniform = -m.Z * std::log(2 * c.uniform_z_box);
+      logp_pi = logp_pi_z;
+    } else {
+      const torch::Tensor cyc = m.Uniform(B * n, 1, 1e-3f, 1 - 1e-3f);
+      const torch::Tensor e = -torch::log(m.Uniform(B * n, m.A - 1, 1e-6f, 1));
+      a_uni = torch::cat({cyc, e / e.sum(1, true)}, 1);
+      log_uniform = std::lgamma(static_cast<double>(m.A - 1));
+    }
+    offset = c.importance_sampling
+                 ? torch::cat(
+                       {logp_pi.view({B, n}) - static_cast<float>(log_uniform),
+                        torch::zeros({B, n})},
+                       1)
+                 : torch::zeros({B, 2 * n});
   }
-  torch::Tensor q_loss = torch::zeros({});
+  const double log_count = std::log(2.0 * n);
+  torch::Tensor bellman = torch::zeros({}), gap = torch::zeros({});
   for (torch::nn::Sequential* q : {&m.q1, &m.q2}) {
     const torch::Tensor qd = m.Q(*q, b.s, b.a);
     const torch::Tensor qs = torch::cat(
         {m.Q(*q, s_rep, a_pi).view({B, n}), m.Q(*q, s_rep, a_uni).view({B, n})},
         1);
-    q_loss =
-        q_loss + torch::mse_loss(qd, target) + c.penalty * CqlPenalty(qs, qd);
+    bellman = bellman + torch::mse_loss(qd, target);
+    gap = gap + CqlPenalty(qs - offset, qd) - log_count;
   }
+  gap = gap / 2;
+  torch::Tensor weight = torch::full({}, c.penalty);
+  if (m.cql_log_weight) {
+    // Dual ascent on the weight: it grows while the gap exceeds the target.
+    const torch::Tensor w = torch::clamp(
+        m.cql_log_weight->forward(torch::ones({1, 1})).exp().squeeze(), 0.0,
+        1e6);
+    LearnerState::Descend(*m.cql_weight_opt,
+                          -w * (gap.detach() - c.target_gap));
+    weight = w.detach();
+  }
+  // Twice the mean gap: the penalty on each of the two critics.
+  const torch::Tensor q_loss = bellman + 2 * weight * (gap - c.target_gap);
   LearnerState::Descend(*m.q_opt, q_loss);
   torch::Tensor logp;
   const torch::Tensor ap = SamplePolicy(m, b.s, &logp);
   const torch::Tensor p_loss =
-      (ent * logp - torch::min(m.Q(m.q1, b.s, ap), m.Q(m.q2, b.s, ap))).mean();
+      m.step < c.policy_warmup
+          ? (ent * logp - PlanLogProb(m.policy, b.s, b.a, m.cfg.net)).mean()
+          : (ent * logp - torch::min(m.Q(m.q1, b.s, ap), m.Q(m.q2, b.s, ap)))
+                .mean();
   LearnerState::Descend(*m.policy_opt, p_loss);
   m.UpdateQTargets();
-  return {NAN, q_loss.item<double>(), p_loss.item<double>()};
+  return {NAN, q_loss.item<double>(), p_loss.item<double>(), gap.item<double>(),
+          weight.item<double>()};
 }
 
 }  // namespace d2tsc::rl
