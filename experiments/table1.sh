@@ -14,8 +14,8 @@
 #   EVAL_DAYS    held-out days ["301 ... 307"]
 #   BEGIN END    the simulated window, h [6 20]
 #   SEEDS        training seeds ["1 2 3 4 5"]
-#   STEPS        gradient steps per learner [10000]; CQL_STEPS [2500]: a
-#                CQL step costs 7.6 SQL steps (BENCHMARKS.md)
+#   STEPS        gradient steps per learner [10000]; CQL_STEPS [STEPS]: a
+#                CQL step at its defaults costs 2.5 SQL steps (RESULTS.md)
 #   LEARNERS     ["sql sql_official iql td3bc cql bc sql_truth sql_no_pooling"]
 #   CYCLES       the plan search's cycles ["60 80 100 120 150 180"]
 #   JOBS         processes at once [2]
@@ -24,7 +24,9 @@
 # and OUT/table1.csv (every run), with plots (table1_report.py). At the
 # defaults on 2 cores (2026-12-18, partly shared with other work;
 # BENCHMARKS.md): the search 11 min, 30 historical days 9.5 min, training
-# 54.5 min, the closed loop 62 min. A tiny run (2 days, 1 h windows,
+# 54.5 min, the closed loop 62 min. That run had CQL at 2 500 steps of 10
+# penalty plans (1 000 core-s for 5 seeds); its 10 000 steps of 2 plans now
+# cost about 1 175 core-s (BM_CqlStep). A tiny run (2 days, 1 h windows,
 # 200 steps) takes 2 min: HIST_DAYS="201 202" SEARCH_DAYS=201
 # EVAL_DAYS="301 302" BEGIN=7 END=8 SEEDS="1 2" STEPS=200 CQL_STEPS=200
 # LEARNERS="sql bc sql_truth" CYCLES="80 120".
@@ -39,7 +41,7 @@ begin=${BEGIN:-6}
 end=${END:-20}
 seeds=${SEEDS:-1 2 3 4 5}
 steps=${STEPS:-10000}
-cql_steps=${CQL_STEPS:-2500}
+cql_steps=${CQL_STEPS:-$steps}
 learners=${LEARNERS:-sql sql_official iql td3bc cql bc sql_truth sql_no_pooling}
 cycles=${CYCLES:-60 80 100 120 150 180}
 jobs=${JOBS:-2}
