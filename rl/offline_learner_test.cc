@@ -259,33 +259,29 @@ TEST(OfflineLearnerTest, ResumeEqualsAnUninterruptedRun) {
   }
 }
 
-TEST(OfflineLearnerConfigTest, ValidateNamesTheField) {
-  OfflineLearnerConfig c;
-  c.sql.alpha = 0;
+// The field Validate names, or "" when the config is valid.
+std::string InvalidField(const OfflineLearnerConfig& c) {
   try {
     c.Validate();
-    FAIL();
   } catch (const OptionError& e) {
-    EXPECT_EQ(e.field(), "sql.alpha");
+    return e.field();
   }
+  return "";
+}
+
+TEST(OfflineLearnerConfigTest, ValidateNamesTheField) {
+  OfflineLearnerConfig c;
+  EXPECT_EQ(InvalidField(c), "");
+  c.sql.alpha = 0;
+  EXPECT_EQ(InvalidField(c), "sql.alpha");
   EXPECT_THROW(ParseOfflineAlgorithm("dqn"), OptionError);
   c = OfflineLearnerConfig();
   c.cql.target_gap = -1;
-  try {
-    c.Validate();
-    FAIL();
-  } catch (const OptionError& e) {
-    EXPECT_EQ(e.field(), "cql.target_gap");
-  }
+  EXPECT_EQ(InvalidField(c), "cql.target_gap");
   c = OfflineLearnerConfig();
   c.cql.target_gap = 1;
   c.cql.penalty = 0;  // the learnt weight's start must be positive
-  try {
-    c.Validate();
-    FAIL();
-  } catch (const OptionError& e) {
-    EXPECT_EQ(e.field(), "cql.penalty");
-  }
+  EXPECT_EQ(InvalidField(c), "cql.penalty");
   c = OfflineLearnerConfig();
   c.train_days = {5};
   EXPECT_THROW(OfflineLearner(Bandit(10, 1), c), OptionError);  // no day 5
