@@ -58,24 +58,26 @@ TrainStepLosses CqlStep(LearnerState& m, const Batch& b) {
     torch::NoGradGuard g;
     torch::Tensor logp_pi, logp_pi_z;
     a_pi = SamplePolicy(m, s_rep, &logp_pi, &logp_pi_z);
-    double log_uniform = 0;
     if (c.uniform_z_box > 0) {
       const float box = static_cast<float>(c.uniform_z_box);
       a_uni = ZToAction(m.Uniform(B * n, m.Z, -box, box));
-      log_uniform = -m.Z * std::log(2 * c.uniform_z_box);
-      logp_pi = logp_pi_z;
     } else {
       const torch::Tensor cyc = m.Uniform(B * n, 1, 1e-3f, 1 - 1e-3f);
       const torch::Tensor e = -torch::log(m.Uniform(B * n, m.A - 1, 1e-6f, 1));
       a_uni = torch::cat({cyc, e / e.sum(1, true)}, 1);
-      log_uniform = std::lgamma(static_cast<double>(m.A - 1));
     }
-    offset = c.importance_sampling
-                 ? torch::cat(
-                       {logp_pi.view({B, n}) - static_cast<float>(log_uniform),
-                        torch::zeros({B, n})},
-                       1)
-                 : torch::zeros({B, 2 * n});
+    // Only with importance sampling: otherwise no offset is built or
+    // subtracted on each step.
+    if (c.importance_sampling) {
+      const bool in_z = c.uniform_z_box > 0;
+      const double log_uniform =
+          in_z ? -m.Z * std::log(2 * c.uniform_z_box)
+               : std::lgamma(static_cast<double>(m.A - 1));
+      offset = torch::cat({(in_z ? logp_pi_z : logp_pi).view({B, n}) -
+                               static_cast<float>(log_uniform),
+                           torch::zeros({B, n})},
+                          1);
+    }
   }
   const double log_count = std::log(2.0 * n);
   torch::Tensor bellman = torch::zeros({}), gap = torch::zeros({});
@@ -85,15 +87,14 @@ TrainStepLosses CqlStep(LearnerState& m, const Batch& b) {
         {m.Q(*q, s_rep, a_pi).view({B, n}), m.Q(*q, s_rep, a_uni).view({B, n})},
         1);
     bellman = bellman + torch::mse_loss(qd, target);
-    gap = gap + CqlPenalty(qs - offset, qd) - log_count;
+    gap = gap + CqlPenalty(offset.defined() ? qs - offset : qs, qd) - log_count;
   }
   gap = gap / 2;
   torch::Tensor weight = torch::full({}, c.penalty);
   if (m.cql_log_weight) {
     // Dual ascent on the weight: it grows while the gap exceeds the target.
-    const torch::Tensor w = torch::clamp(
-        m.cql_log_weight->forward(torch::ones({1, 1})).exp().squeeze(), 0.0,
-        1e6);
+    const torch::Tensor w = torch::clamp_max(
+        m.cql_log_weight->forward(torch::ones({1, 1})).exp().squeeze(), 1e6);
     LearnerState::Descend(*m.cql_weight_opt,
                           -w * (gap.detach() - c.target_gap));
     weight = w.detach();
