@@ -158,7 +158,12 @@ JunctionRecorderSummary RecordJunction(const JunctionRecorderOptions& o,
   const double end = o.end_s > 0 ? o.end_s : INFINITY;
   for (double t = begin;
        t < end && libsumo::Simulation::getMinExpectedNumber() > 0; t += 1) {
-    // The signal for [t, t + 1).
+    // The signal for [t, t + 1): SUMO switches its lights at the start of
+    // the step from t, before the vehicles move, so the state is read once
+    // that step has run (read before it, it is the previous second's, and
+    // every green was recorded 1 s late, the first cycle 1 s long).
+    libsumo::Simulation::step();
+    const double now = t + 1;
     const std::string state =
         libsumo::TrafficLight::getRedYellowGreenState(tls);
     const int phase = n.program_phase[libsumo::TrafficLight::getPhase(tls) %
@@ -203,8 +208,6 @@ JunctionRecorderSummary RecordJunction(const JunctionRecorderOptions& o,
       was_green[l] = green;
       in_green[l] = green && lanes.open_start_s(l) >= 0;
     }
-    libsumo::Simulation::step();
-    const double now = t + 1;
     lanes.Observe(now, std::fmod(now, x.count_interval_s) == 0.0, in_green,
                   counts);
     if (std::fmod(now, interval) == 0.0)

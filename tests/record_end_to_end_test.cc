@@ -126,7 +126,11 @@ TEST_F(RecordEndToEnd, RecordThenInferAndValidate) {
   // The program's own cycle, as run: 90 s, greens 42 + 42, yellow 3.
   const auto timing = Records(rec + "/timing.csv");
   ASSERT_GE(timing.size(), 20u);
-  for (size_t i = 1; i < timing.size(); ++i) {
+  // The first cycle too: the recorder reads the signal once SUMO's step has
+  // switched it (read before, the first cycle was 91 s and every green
+  // started 1 s late).
+  for (size_t i = 0; i < timing.size(); ++i) {
+    EXPECT_EQ(timing[i].at("cycle_start_s"), std::to_string(90 * i)) << i;
     EXPECT_EQ(timing[i].at("cycle_s"), "90");
     EXPECT_EQ(timing[i].at("green_1_s"), "42");
     EXPECT_EQ(timing[i].at("green_2_s"), "42");

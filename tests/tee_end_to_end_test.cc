@@ -92,7 +92,11 @@ TEST_F(TeeEndToEnd, RecordThenInferAndValidate) {
   // timing.csv's per-phase form, as the program runs it.
   const auto timing = Records(rec + "/timing.csv");
   ASSERT_GE(timing.size(), 30u);
-  for (size_t i = 1; i < timing.size(); ++i) {
+  // The first cycle too: the recorder reads the signal once SUMO's step has
+  // switched it (read before, the first cycle was 74 s and every green
+  // started 1 s late).
+  for (size_t i = 0; i < timing.size(); ++i) {
+    EXPECT_EQ(timing[i].at("cycle_start_s"), std::to_string(73 * i)) << i;
     EXPECT_EQ(timing[i].at("cycle_s"), "73");
     EXPECT_EQ(timing[i].at("green_1_s"), "30");
     EXPECT_EQ(timing[i].at("green_3_s"), "10");
