@@ -148,6 +148,8 @@ std::vector<LaneGreen> LaneGreens(const Intersection& x,
   for (size_t k = 0; k < cycles.size(); ++k) {
     const CycleTiming& c = cycles[k];
     for (int p : x.GreenPositions(c.phase_order, lane)) {
+      // A skipped phase: the lane's red runs on to its next green.
+      if (c.Skipped(p)) continue;
       const double start = c.GreenStart(p), end = start + c.green_s[p];
       const int ki = static_cast<int>(k);
       if (!greens.empty() && start - greens.back().end_s <= tolerance_s &&

@@ -103,6 +103,36 @@ TEST(LaneCycleTest, LaneGreenInTwoPhasesHasTwoLaneCyclesPerCycle) {
   EXPECT_EQ(s.timing_breaks, 2);  // one of A's, one of B's
 }
 
+// A dropped green: the second cycle skips P2 (green 0, no clearance, 45 s),
+// so B's red runs from 95 s in the first cycle to 190 s in the third, one
+// lane-cycle over the skipped one, while A keeps a lane-cycle per cycle.
+TEST(LaneCycleTest, ASkippedPhaseExtendsItsLanesRed) {
+  const Intersection x = TwoLanes();
+  DetectorLog log = CyclesOf(3, {40, 50});
+  log.cycles[1].cycle_s = 45;
+  log.cycles[1].green_s = {40, 0};
+  log.cycles[2].start_s = 145;
+  LaneCycleSummary s;
+  const std::vector<LaneCycle> cycles = BuildLaneCycles(x, log, 0.5, &s);
+  EXPECT_EQ(s.timing_breaks, 0);
+  ASSERT_EQ(cycles.size(), 3u);
+  // A: greens 0-40, 100-140, 145-185.
+  EXPECT_EQ(cycles[0].lane, 0);
+  EXPECT_DOUBLE_EQ(cycles[0].start_s, 40);
+  EXPECT_DOUBLE_EQ(cycles[0].red_s, 60);
+  EXPECT_EQ(cycles[1].lane, 0);
+  EXPECT_DOUBLE_EQ(cycles[1].start_s, 140);
+  EXPECT_DOUBLE_EQ(cycles[1].red_s, 5);  // P1's clearance alone
+  EXPECT_DOUBLE_EQ(cycles[1].green_s, 40);
+  // B: greens 45-95 and 190-240.
+  EXPECT_EQ(cycles[2].lane, 1);
+  EXPECT_DOUBLE_EQ(cycles[2].start_s, 95);
+  EXPECT_DOUBLE_EQ(cycles[2].red_s, 95);
+  EXPECT_DOUBLE_EQ(cycles[2].green_s, 50);
+  EXPECT_DOUBLE_EQ(cycles[2].prev_green_s, 50);
+  EXPECT_EQ(cycles[2].cycle_index, 2);
+}
+
 // An overlap: A green in P3 and in the next cycle's P1, and P3 has no
 // clearance of its own, so A's green runs from 65 to 130 in one piece; P2
 // has a 4-s yellow and a 1-s all-red of its own.

@@ -229,21 +229,44 @@ void ReadTiming(const Intersection& x, const std::string& path,
       continue;
     }
     c.phase_order = *oi;
+    // min_green is over the phases served: a green of 0 is a skipped
+    // phase, which the per-phase form must give no clearance.
     double total = 0.0, min_green = INFINITY, min_clearance = INFINITY;
+    int served = 0, bad_skip = -1;
     for (int p = 0; p < phases; ++p) {
       total += c.green_s[p] + c.Yellow(p) + c.AllRed(p);
-      min_green = std::min(min_green, c.green_s[p]);
+      if (!c.Skipped(p)) {
+        ++served;
+        min_green = std::min(min_green, c.green_s[p]);
+      } else if (per_phase && bad_skip < 0 &&
+                 (c.phase_yellow_s[p] != 0.0 || c.phase_all_red_s[p] != 0.0)) {
+        bad_skip = p;
+      }
       min_clearance = std::min({min_clearance, c.Yellow(p), c.AllRed(p)});
     }
-    if (!(c.cycle_s > 0) || !(min_green > 0) || !(min_clearance >= 0)) {
+    if (!(c.cycle_s > 0) || served == 0 || !(min_green > 0) ||
+        !(min_clearance >= 0)) {
       rejects->Add(path, c.line, RejectReason::kNonPositiveDuration,
-                   at + "cycle=" + Num(c.cycle_s) + " min green=" +
-                       Num(min_green) + " min clearance=" + Num(min_clearance));
+                   at + "cycle=" + Num(c.cycle_s) +
+                       " min green=" + Num(served ? min_green : 0.0) +
+                       " min clearance=" + Num(min_clearance) +
+                       (served ? "" : " (no phase served)"));
+      continue;
+    }
+    if (bad_skip >= 0) {
+      rejects->Add(path, c.line, RejectReason::kNonPositiveDuration,
+                   at + "phase " + std::to_string(bad_skip + 1) +
+                       " skipped (green 0) but yellow=" +
+                       Num(c.phase_yellow_s[bad_skip]) +
+                       " all-red=" + Num(c.phase_all_red_s[bad_skip]));
       continue;
     }
     const TimingLimits& lim = x.limits;
+    // The minimum cycle is a plan's: a cycle that skipped a phase is
+    // shorter by that phase.
     if (c.cycle_s > lim.max_cycle_s + o.timing_tolerance_s ||
-        c.cycle_s < lim.min_cycle_s - o.timing_tolerance_s ||
+        (served == phases &&
+         c.cycle_s < lim.min_cycle_s - o.timing_tolerance_s) ||
         min_green < lim.min_green_s - o.timing_tolerance_s) {
       rejects->Add(path, c.line, RejectReason::kOutsideTimingLimits,
                    at + "cycle=" + Num(c.cycle_s) +

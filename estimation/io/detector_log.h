@@ -17,7 +17,9 @@ namespace d2tsc {
 // The timing of one controller cycle. The cycle starts with the green of the
 // first phase of its order; each phase p runs green_s[p], then its yellow,
 // then its all-red: yellow_s and all_red_s for every phase, or per phase
-// when the by-position vectors are given (timing.csv's per-phase form).
+// when the by-position vectors are given (timing.csv's per-phase form). A
+// phase with a green of 0 was skipped (an actuated controller with no call
+// on it): it shows neither green nor clearance, so its lanes stay red.
 struct CycleTiming {
   double start_s = 0.0;
   double cycle_s = 0.0;
@@ -30,10 +32,14 @@ struct CycleTiming {
   int line = 0;  // line in timing.csv
 
   double end_s() const { return start_s + cycle_s; }
+  bool Skipped(int position) const { return green_s[position] == 0.0; }
+  // A skipped phase's clearance is 0 (the per-phase form must say so).
   double Yellow(int position) const {
+    if (Skipped(position)) return 0.0;
     return phase_yellow_s.empty() ? yellow_s : phase_yellow_s[position];
   }
   double AllRed(int position) const {
+    if (Skipped(position)) return 0.0;
     return phase_all_red_s.empty() ? all_red_s : phase_all_red_s[position];
   }
   // Start of the green of the phase at `position`, absolute time in s.
@@ -99,7 +105,8 @@ struct DetectorLogSummary {
 //   counts: time_s,lane,count_veh
 //   flows:  interval_start_s,lane,flow_veh
 //   timing: cycle_start_s,cycle_s,phase_order,green_1_s..green_P_s,yellow_s,
-//           all_red_s   (greens by position in the cycle's phase order)
+//           all_red_s   (greens by position in the cycle's phase order; a
+//           green of 0 is a skipped phase, at least one phase served)
 DetectorLog ReadDetectorLog(const Intersection& intersection,
                             const std::string& counts_path,
                             const std::string& flows_path,

@@ -84,7 +84,7 @@ TEST_F(DetectorLogTest, TimingRowsThatDoNotAddUpAreRejected) {
                          "0,100,o,40,50,3,2\n"
                          "100,100,o,40,40,3,2\n"    // 90 != 100
                          "100,100,zz,40,50,3,2\n"   // unknown order
-                         "100,100,o,0,90,3,2\n"     // zero green
+                         "100,100,o,-5,95,3,2\n"    // negative green
                          "100,100,o,40,50,3,2\n"    // kept
                          "150,100,o,40,50,3,2\n"    // overlaps
                          "400,100,o,40,50,3,2\n");  // kept after a gap
@@ -129,6 +129,63 @@ TEST_F(DetectorLogTest, PerPhaseClearanceTimingIsReadAndChecked) {
   EXPECT_DOUBLE_EQ(log.cycles[0].Yellow(1), 4.0);
   EXPECT_DOUBLE_EQ(log.cycles[0].AllRed(1), 6.0);
   EXPECT_DOUBLE_EQ(log.cycles[1].GreenStart(1), 140.0);
+}
+
+// A green of 0 is a skipped phase (an actuated controller with no call on
+// it): no clearance, a shorter cycle, and the other phases' limits still
+// checked.
+TEST_F(DetectorLogTest, ASkippedPhaseHasNoGreenAndNoClearance) {
+  const std::string counts =
+      testing::WriteFile(dir_, "counts.csv", "time_s,lane,count_veh\n0,A,1\n");
+  const std::string timing = testing::WriteFile(
+      dir_, "timing4.csv",
+      "cycle_start_s,cycle_s,phase_order,green_1_s,green_2_s,yellow_s,"
+      "all_red_s\n"
+      "0,100,o,40,50,3,2\n"    // kept
+      "100,55,o,0,50,3,2\n"    // kept: P1 skipped, 55 s below the 60 s minimum
+      "155,45,o,40,0,3,2\n"    // kept: P2 skipped
+      "200,5,o,0,0,3,2\n"      // nothing served
+      "200,100,o,5,85,3,2\n"   // P1's 5 s below the 10 s minimum green
+      "200,60,o,0,60,3,2\n");  // 65 != 60: the skipped phase has no clearance
+  const DetectorLog log = Read(counts, flows_, timing);
+  EXPECT_EQ(summary_.timing.kept, 3);
+  const auto by = rejects_.CountByReason();
+  EXPECT_EQ(by.at("non_positive_duration"), 1);
+  EXPECT_EQ(by.at("outside_timing_limits"), 1);
+  EXPECT_EQ(by.at("greens_do_not_add_up"), 1);
+  ASSERT_EQ(log.cycles.size(), 3u);
+  EXPECT_TRUE(log.cycles[1].Skipped(0));
+  EXPECT_FALSE(log.cycles[1].Skipped(1));
+  EXPECT_DOUBLE_EQ(log.cycles[1].Yellow(0), 0.0);
+  EXPECT_DOUBLE_EQ(log.cycles[1].AllRed(0), 0.0);
+  EXPECT_DOUBLE_EQ(log.cycles[1].GreenStart(1), 100.0);
+  EXPECT_DOUBLE_EQ(log.cycles[2].Yellow(0), 3.0);
+  for (const Reject& r : rejects_.entries())
+    if (r.reason == RejectReason::kNonPositiveDuration) {
+      EXPECT_EQ(r.line, 5);
+      EXPECT_NE(r.detail.find("no phase served"), std::string::npos)
+          << r.detail;
+    }
+
+  // The per-phase form must give a skipped phase no clearance of its own.
+  rejects_ = RejectLog{};
+  const std::string per_phase = testing::WriteFile(
+      dir_, "timing5.csv",
+      "cycle_start_s,cycle_s,phase_order,green_1_s,green_2_s,yellow_1_s,"
+      "yellow_2_s,all_red_1_s,all_red_2_s\n"
+      "0,100,o,40,50,3,4,2,1\n"    // kept
+      "100,54,o,0,50,0,3,0,1\n"    // kept: P1 skipped
+      "154,57,o,0,50,3,3,0,1\n");  // P1 skipped with a yellow
+  const DetectorLog log2 = Read(counts, flows_, per_phase);
+  EXPECT_EQ(summary_.timing.kept, 2);
+  ASSERT_EQ(rejects_.entries().size(), 1u);
+  const Reject& r = rejects_.entries()[0];
+  EXPECT_EQ(r.line, 4);
+  EXPECT_NE(r.detail.find("phase 1 skipped (green 0) but yellow=3"),
+            std::string::npos)
+      << r.detail;
+  ASSERT_EQ(log2.cycles.size(), 2u);
+  EXPECT_DOUBLE_EQ(log2.cycles[1].GreenStart(1), 100.0);
 }
 
 TEST_F(DetectorLogTest, StructuralErrorsNameFileLineColumnAndValue) {
