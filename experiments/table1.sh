@@ -22,13 +22,14 @@
 #   D2TSC        the binary [build/apps/d2tsc]
 # Writes OUT/table1.md (the table, paired differences with 95% intervals)
 # and OUT/table1.csv (every run), with plots (table1_report.py). At the
-# defaults on 2 cores (2026-12-18, partly shared with other work;
-# BENCHMARKS.md): the search 11 min, 30 historical days 9.5 min, training
-# 54.5 min, the closed loop 62 min. That run had CQL at 2 500 steps of 10
-# penalty plans (1 000 core-s for 5 seeds); its 10 000 steps of 2 plans now
-# cost about 1 175 core-s (BM_CqlStep). A tiny run (2 days, 1 h windows,
-# 200 steps) takes 2 min: HIST_DAYS="201 202" SEARCH_DAYS=201
-# EVAL_DAYS="301 302" BEGIN=7 END=8 SEEDS="1 2" STEPS=200 CQL_STEPS=200
+# defaults on 2 cores with nothing else running (2026-12-18, BENCHMARKS.md
+# "Table 1 from nothing"): the search 9.3 min, 30 historical days 11.4
+# min, training 36.5 min, the closed loop 35.3 min; 1 h 32 min in all. The
+# long version, whole days and twice the steps (BEGIN=0 END=24
+# STEPS=20000), is about 2 h 20 min by the measured rates. A tiny run (2
+# days, 1 h windows, 200 steps) takes 2 min: HIST_DAYS="201 202"
+# SEARCH_DAYS=201 EVAL_DAYS="301 302" BEGIN=7 END=8 SEEDS="1 2" STEPS=200
+# CQL_STEPS=200
 # LEARNERS="sql bc sql_truth" CYCLES="80 120".
 set -euo pipefail
 cd "$(dirname "$0")/.."
