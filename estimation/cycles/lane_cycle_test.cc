@@ -115,22 +115,21 @@ TEST(LaneCycleTest, ASkippedPhaseExtendsItsLanesRed) {
   LaneCycleSummary s;
   const std::vector<LaneCycle> cycles = BuildLaneCycles(x, log, 0.5, &s);
   EXPECT_EQ(s.timing_breaks, 0);
-  ASSERT_EQ(cycles.size(), 3u);
-  // A: greens 0-40, 100-140, 145-185.
-  EXPECT_EQ(cycles[0].lane, 0);
-  EXPECT_DOUBLE_EQ(cycles[0].start_s, 40);
-  EXPECT_DOUBLE_EQ(cycles[0].red_s, 60);
-  EXPECT_EQ(cycles[1].lane, 0);
-  EXPECT_DOUBLE_EQ(cycles[1].start_s, 140);
-  EXPECT_DOUBLE_EQ(cycles[1].red_s, 5);  // P1's clearance alone
-  EXPECT_DOUBLE_EQ(cycles[1].green_s, 40);
+  // A: greens 0-40, 100-140, 145-185 (a 5-s red: P1's clearance alone);
   // B: greens 45-95 and 190-240.
-  EXPECT_EQ(cycles[2].lane, 1);
-  EXPECT_DOUBLE_EQ(cycles[2].start_s, 95);
-  EXPECT_DOUBLE_EQ(cycles[2].red_s, 95);
-  EXPECT_DOUBLE_EQ(cycles[2].green_s, 50);
-  EXPECT_DOUBLE_EQ(cycles[2].prev_green_s, 50);
-  EXPECT_EQ(cycles[2].cycle_index, 2);
+  ASSERT_EQ(cycles.size(), 3u);
+  const double want[3][6] = {// lane, start, red, green, previous green, cycle
+                             {0, 40, 60, 40, 40, 1},
+                             {0, 140, 5, 40, 40, 2},
+                             {1, 95, 95, 50, 50, 2}};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(cycles[i].lane, want[i][0]) << i;
+    EXPECT_DOUBLE_EQ(cycles[i].start_s, want[i][1]) << i;
+    EXPECT_DOUBLE_EQ(cycles[i].red_s, want[i][2]) << i;
+    EXPECT_DOUBLE_EQ(cycles[i].green_s, want[i][3]) << i;
+    EXPECT_DOUBLE_EQ(cycles[i].prev_green_s, want[i][4]) << i;
+    EXPECT_EQ(cycles[i].cycle_index, want[i][5]) << i;
+  }
 }
 
 // An overlap: A green in P3 and in the next cycle's P1, and P3 has no

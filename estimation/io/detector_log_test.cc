@@ -20,6 +20,11 @@ class DetectorLogTest : public ::testing::Test {
                                  "green_2_s,yellow_s,all_red_s\n"
                                  "0,100,o,40,50,3,2\n100,100,o,40,50,3,2\n");
   }
+  // counts.csv of a single count: for tests of the other two files.
+  std::string OneCount() {
+    return testing::WriteFile(dir_, "counts.csv",
+                              "time_s,lane,count_veh\n0,A,1\n");
+  }
   DetectorLog Read(const std::string& counts, const std::string& flows,
                    const std::string& timing) {
     summary_ = {};
@@ -75,8 +80,7 @@ TEST_F(DetectorLogTest, RowProblemsGoToRejectsWithReasons) {
 }
 
 TEST_F(DetectorLogTest, TimingRowsThatDoNotAddUpAreRejected) {
-  const std::string counts =
-      testing::WriteFile(dir_, "counts.csv", "time_s,lane,count_veh\n0,A,1\n");
+  const std::string counts = OneCount();
   const std::string timing =
       testing::WriteFile(dir_, "timing2.csv",
                          "cycle_start_s,cycle_s,phase_order,green_1_s,green_2_"
@@ -104,8 +108,7 @@ TEST_F(DetectorLogTest, TimingRowsThatDoNotAddUpAreRejected) {
 // timing.csv's per-phase form: a yellow and an all-red per phase, added up
 // per phase, and a negative clearance rejected.
 TEST_F(DetectorLogTest, PerPhaseClearanceTimingIsReadAndChecked) {
-  const std::string counts =
-      testing::WriteFile(dir_, "counts.csv", "time_s,lane,count_veh\n0,A,1\n");
+  const std::string counts = OneCount();
   EXPECT_EQ(
       TimingHeader(2, true),
       (std::vector<std::string>{"cycle_start_s", "cycle_s", "phase_order",
@@ -135,8 +138,7 @@ TEST_F(DetectorLogTest, PerPhaseClearanceTimingIsReadAndChecked) {
 // it): no clearance, a shorter cycle, and the other phases' limits still
 // checked.
 TEST_F(DetectorLogTest, ASkippedPhaseHasNoGreenAndNoClearance) {
-  const std::string counts =
-      testing::WriteFile(dir_, "counts.csv", "time_s,lane,count_veh\n0,A,1\n");
+  const std::string counts = OneCount();
   const std::string timing = testing::WriteFile(
       dir_, "timing4.csv",
       "cycle_start_s,cycle_s,phase_order,green_1_s,green_2_s,yellow_s,"
@@ -214,8 +216,7 @@ TEST_F(DetectorLogTest, StructuralErrorsNameFileLineColumnAndValue) {
 }
 
 TEST_F(DetectorLogTest, FlowProblemsAreRejected) {
-  const std::string counts =
-      testing::WriteFile(dir_, "counts.csv", "time_s,lane,count_veh\n0,A,1\n");
+  const std::string counts = OneCount();
   const std::string flows = testing::WriteFile(
       dir_, "f.csv",
       "# comment lines are skipped\n"
