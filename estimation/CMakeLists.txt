@@ -29,6 +29,7 @@ add_library(d2tsc_estimation
   inference/gp_kernel_fit.cc
   inference/lane_cycle_fit.cc
   inference/mcmc_diagnostics.cc
+  inference/radix_order.cc
   inference/mh_sampler.cc
   inference/copula_proposal.cc
   inference/copula_sampler.cc
@@ -85,6 +86,7 @@ d2tsc_add_test(estimation_test
   inference/mcmc_diagnostics_test.cc
   inference/mh_sampler_test.cc
   inference/copula_proposal_test.cc
+  inference/radix_order_test.cc
   inference/copula_sampler_test.cc
   inference/newell_sbc_test.cc
   inference/newell_fit_test.cc

@@ -4,10 +4,10 @@
 #include <algorithm>
 #include <boost/random/normal_distribution.hpp>
 #include <boost/random/uniform_01.hpp>
-#include <boost/sort/spreadsort/float_sort.hpp>
 #include <cmath>
 
 #include "estimation/inference/mcmc_diagnostics.h"
+#include "estimation/inference/radix_order.h"
 #include "estimation/io/input_error.h"
 
 namespace d2tsc {
@@ -37,9 +37,10 @@ std::optional<CopulaProposal> CopulaProposal::Fit(
   q.knots_ = knots;
   q.dz_ = 2.0 * o.outer_score / (knots - 1);
   std::vector<double> v(m);
+  thread_local RadixWorkspace radix;
   for (int d = 0; d < 3; ++d) {
     for (int i = 0; i < m; ++i) v[i] = draws[i][d];
-    boost::sort::spreadsort::float_sort(v.begin(), v.end());
+    RadixSort(&v, &radix);
     const double range = v[m - 1] - v[0];
     const double width = box.upper[d] - box.lower[d];
     if (!(range > 1e-9 * width)) return std::nullopt;

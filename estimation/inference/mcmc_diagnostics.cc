@@ -3,11 +3,12 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <boost/math/distributions/normal.hpp>
-#include <boost/sort/spreadsort/float_sort.hpp>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
 #include <unordered_map>
+
+#include "estimation/inference/radix_order.h"
 
 namespace d2tsc {
 namespace {
@@ -32,7 +33,7 @@ std::vector<double> Split(const ChainDraws& d, int* chains, int* n) {
 // summarises every lane-cycle, and fresh buffers each time made glibc return
 // and page-fault the memory back (measured up to 5x slower summaries).
 struct Workspace {
-  std::vector<std::pair<double, int>> by_value;
+  RadixWorkspace radix;
   std::vector<int> order, split_order, folded, chain_begin, chain_end;
   std::vector<size_t> all_cum, split_cum;
   std::vector<double> per_run, centred, means, vars;
@@ -315,26 +316,10 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
   const size_t S = static_cast<size_t>(sm) * half;
   Workspace& w = ThreadWorkspace();
   // Runs in increasing value, all of them and only those in split chains,
-  // with the number of draws before each.
-  std::vector<std::pair<double, int>>& by_value = w.by_value;
-  by_value.resize(runs.runs());
-  for (int r = 0; r < runs.runs(); ++r) by_value[r] = {run_value[r], r};
-  // A radix sort on the values' bits (Boost's spreadsort): about twice as
-  // fast as std::sort here, the largest cost of a lane-cycle's summary.
-  // Equal values may come in any order: ties are scored as groups.
-  boost::sort::spreadsort::float_sort(
-      by_value.begin(), by_value.end(),
-      [](const std::pair<double, int>& x, unsigned offset) {
-        return boost::sort::spreadsort::float_mem_cast<double, std::int64_t>(
-                   x.first) >>
-               offset;
-      },
-      [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
-        return a.first < b.first;
-      });
+  // with the number of draws before each. Equal values come in run order;
+  // ties are scored as groups, so their order does not matter.
   std::vector<int>& order = w.order;
-  order.resize(runs.runs());
-  for (int r = 0; r < runs.runs(); ++r) order[r] = by_value[r].second;
+  RadixOrder(run_value, runs.runs(), &order, &w.radix);
   std::vector<int>& split_order = w.split_order;
   std::vector<size_t>&all_cum = w.all_cum, &split_cum = w.split_cum;
   split_order.clear();
