@@ -132,9 +132,6 @@ double RhatOf(const ChainVariances& v) {
 double Rhat(const std::vector<double>& x, int m, int n) {
   return RhatOf(Variances(x, m, n));
 }
-double Rhat(const RunChains& x, const double* v) {
-  return RhatOf(Variances(x, v));
-}
 
 // ESS of m chains of n values, centred by their chain means, by Geyer's
 // initial monotone sequence over pairs (rho_2k + rho_2k+1) of the
@@ -181,9 +178,10 @@ double Ess(const std::vector<double>& x, int m, int n) {
   return GeyerEss(centred, m, n, v);
 }
 
-// The same of runs: the centred draws are filled run by run.
-double Ess(const RunChains& x, const double* value) {
-  const ChainVariances v = Variances(x, value);
+// The same of runs: the centred draws are filled run by run. `v` is
+// Variances(x, value), the last computed (its chain means are the
+// workspace's).
+double Ess(const RunChains& x, const double* value, const ChainVariances& v) {
   if (!(v.W > 0.0) || !(v.var_plus > 0.0)) return NAN;
   const std::vector<double>& means = ThreadWorkspace().means;
   std::vector<double>& centred = ThreadWorkspace().centred;
@@ -438,9 +436,12 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
     end[2 * c + 1] = c + 1 < m ? run_at((c + 1) * n) : R;
   }
   const RunChains split{&runs, sm, half, begin.data(), end.data()};
-  g.rhat = std::max(Rhat(split, z), Rhat(split, zf));
-  g.ess_bulk = Ess(split, z);
-  g.ess_tail = std::min(Ess(split, ilo), Ess(split, ihi));
+  // Each sequence's chain moments once, for its R-hat and its ESS.
+  const ChainVariances vz = Variances(split, z);
+  g.ess_bulk = Ess(split, z, vz);
+  g.rhat = std::max(RhatOf(vz), RhatOf(Variances(split, zf)));
+  const double ess_lo = Ess(split, ilo, Variances(split, ilo));
+  g.ess_tail = std::min(ess_lo, Ess(split, ihi, Variances(split, ihi)));
   return out;
 }
 
