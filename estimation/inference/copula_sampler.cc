@@ -34,6 +34,7 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
   const Point3 width = box.upper - box.lower;
   double lp = CountedLogDensity(target, *x, &out->nonfinite);
   double lq_x = k.copula->LogDensity(*x);
+  out->draws.reserve(out->draws.size() + iterations);  // no growth in the loop
   for (int i = 0; i < iterations; ++i) {
     const double pick = unit(rng);
     const bool independent = pick < k.independence;
