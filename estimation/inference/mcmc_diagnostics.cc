@@ -133,21 +133,30 @@ double Rhat(const std::vector<double>& x, int m, int n) {
   return RhatOf(Variances(x, m, n));
 }
 
+// Dot product of x[0, len) with x[t, t + len): eight interleaved partial
+// sums in a fixed order (like LaneSum), so the result does not depend on
+// where the buffer lies in memory. (Eigen's dot peels to the first aligned
+// element: its rounding moved with the workspace's address.)
+inline double LagDot(const double* x, int len, int t) {
+  double acc[8] = {};
+  int i = 0;
+  for (; i + 8 <= len; i += 8)
+    for (int k = 0; k < 8; ++k) acc[k] += x[i + k] * x[i + k + t];
+  for (int k = 0; i < len; ++i, ++k) acc[k] += x[i] * x[i + t];
+  return ((acc[0] + acc[1]) + (acc[2] + acc[3])) +
+         ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+}
+
 // ESS of m chains of n values, centred by their chain means, by Geyer's
 // initial monotone sequence over pairs (rho_2k + rho_2k+1) of the
 // multi-chain autocorrelation.
 double GeyerEss(const std::vector<double>& centred, int m, int n,
                 const ChainVariances& v) {
-  // The autocovariance at lag t is a dot product of two shifted slices,
-  // which Eigen vectorises (a plain loop reduction would not be, without
-  // reassociation). Mean over chains of the biased autocovariance.
+  // Mean over chains of the biased autocovariance at lag t.
   auto rho = [&](int t) {
     double acov = 0.0;
-    for (int c = 0; c < m; ++c) {
-      const double* x = centred.data() + c * n;
-      acov += Eigen::Map<const Eigen::VectorXd>(x, n - t).dot(
-          Eigen::Map<const Eigen::VectorXd>(x + t, n - t));
-    }
+    for (int c = 0; c < m; ++c)
+      acov += LagDot(centred.data() + static_cast<size_t>(c) * n, n - t, t);
     acov /= static_cast<double>(m) * n;
     return 1.0 - (v.W - acov) / v.var_plus;
   };
