@@ -50,9 +50,10 @@ std::string FlagNames(unsigned flags) {
       "oversaturated", "beyond_range",      "rhat",
       "low_ess",       "count_gap",         "flow_fallback",
       "nonfinite",     "few_accepted",      "methods_disagree",
-      "ceres_failed",  "proposal_fallback", "at_storage"};
+      "ceres_failed",  "proposal_fallback", "at_storage",
+      "long_queue"};
   std::string out;
-  for (int b = 0; b < 12; ++b)
+  for (int b = 0; b < 13; ++b)
     if (flags & (1u << b))
       out += (out.empty() ? "" : ";") + std::string(kNames[b]);
   return out;
@@ -183,6 +184,8 @@ void FinishEstimate(const LaneCycle& cycle, const Lane& lane,
 
   if (e->oversaturated_share > 0.5) e->flags |= kFlagOversaturated;
   if (e->max_queue_m.q50 > lane.detection_range_m) e->flags |= kFlagBeyondRange;
+  if (e->max_queue_m.q50 >= 2.0 * lane.detection_range_m)
+    e->flags |= kFlagLongQueue;
   if (std::isfinite(lane.storage_m) &&
       e->max_queue_m.q50 >= lane.storage_m - o.storage_margin_m)
     e->flags |= kFlagAtStorage;

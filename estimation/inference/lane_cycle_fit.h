@@ -70,6 +70,9 @@ enum LaneCycleFlag : unsigned {
   // queue fills the link (spillback); what lies past it the counts cannot
   // see, so queue and delay are lower bounds.
   kFlagAtStorage = 1u << 11,
+  // Median max queue at least twice the detection range: the counts saw
+  // its front only; its length rests on conservation with the departures.
+  kFlagLongQueue = 1u << 12,
 };
 std::string FlagNames(unsigned flags);
 

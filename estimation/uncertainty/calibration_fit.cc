@@ -22,16 +22,19 @@ IntervalCalibration FitIntervalCalibration(
       flags |= kFlagOversaturated;
     if (j.flags.find("beyond_range") != std::string::npos)
       flags |= kFlagBeyondRange;
-    const std::string c = LaneCycleErrorClass(flags);
+    if (j.flags.find("at_storage") != std::string::npos)
+      flags |= kFlagAtStorage;
+    if (j.flags.find("long_queue") != std::string::npos)
+      flags |= kFlagLongQueue;
     // The lane end's truths, a lower bound, are left out of the queue's fit.
     if (j.regime != "lane_end" && std::isfinite(j.queue_m))
-      rows[{"max_queue_m", c}].push_back(
-          {j.queue_m, std::isfinite(j.queue_sd) ? j.queue_sd : 0.0,
-           j.true_queue_m});
+      rows[{"max_queue_m", LaneCycleErrorClass("max_queue_m", flags)}]
+          .push_back({j.queue_m, std::isfinite(j.queue_sd) ? j.queue_sd : 0.0,
+                      j.true_queue_m});
     if (std::isfinite(j.delay))
-      rows[{"delay_veh_s", c}].push_back(
-          {j.delay, std::isfinite(j.delay_sd) ? j.delay_sd : 0.0,
-           j.true_delay_veh_s});
+      rows[{"delay_veh_s", LaneCycleErrorClass("delay_veh_s", flags)}]
+          .push_back({j.delay, std::isfinite(j.delay_sd) ? j.delay_sd : 0.0,
+                      j.true_delay_veh_s});
   }
   for (const JoinedInterval& in : r.intervals)
     if (std::isfinite(in.delay))

@@ -71,6 +71,13 @@ PredictiveQuantiles IntervalCalibration::Predict(const std::string& quantity,
   return p;
 }
 
+bool IntervalCalibration::HasClass(const std::string& quantity,
+                                   const std::string& class_name) const {
+  for (const DiscrepancyClass& c : classes_)
+    if (c.quantity == quantity && c.name == class_name) return true;
+  return false;
+}
+
 DiscrepancyClass FitDiscrepancyClass(const std::string& quantity,
                                      const std::string& name,
                                      const std::vector<CalibrationRow>& rows,

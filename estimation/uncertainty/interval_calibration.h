@@ -75,6 +75,9 @@ class IntervalCalibration {
   void WriteJson(const std::string& path, const std::string& provenance) const;
 
   bool empty() const { return classes_.empty(); }
+  // Whether `quantity` has a class named `class_name`.
+  bool HasClass(const std::string& quantity,
+                const std::string& class_name) const;
   const std::vector<DiscrepancyClass>& classes() const { return classes_; }
   void Add(DiscrepancyClass c) { classes_.push_back(std::move(c)); }
 

@@ -138,16 +138,62 @@ TEST(IntervalCalibrationTest, PredictClampsAndRefusesUnknownClasses) {
   EXPECT_FALSE(cal.Predict("max_queue_m", "in_range", NAN, 0).valid);
 }
 
-// The error classes: oversaturated before beyond the range; at_storage is
-// a flag for the engineer, not a class (predictive_intervals.h says why).
+// The error classes: oversaturated before beyond the range; the delay's
+// oversaturated class split by the estimated queue's length, at_storage
+// first; the queue's not split (predictive_intervals.h says why).
 TEST(PredictiveIntervalsTest, ClassesFromTheFlags) {
-  EXPECT_EQ(LaneCycleErrorClass(0), "in_range");
-  EXPECT_EQ(LaneCycleErrorClass(kFlagBeyondRange), "beyond_range");
-  EXPECT_EQ(LaneCycleErrorClass(kFlagOversaturated | kFlagBeyondRange),
+  for (const char* q : {"max_queue_m", "delay_veh_s"}) {
+    EXPECT_EQ(LaneCycleErrorClass(q, 0), "in_range");
+    EXPECT_EQ(LaneCycleErrorClass(q, kFlagBeyondRange), "beyond_range");
+    EXPECT_EQ(LaneCycleErrorClass(q, kFlagBeyondRange | kFlagLongQueue),
+              "beyond_range");
+    EXPECT_EQ(LaneCycleErrorClass(q, kFlagAtStorage), "in_range");
+    EXPECT_EQ(LaneCycleErrorClass(q, kFlagOversaturated), "oversaturated");
+  }
+  const unsigned over = kFlagOversaturated;
+  EXPECT_EQ(LaneCycleErrorClass("max_queue_m", over | kFlagAtStorage),
             "oversaturated");
-  EXPECT_EQ(LaneCycleErrorClass(kFlagAtStorage | kFlagOversaturated),
-            "oversaturated");
-  EXPECT_EQ(LaneCycleErrorClass(kFlagAtStorage), "in_range");
+  EXPECT_EQ(LaneCycleErrorClass("delay_veh_s", over | kFlagBeyondRange),
+            "oversaturated_beyond_range");
+  EXPECT_EQ(LaneCycleErrorClass("delay_veh_s",
+                                over | kFlagBeyondRange | kFlagLongQueue),
+            "oversaturated_long");
+  EXPECT_EQ(
+      LaneCycleErrorClass("delay_veh_s", over | kFlagBeyondRange |
+                                             kFlagLongQueue | kFlagAtStorage),
+      "oversaturated_at_storage");
+  EXPECT_EQ(ParentErrorClass("oversaturated_long"), "oversaturated");
+  EXPECT_EQ(ParentErrorClass("beyond_range"), "beyond_range");
+}
+
+// A calibration fitted before the split (the three classes only) still
+// gives every oversaturated lane-cycle its interval, from the parent class.
+TEST(PredictiveIntervalsTest, AFinerClassFallsBackToItsParent) {
+  IntervalCalibration cal;
+  cal.Add({"delay_veh_s",
+           "oversaturated",
+           10.0,
+           0.0,
+           {-2, -1.6, -1.3, -0.7, 0, 0.7, 1.3, 1.6, 2},
+           1000});
+  cal.Add({"delay_veh_s",
+           "oversaturated_long",
+           100.0,
+           0.0,
+           {-2, -1.6, -1.3, -0.7, 0, 0.7, 1.3, 1.6, 2},
+           1000});
+  std::vector<LaneCycleEstimate> e(3);
+  e[0].flags = kFlagOversaturated | kFlagBeyondRange;  // not in cal: parent
+  e[1].flags = kFlagOversaturated | kFlagBeyondRange | kFlagLongQueue;
+  e[2].flags = kFlagBeyondRange;  // no such class, and no parent
+  for (LaneCycleEstimate& x : e) x.delay_veh_s.mean = 500.0;
+  std::vector<IntervalReward> none;
+  AttachPredictiveIntervals(cal, &e, &none);
+  ASSERT_TRUE(e[0].delay_predictive.valid);
+  EXPECT_DOUBLE_EQ(e[0].delay_predictive.at(0.95), 500.0 + 1.6 * 10.0);
+  ASSERT_TRUE(e[1].delay_predictive.valid);
+  EXPECT_DOUBLE_EQ(e[1].delay_predictive.at(0.95), 500.0 + 1.6 * 100.0);
+  EXPECT_FALSE(e[2].delay_predictive.valid);
 }
 
 TEST(IntervalCalibrationTest, JsonRoundTripAndTheDefaultCoversEveryClass) {
@@ -155,6 +201,9 @@ TEST(IntervalCalibrationTest, JsonRoundTripAndTheDefaultCoversEveryClass) {
   for (const char* q : {"max_queue_m", "delay_veh_s"})
     for (const char* c : {"in_range", "beyond_range", "oversaturated"})
       EXPECT_TRUE(d.Predict(q, c, 50.0, 2.0).valid) << q << " " << c;
+  for (const char* c : {"oversaturated_beyond_range", "oversaturated_long",
+                        "oversaturated_at_storage"})
+    EXPECT_TRUE(d.HasClass("delay_veh_s", c)) << c;
   for (const char* c : {"in_range", "oversaturated"})
     EXPECT_TRUE(d.Predict("interval_delay_veh_s", c, 5000.0, 100.0).valid);
   const std::string path = testing::ScratchDir() + "/cal.json";

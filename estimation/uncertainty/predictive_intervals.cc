@@ -4,11 +4,37 @@
 
 namespace d2tsc {
 
-std::string LaneCycleErrorClass(unsigned flags) {
-  if (flags & kFlagOversaturated) return "oversaturated";
+std::string LaneCycleErrorClass(const std::string& quantity, unsigned flags) {
+  if (flags & kFlagOversaturated) {
+    if (quantity != "delay_veh_s") return "oversaturated";
+    if (flags & kFlagAtStorage) return "oversaturated_at_storage";
+    if (flags & kFlagLongQueue) return "oversaturated_long";
+    if (flags & kFlagBeyondRange) return "oversaturated_beyond_range";
+    return "oversaturated";
+  }
   if (flags & kFlagBeyondRange) return "beyond_range";
   return "in_range";
 }
+
+std::string ParentErrorClass(const std::string& c) {
+  return c.rfind("oversaturated_", 0) == 0 ? "oversaturated" : c;
+}
+
+namespace {
+
+// The class's quantiles, or its parent's where the calibration has not the
+// class itself.
+PredictiveQuantiles PredictInClass(const IntervalCalibration& cal,
+                                   const std::string& quantity, unsigned flags,
+                                   double point, double sd) {
+  const std::string c = LaneCycleErrorClass(quantity, flags);
+  PredictiveQuantiles p = cal.Predict(quantity, c, point, sd);
+  if (!cal.HasClass(quantity, c) && ParentErrorClass(c) != c)
+    p = cal.Predict(quantity, ParentErrorClass(c), point, sd);
+  return p;
+}
+
+}  // namespace
 
 std::string IntervalErrorClass(bool any_oversaturated) {
   return any_oversaturated ? "oversaturated" : "in_range";
@@ -21,12 +47,11 @@ PredictiveIntervalSummary AttachPredictiveIntervals(
   if (cal.empty()) return s;
   for (LaneCycleEstimate& e : *estimates) {
     if (e.status != FitStatus::kOk) continue;
-    const std::string c = LaneCycleErrorClass(e.flags);
     // The points validate compares: the median queue, the mean delay.
-    e.max_queue_predictive =
-        cal.Predict("max_queue_m", c, e.max_queue_m.q50, e.max_queue_m.sd);
-    e.delay_predictive =
-        cal.Predict("delay_veh_s", c, e.delay_veh_s.mean, e.delay_veh_s.sd);
+    e.max_queue_predictive = PredictInClass(
+        cal, "max_queue_m", e.flags, e.max_queue_m.q50, e.max_queue_m.sd);
+    e.delay_predictive = PredictInClass(cal, "delay_veh_s", e.flags,
+                                        e.delay_veh_s.mean, e.delay_veh_s.sd);
     s.lane_cycles += e.max_queue_predictive.valid;
   }
   for (IntervalReward& r : *rewards) {

@@ -15,13 +15,22 @@
 
 namespace d2tsc {
 
-// oversaturated | beyond_range | in_range, from a lane-cycle's flags (in
-// that precedence). at_storage is not a class of its own: fitted as one on
-// the training days (where 96% of its lane-cycles were at the lane's end)
-// it missed the test days' false alarms (24% of them, their true delay
-// 1 500 veh s below the estimate): 90% coverage 0.69 -> 0.18 there, and no
-// gain where the queue did reach the lane's end (0.86 either way).
-std::string LaneCycleErrorClass(unsigned flags);
+// The error class of a lane-cycle's `quantity` (max_queue_m or
+// delay_veh_s), from its flags: oversaturated | beyond_range | in_range
+// (in that precedence), and for the delay the oversaturated class split by
+// how long the estimate says the queue was: oversaturated_at_storage (flag
+// at_storage), oversaturated_long (long_queue: twice the range or more),
+// oversaturated_beyond_range, oversaturated. A jam's delay error grows with
+// what the counts did not see: one scale for all of them made the
+// intervals too wide for jams just past the range and too narrow at the
+// lane's end (ACCURACY.md, "Intervals"). The queue keeps the three classes:
+// its lane-end truths are lower bounds, left out of its fit, so an
+// at-storage class would be fitted on the false alarms alone.
+std::string LaneCycleErrorClass(const std::string& quantity, unsigned flags);
+// The class a finer one falls back to in a calibration without it (one
+// fitted before the split): oversaturated for the oversaturated_* classes,
+// else the class itself.
+std::string ParentErrorClass(const std::string& error_class);
 // oversaturated (any of its lane-cycles is) | in_range.
 std::string IntervalErrorClass(bool any_oversaturated);
 
