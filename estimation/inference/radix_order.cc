@@ -53,6 +53,30 @@ void Offsets(std::array<std::uint32_t, kBuckets>& row) {
   }
 }
 
+// The byte passes over keys[0, n), skipping those where every key has the
+// same byte; move(i, slot) carries key i's payload to its slot and swap()
+// swaps the payload's buffers after each pass. Returns the buffer that
+// holds the sorted keys (`keys` or `scratch`).
+template <typename Move, typename Swap>
+std::uint64_t* SortKeys(std::uint64_t* keys, std::uint64_t* scratch, int n,
+                        Move move, Swap swap) {
+  Histograms h;
+  Count(keys, n, &h);
+  for (int d = 0; d < kDigits; ++d) {
+    if (!PassNeeded(h[d], n, keys[0], d)) continue;
+    Offsets(h[d]);
+    const int shift = 8 * d;
+    for (int i = 0; i < n; ++i) {
+      const std::uint32_t slot = h[d][(keys[i] >> shift) & 0xff]++;
+      scratch[slot] = keys[i];
+      move(i, slot);
+    }
+    std::swap(keys, scratch);
+    swap();
+  }
+  return keys;
+}
+
 }  // namespace
 
 void RadixOrder(const double* values, int n, std::vector<int>* order,
@@ -63,25 +87,13 @@ void RadixOrder(const double* values, int n, std::vector<int>* order,
   w->keys.resize(n);
   w->keys_tmp.resize(n);
   w->index_tmp.resize(n);
-  std::uint64_t* keys = w->keys.data();
-  std::uint64_t* keys_out = w->keys_tmp.data();
+  for (int i = 0; i < n; ++i) w->keys[i] = KeyOf(values[i]);
   int* index = order->data();
   int* index_out = w->index_tmp.data();
-  for (int i = 0; i < n; ++i) keys[i] = KeyOf(values[i]);
-  Histograms h;
-  Count(keys, n, &h);
-  for (int d = 0; d < kDigits; ++d) {
-    if (!PassNeeded(h[d], n, keys[0], d)) continue;
-    Offsets(h[d]);
-    const int shift = 8 * d;
-    for (int i = 0; i < n; ++i) {
-      const std::uint32_t slot = h[d][(keys[i] >> shift) & 0xff]++;
-      keys_out[slot] = keys[i];
-      index_out[slot] = index[i];
-    }
-    std::swap(keys, keys_out);
-    std::swap(index, index_out);
-  }
+  SortKeys(
+      w->keys.data(), w->keys_tmp.data(), n,
+      [&](int i, std::uint32_t slot) { index_out[slot] = index[i]; },
+      [&] { std::swap(index, index_out); });
   // After an odd number of passes the result is in the scratch buffer.
   if (index != order->data()) std::copy(index, index + n, order->data());
 }
@@ -91,20 +103,10 @@ void RadixSort(std::vector<double>* values, RadixWorkspace* w) {
   if (n < 2) return;
   w->keys.resize(n);
   w->keys_tmp.resize(n);
-  std::uint64_t* keys = w->keys.data();
-  std::uint64_t* keys_out = w->keys_tmp.data();
-  for (int i = 0; i < n; ++i) keys[i] = KeyOf((*values)[i]);
-  Histograms h;
-  Count(keys, n, &h);
-  for (int d = 0; d < kDigits; ++d) {
-    if (!PassNeeded(h[d], n, keys[0], d)) continue;
-    Offsets(h[d]);
-    const int shift = 8 * d;
-    for (int i = 0; i < n; ++i)
-      keys_out[h[d][(keys[i] >> shift) & 0xff]++] = keys[i];
-    std::swap(keys, keys_out);
-  }
-  for (int i = 0; i < n; ++i) (*values)[i] = ValueOf(keys[i]);
+  for (int i = 0; i < n; ++i) w->keys[i] = KeyOf((*values)[i]);
+  const std::uint64_t* sorted = SortKeys(
+      w->keys.data(), w->keys_tmp.data(), n, [](int, std::uint32_t) {}, [] {});
+  for (int i = 0; i < n; ++i) (*values)[i] = ValueOf(sorted[i]);
 }
 
 }  // namespace d2tsc
