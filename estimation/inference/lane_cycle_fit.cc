@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <random>
+#include <string_view>
 
 #include "estimation/inference/seed_sequence.h"
 #include "estimation/io/input_error.h"
@@ -45,18 +47,35 @@ const char* FitStatusName(FitStatus status) {
   return "unknown";
 }
 
+namespace {
+constexpr const char* kFlagNames[] = {
+    "oversaturated", "beyond_range",      "rhat",
+    "low_ess",       "count_gap",         "flow_fallback",
+    "nonfinite",     "few_accepted",      "methods_disagree",
+    "ceres_failed",  "proposal_fallback", "at_storage",
+    "long_queue"};
+constexpr int kFlagCount = static_cast<int>(std::size(kFlagNames));
+}  // namespace
+
 std::string FlagNames(unsigned flags) {
-  static const char* kNames[] = {
-      "oversaturated", "beyond_range",      "rhat",
-      "low_ess",       "count_gap",         "flow_fallback",
-      "nonfinite",     "few_accepted",      "methods_disagree",
-      "ceres_failed",  "proposal_fallback", "at_storage",
-      "long_queue"};
   std::string out;
-  for (int b = 0; b < 13; ++b)
+  for (int b = 0; b < kFlagCount; ++b)
     if (flags & (1u << b))
-      out += (out.empty() ? "" : ";") + std::string(kNames[b]);
+      out += (out.empty() ? "" : ";") + std::string(kFlagNames[b]);
   return out;
+}
+
+unsigned FlagsFromNames(const std::string& names) {
+  unsigned flags = 0;
+  for (size_t from = 0; from <= names.size();) {
+    size_t to = names.find(';', from);
+    if (to == std::string::npos) to = names.size();
+    const std::string_view name(names.data() + from, to - from);
+    for (int b = 0; b < kFlagCount; ++b)
+      if (name == kFlagNames[b]) flags |= 1u << b;
+    from = to + 1;
+  }
+  return flags;
 }
 
 PaddedSamples::PaddedSamples(const LaneCycle& cycle, const GpFactor& factor)

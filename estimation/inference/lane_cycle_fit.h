@@ -75,6 +75,9 @@ enum LaneCycleFlag : unsigned {
   kFlagLongQueue = 1u << 12,
 };
 std::string FlagNames(unsigned flags);
+// The bit mask of FlagNames' text (names separated by ';'); names it does
+// not know are ignored.
+unsigned FlagsFromNames(const std::string& names);
 
 struct LaneCycleEstimate {
   FitStatus status = FitStatus::kOk;

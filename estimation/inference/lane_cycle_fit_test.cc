@@ -180,6 +180,22 @@ TEST(LaneCycleFitTest, FlagsOversaturationAndQueueBeyondRange) {
       FitLaneCycle(c, short_link, f, LaneCycleFitOptions{}, 1);
   EXPECT_TRUE(s.flags & kFlagAtStorage) << FlagNames(s.flags);
   EXPECT_NE(FlagNames(s.flags).find("at_storage"), std::string::npos);
+  // long_queue marks a median at twice the range or more.
+  EXPECT_EQ((e.flags & kFlagLongQueue) != 0,
+            e.max_queue_m.q50 >= 2.0 * lane.detection_range_m)
+      << FlagNames(e.flags) << " " << e.max_queue_m.q50;
+}
+
+// validate reads the flags back from lane_cycles.csv: every mask survives
+// the round trip, and a name the reader does not know is left out.
+TEST(LaneCycleFitTest, FlagNamesRoundTrip) {
+  for (unsigned mask = 0; mask < (1u << 13); ++mask)
+    ASSERT_EQ(FlagsFromNames(FlagNames(mask)), mask) << FlagNames(mask);
+  EXPECT_EQ(FlagsFromNames("long_queue;no_such_flag;oversaturated"),
+            kFlagLongQueue | kFlagOversaturated);
+  EXPECT_EQ(FlagsFromNames(""), 0u);
+  // A name is matched whole, not as a part of another.
+  EXPECT_EQ(FlagsFromNames("oversaturated_x"), 0u);
 }
 
 }  // namespace

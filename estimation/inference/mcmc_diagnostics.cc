@@ -1,6 +1,5 @@
 #include "estimation/inference/mcmc_diagnostics.h"
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <boost/math/distributions/normal.hpp>
 #include <cmath>

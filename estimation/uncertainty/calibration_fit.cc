@@ -15,17 +15,8 @@ IntervalCalibration FitIntervalCalibration(
   std::map<std::pair<std::string, std::string>, std::vector<CalibrationRow>>
       rows;
   for (const JoinedLaneCycle& j : r.lane_cycles) {
-    // The flags validate keeps are the estimate's names; the class is read
-    // the way the labeller reads its bits.
-    unsigned flags = 0;
-    if (j.flags.find("oversaturated") != std::string::npos)
-      flags |= kFlagOversaturated;
-    if (j.flags.find("beyond_range") != std::string::npos)
-      flags |= kFlagBeyondRange;
-    if (j.flags.find("at_storage") != std::string::npos)
-      flags |= kFlagAtStorage;
-    if (j.flags.find("long_queue") != std::string::npos)
-      flags |= kFlagLongQueue;
+    // The flags validate keeps are the estimate's names.
+    const unsigned flags = FlagsFromNames(j.flags);
     // The lane end's truths, a lower bound, are left out of the queue's fit.
     if (j.regime != "lane_end" && std::isfinite(j.queue_m))
       rows[{"max_queue_m", LaneCycleErrorClass("max_queue_m", flags)}]

@@ -28,10 +28,8 @@ PredictiveQuantiles PredictInClass(const IntervalCalibration& cal,
                                    const std::string& quantity, unsigned flags,
                                    double point, double sd) {
   const std::string c = LaneCycleErrorClass(quantity, flags);
-  PredictiveQuantiles p = cal.Predict(quantity, c, point, sd);
-  if (!cal.HasClass(quantity, c) && ParentErrorClass(c) != c)
-    p = cal.Predict(quantity, ParentErrorClass(c), point, sd);
-  return p;
+  return cal.Predict(
+      quantity, cal.HasClass(quantity, c) ? c : ParentErrorClass(c), point, sd);
 }
 
 }  // namespace
