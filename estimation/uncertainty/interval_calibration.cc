@@ -59,23 +59,26 @@ PredictiveQuantiles IntervalCalibration::Predict(const std::string& quantity,
   PredictiveQuantiles p;
   if (!std::isfinite(point)) return p;
   if (!std::isfinite(sd)) sd = 0.0;  // a point estimate: model error only
-  for (const DiscrepancyClass& c : classes_) {
-    if (c.quantity != quantity || c.name != class_name) continue;
-    const double s = std::sqrt(sd * sd + c.floor * c.floor +
-                               c.slope * c.slope * point * point);
-    for (size_t i = 0; i < p.q.size(); ++i)
-      p.q[i] = std::max(lower, point + s * c.z[i]);
-    p.valid = true;
-    return p;
-  }
+  const DiscrepancyClass* c = Find(quantity, class_name);
+  if (c == nullptr) return p;
+  const double s = std::sqrt(sd * sd + c->floor * c->floor +
+                             c->slope * c->slope * point * point);
+  for (size_t i = 0; i < p.q.size(); ++i)
+    p.q[i] = std::max(lower, point + s * c->z[i]);
+  p.valid = true;
   return p;
+}
+
+const DiscrepancyClass* IntervalCalibration::Find(
+    const std::string& quantity, const std::string& class_name) const {
+  for (const DiscrepancyClass& c : classes_)
+    if (c.quantity == quantity && c.name == class_name) return &c;
+  return nullptr;
 }
 
 bool IntervalCalibration::HasClass(const std::string& quantity,
                                    const std::string& class_name) const {
-  for (const DiscrepancyClass& c : classes_)
-    if (c.quantity == quantity && c.name == class_name) return true;
-  return false;
+  return Find(quantity, class_name) != nullptr;
 }
 
 DiscrepancyClass FitDiscrepancyClass(const std::string& quantity,

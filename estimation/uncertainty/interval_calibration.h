@@ -89,6 +89,9 @@ class IntervalCalibration {
                               double sd, double lower = 0.0) const;
 
  private:
+  // The class of `quantity` named `class_name`, or null.
+  const DiscrepancyClass* Find(const std::string& quantity,
+                               const std::string& class_name) const;
   std::vector<DiscrepancyClass> classes_;
 };
 
