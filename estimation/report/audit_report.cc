@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "estimation/engineering/performance_measures.h"
+#include "estimation/inference/lane_cycle_fit.h"
 #include "estimation/io/csv_reader.h"
 #include "estimation/io/estimate_writer.h"
 #include "estimation/io/input_error.h"
@@ -262,7 +263,7 @@ void LaneSection(std::ostream& o, const ValidationResult& r,
     // Cycles whose queue reached the storage: lower bounds, marked.
     std::vector<double> st, sq_m;
     for (const JoinedLaneCycle* j : rows)
-      if (j->flags.find("at_storage") != std::string::npos) {
+      if (FlagsFromNames(j->flags) & kFlagAtStorage) {
         st.push_back(j->start_s / 3600.0);
         sq_m.push_back(j->queue_m);
       }

@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "estimation/inference/lane_cycle_fit.h"
 #include "estimation/io/csv_reader.h"
 #include "estimation/io/detector_log.h"
 #include "estimation/io/estimate_writer.h"
@@ -243,8 +244,9 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
       if (csv.Text(c_status) != "ok") continue;
       ++r.estimates_fitted;
       const std::string flags = csv.Text(c_flags);
-      rhat += flags.find("rhat") != std::string::npos;
-      ess += flags.find("low_ess") != std::string::npos;
+      const unsigned bits = FlagsFromNames(flags);
+      rhat += (bits & kFlagRhat) != 0;
+      ess += (bits & kFlagLowEss) != 0;
       static const Truth kNoTruth{NAN, NAN, true, false, NAN};
       auto found = truth.find(Key(csv.Text(c_lane), csv.Number(c_start)));
       if (has_truth && found == truth.end()) {
@@ -274,11 +276,10 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
                                  : "undersaturated";
       };
       // Without truth, the estimate's own class.
-      j.regime =
-          has_truth ? regime(j.true_queue_m)
-          : flags.find("oversaturated") != std::string::npos ? "oversaturated"
-          : flags.find("beyond_range") != std::string::npos  ? "beyond_range"
-                                                             : "in_range";
+      j.regime = has_truth                     ? regime(j.true_queue_m)
+                 : (bits & kFlagOversaturated) ? "oversaturated"
+                 : (bits & kFlagBeyondRange)   ? "beyond_range"
+                                               : "in_range";
       if (!std::isnan(t->other_queue)) j.other_regime = regime(t->other_queue);
       j.queue_m = csv.Number(cq[0]);
       j.queue_q05 = csv.NumberOrNan(cq[1]);
@@ -315,7 +316,7 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
       in.label = runs[day].label;
       in.start_s = j.interval_start_s;
       in.true_delay_veh_s += j.true_delay_veh_s;
-      in.any_oversaturated |= flags.find("oversaturated") != std::string::npos;
+      in.any_oversaturated |= (bits & kFlagOversaturated) != 0;
       in.naive_delay_veh_s += j.naive_delay_veh_s;
       r.lane_cycles.push_back(j);
     }
