@@ -21,6 +21,7 @@ PACKAGES=(
   libopenblas0-pthread     # BLAS for LibTorch; the ATLAS default is ~1.7x slower
   libopenmpi-dev openmpi-bin  # Open MPI: d2tsc label across ranks (mpirun)
   python3-pandas           # tests: every CSV output reads with pandas.read_csv defaults
+  python3-numpy            # experiments/numpy_peer.py: the peer benchmark (issue 19)
   python3-scipy python3-matplotlib  # experiments/*_report.py: intervals and SVG plots
   chromium                 # headless rendering test of the HTML report
   clang libclang-rt-14-dev # libFuzzer and the sanitizers (experiments/fuzz.sh)

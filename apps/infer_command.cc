@@ -23,7 +23,11 @@ int InferCommand(const std::vector<std::string>& args) {
       "output directory (created): lane_cycles.csv, rewards.csv, "
       "performance.csv (HCM measures), rejects.csv, gp_kernels.csv (newell "
       "model), and run.json last, when all are "
-      "complete; a rerun replaces an earlier run's files");
+      "complete; a rerun replaces an earlier run's files")(
+      "dump-fit-inputs", po::value(&settings.options.fit_input_dump),
+      "write what every lane-cycle's MH fit was given (counts, GP factor, "
+      "priors, box, Laplace approximation) to this file as JSON lines, for "
+      "experiments/numpy_peer.py (newell model)");
   po::options_description all(
       "d2tsc infer: fit every lane-cycle and label "
       "rewards\n\nusage: d2tsc infer --intersection F "

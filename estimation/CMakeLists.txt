@@ -26,6 +26,7 @@ add_library(d2tsc_estimation
   model/gp_likelihood.cc
   model/shockwave.cc
   inference/ceres_fit.cc
+  inference/fit_input_dump.cc
   inference/gp_kernel_fit.cc
   inference/lane_cycle_fit.cc
   inference/mcmc_diagnostics.cc

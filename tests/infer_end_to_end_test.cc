@@ -342,3 +342,85 @@ TEST(InferMethods, CeresAndBothRunAndReportTheOptimum) {
 }
 
 }  // namespace
+
+// infer --dump-fit-inputs feeds experiments/numpy_peer.py (issue 19's peer
+// benchmark): the dump is the same whatever the thread count, the peer's
+// port of the density and the queue model matches the C++ at the dump's
+// check points (and a changed prior term fails that check), and the peer's
+// sampler, run on the same posteriors, agrees with infer's estimates within
+// Monte Carlo error.
+TEST(InferNewell, DumpFeedsTheNumpyPeer) {
+  const char* source = std::getenv("D2TSC_SOURCE_DIR");
+  ASSERT_NE(source, nullptr);
+  const std::string peer =
+      "/usr/bin/python3 " + std::string(source) + "/experiments/numpy_peer.py";
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "d2tsc_numpy_peer").string();
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(RunD2tsc("synth --out " + dir +
+                         "/day --hours 1.5 --start 25200 "
+                         "--seed 3",
+                     dir + ".synth.log"),
+            0);
+  for (int threads : {1, 2})
+    ASSERT_EQ(RunD2tsc("infer " + InferInputs(dir + "/day") + " --out " + dir +
+                           "/est" + std::to_string(threads) + " --threads " +
+                           std::to_string(threads) + " --dump-fit-inputs " +
+                           dir + "/dump" + std::to_string(threads) + ".jsonl",
+                       dir + ".infer.log"),
+              0)
+        << Slurp(dir + ".infer.log");
+  const std::string dump = Slurp(dir + "/dump1.jsonl");
+  EXPECT_EQ(dump, Slurp(dir + "/dump2.jsonl"));
+  int fitted = 0, records = 0;
+  for (const auto& r : Rows(dir + "/est1/lane_cycles.csv"))
+    fitted += r[8] == "ok";
+  std::istringstream lines(dump);
+  for (std::string line; std::getline(lines, line);)
+    records += line.find("\"lane\":") != std::string::npos;
+  EXPECT_GE(records, 0.95 * fitted);
+  EXPECT_LE(records, fitted);
+  EXPECT_GT(fitted, 300);
+
+  EXPECT_EQ(
+      RunShell(peer + " " + dir + "/dump1.jsonl --check", dir + "/check.log"),
+      0)
+      << Slurp(dir + "/check.log");
+  // One record's cycle flow moved by a vehicle: the check must see it.
+  std::string changed = dump;
+  const size_t from = changed.find("\"flow\":[") + 8;
+  ASSERT_NE(from, std::string::npos + 8);
+  const size_t to = changed.find(',', from);
+  changed.replace(from, to - from,
+                  std::to_string(std::stod(changed.substr(from)) + 1.0));
+  std::ofstream(dir + "/changed.jsonl") << changed;
+  EXPECT_EQ(RunShell(peer + " " + dir + "/changed.jsonl --check",
+                     dir + "/changed.log"),
+            1)
+      << Slurp(dir + "/changed.log");
+
+  ASSERT_EQ(RunShell(peer + " " + dir + "/dump1.jsonl --limit 200 --out " +
+                         dir + "/peer.csv",
+                     dir + "/peer.log"),
+            0)
+      << Slurp(dir + "/peer.log");
+  // lane,start_s,v_n_mean,...: delay_mean is column 2 + 3 x 7, delay_sd
+  // the next; infer's delay mean and sd are columns 37 and 38.
+  auto key = [](const std::string& lane, const std::string& start) {
+    return std::make_pair(lane, std::llround(std::stod(start) * 1000.0));
+  };
+  std::map<std::pair<std::string, long long>, std::vector<std::string>> cpp;
+  for (const auto& r : Rows(dir + "/est1/lane_cycles.csv"))
+    if (r[8] == "ok") cpp[key(r[0], r[1])] = r;
+  int compared = 0, close = 0;
+  for (const auto& r : Rows(dir + "/peer.csv")) {
+    const auto it = cpp.find(key(r[0], r[1]));
+    if (it == cpp.end()) continue;
+    ++compared;
+    const double mine = std::stod(r[23]), theirs = std::stod(it->second[37]);
+    const double sd = std::stod(it->second[38]);
+    close += std::abs(mine - theirs) <= 0.25 * sd + 1e-9;
+  }
+  EXPECT_EQ(compared, 200);
+  EXPECT_GE(close, 0.9 * compared) << close << " of " << compared;
+}

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "estimation/inference/copula_sampler.h"
+#include "estimation/inference/fit_input_dump.h"
 #include "estimation/inference/seed_sequence.h"
 #include "estimation/io/input_error.h"
 
@@ -298,6 +299,10 @@ LaneCycleEstimate FitOne(const LaneCycle& c, const Lane& lane,
   const bool copula = laplace && options.sampler.copula;
   const LaplaceProposal proposal{
       Point3(map.theta.v_n, map.theta.v_s, map.theta.xi0), map.covariance};
+  if (method.dump)
+    method.dump->Add(c, lane.id, *factor, newell_lane, geometry, target,
+                     realised, box, laplace ? &proposal : nullptr,
+                     priors.correct_to_counts);
   std::vector<std::uint64_t> seeds(options.sampler.chains);
   for (int ch = 0; ch < options.sampler.chains; ++ch)
     seeds[ch] = ChainSeed(run_seed, c.lane, c.start_s, ch);

@@ -34,6 +34,8 @@
 
 namespace d2tsc {
 
+class FitInputDump;  // fit_input_dump.h
+
 struct NewellOptions {
   // Queue and delay of the arrivals that happened rather than of the fitted
   // rate alone: the smooth part of the count residual (GP posterior mean)
@@ -93,6 +95,8 @@ struct NewellFitMethod {
   // (RunLaplaceChain) instead of adapting a random walk; the adaptive
   // chains remain where the MAP has no covariance.
   bool laplace = true;
+  // When set, every MH fit's inputs are added to it (thread safe).
+  FitInputDump* dump = nullptr;
 };
 
 // What one lane-cycle's posterior passes to the next.
@@ -143,16 +147,6 @@ class NewellCycleDensity : public LogDensity {
   // Ceres MAP.
   NewellMapPrior MapPrior() const;
 
- private:
-  const GpFactor& factor_;
-  NewellLane lane_;
-  NewellCycle cycle_;
-  NewellOptions priors_;
-  Box box_;
-  CarriedState carried_;
-  double flow_veh_ = 0.0, flow_sd_veh_ = 1.0, flow_log_sd_ = 0.0;
-  double demand_veh_s_ = 0.0, demand_log_sd_ = 1.0;
-  double residual_sd_ = 1.0;
   // A weighted normal density's log, constants folded in.
   struct Gauss {
     double log_c = -INFINITY, mean = 0.0, inv_2var = 0.0;
@@ -169,6 +163,21 @@ class NewellCycleDensity : public LogDensity {
     Gauss spike, residual;  // r_0: cleared, carried
     double residual_uniform = -INFINITY;
   };
+  // What the density is made of, for FitInputDump.
+  const PriorTerms& prior_terms() const { return prior_; }
+  double flow_veh() const { return flow_veh_; }
+  double flow_sd_veh() const { return flow_sd_veh_; }
+
+ private:
+  const GpFactor& factor_;
+  NewellLane lane_;
+  NewellCycle cycle_;
+  NewellOptions priors_;
+  Box box_;
+  CarriedState carried_;
+  double flow_veh_ = 0.0, flow_sd_veh_ = 1.0, flow_log_sd_ = 0.0;
+  double demand_veh_s_ = 0.0, demand_log_sd_ = 1.0;
+  double residual_sd_ = 1.0;
   void PreparePrior();
   PriorTerms prior_;
   PaddedSamples samples_;

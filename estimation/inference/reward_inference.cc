@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "estimation/inference/ceres_fit.h"
+#include "estimation/inference/fit_input_dump.h"
 #include "estimation/inference/parallel_for.h"
 #include "estimation/io/input_error.h"
 #include "estimation/model/shockwave.h"
@@ -107,11 +108,14 @@ RewardInferenceResult InferRewards(
         if (factors[i] != nullptr)
           factors[i] = &lane_caches[l]->Get(cycles[i].t_s);
     }
+    FitInputDump dump;
+    if (!o.fit_input_dump.empty() && method.mh) method.dump = &dump;
     ParallelFor(static_cast<int>(lanes.size()), threads, [&](int l) {
       if (lanes[l].empty()) return;
       FitNewellLane(cycles, lanes[l], x.lanes[l], factors, o.fit, o.priors,
                     method, o.seed, &result.estimates);
     });
+    if (method.dump) dump.Write(o.fit_input_dump);
     if (progress) progress(n, n);
     for (const auto& c : lane_caches)
       if (c) result.summary.gp_patterns += c->patterns();

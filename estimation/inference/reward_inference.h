@@ -53,6 +53,10 @@ struct RewardInferenceOptions {
   int threads = 0;
   // Lane-cycles fitted per batch: bounds the memory held by chain draws.
   int batch_lane_cycles = 128;
+  // Newell model with MH: where to write every lane-cycle fit's inputs as
+  // JSON lines (fit_input_dump.h), for the peer implementation of the
+  // sampler; empty for none.
+  std::string fit_input_dump;
   void Validate() const;  // throws OptionError naming the field
 };
 
