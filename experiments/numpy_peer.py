@@ -848,58 +848,83 @@ def fails(summary):
         (summary["ess_min"] < MIN_ESS)
 
 
-def fit_chunk(lc, cyc, seed):
-    """All the work of lane-cycles cyc: sampler, reruns, summaries."""
-    rng = np.random.default_rng([seed, int(cyc[0])])
+def first_attempt(lc, cyc, rng):
+    """Laplace round, copula rounds and kept draws of lane-cycles cyc;
+    returns their summary, kept draws and where no copula could be fitted."""
     nc = len(cyc)
     rows = Rows(lc, np.repeat(cyc, CHAINS))
     draws, x = laplace_chains(rows, rng)
     kept, failed = run_copula(rows, draws.reshape(nc, -1, 3), x, ROUNDS - 1,
                               KEPT, rng)
     kept = kept.reshape(nc, CHAINS, KEPT, 3)
-    summary = summarise(lc, cyc, kept)
-    attempts = np.ones(nc, int)
-    current = np.arange(nc)  # the lane-cycles whose draws `kept` holds
-    per = KEPT
-    for attempt in range(1, RETRIES + 1):
-        bad = fails(summary)[current] & ~failed[current]
-        if not bad.any():
-            break
-        # Run on from the last attempt's draws, every one now warm-up.
-        idx, prev = current[bad], kept[bad]
-        per = int(per * RETRY_FACTOR)
-        sub = Rows(lc, np.repeat(cyc[idx], CHAINS))
-        again, no_copula = run_copula(sub, prev.reshape(len(idx), -1, 3),
-                                      prev[:, :, -1].reshape(-1, 3), 0, per,
-                                      rng)
-        # Where no copula fits the pool, the C++ keeps the previous draws
-        # (and would fail the same fit again).
-        failed[idx[no_copula]] = True
-        ok = ~no_copula
-        idx = idx[ok]
-        kept = again.reshape(len(ok), CHAINS, per, 3)[ok]
-        redo = summarise(lc, cyc[idx], kept)
-        for key, val in redo.items():
-            if isinstance(val, list):
-                for a, b in zip(summary[key], val):
-                    a[idx] = b
-            else:
-                summary[key][idx] = val
-        attempts[idx] = 1 + attempt
-        current = idx
-    summary["attempts"] = attempts
-    summary["proposal_failed"] = failed
-    return summary
+    return summarise(lc, cyc, kept), kept, failed
+
+
+def run_on(lc, cyc, prev, rng):
+    """The chains of lane-cycles cyc run on from their last attempt's draws
+    prev (cycles, chains, per, 3), every one now warm-up, for RETRY_FACTOR
+    times as many kept draws (ContinueCopulaChains)."""
+    n, _, per, _ = prev.shape
+    per = int(per * RETRY_FACTOR)
+    rows = Rows(lc, np.repeat(cyc, CHAINS))
+    again, no_copula = run_copula(rows, prev.reshape(n, -1, 3),
+                                  prev[:, :, -1].reshape(-1, 3), 0, per, rng)
+    return again.reshape(n, CHAINS, per, 3), no_copula
+
+
+def merge(summary, at, part, sel=slice(None)):
+    for key, val in part.items():
+        if isinstance(val, list):
+            for a, b in zip(summary[key], val):
+                a[at] = b[sel]
+        else:
+            summary[key][at] = val[sel]
 
 
 def fit_range(args):
+    """All the work of lane-cycles begin..end-1: first attempts chunk by
+    chunk, then the reruns of all that failed, pooled (few rows per chunk
+    would leave NumPy's per-call cost to dominate)."""
     path, begin, end, seed, chunk = args
     lc = load(path)
-    out = []
+    rng = np.random.default_rng([seed, begin])
+    n = end - begin
+    summary, pending, failed = None, [], np.zeros(n, bool)
     for b in range(begin, end, chunk):
         cyc = np.arange(b, min(end, b + chunk))
-        out.append(fit_chunk(lc, cyc, seed))
-    return out
+        part, kept, no_copula = first_attempt(lc, cyc, rng)
+        if summary is None:  # allocate from the first chunk's layout
+            summary = {k: ([np.empty(n) for _ in v] if isinstance(v, list)
+                           else np.empty(n)) for k, v in part.items()}
+        merge(summary, cyc - begin, part)
+        failed[cyc - begin] = no_copula
+        bad = fails(part) & ~no_copula
+        pending.append((cyc[bad] - begin, kept[bad]))
+    attempts = np.ones(n, int)
+    idx = np.concatenate([p[0] for p in pending])
+    draws = np.concatenate([p[1] for p in pending])
+    for attempt in range(1, RETRIES + 1):
+        if not len(idx):
+            break
+        nxt_idx, nxt_draws = [], []
+        for b in range(0, len(idx), chunk):
+            sub = idx[b:b + chunk]
+            again, no_copula = run_on(lc, sub + begin, draws[b:b + chunk], rng)
+            # Where no copula fits the pool, the C++ keeps the previous
+            # draws (and would fail the same fit again).
+            failed[sub[no_copula]] = True
+            ok = ~no_copula
+            part = summarise(lc, sub[ok] + begin, again[ok])
+            merge(summary, sub[ok], part)
+            attempts[sub[ok]] = 1 + attempt
+            bad = fails(part)
+            nxt_idx.append(sub[ok][bad])
+            nxt_draws.append(again[ok][bad])
+        idx = np.concatenate(nxt_idx)
+        draws = np.concatenate(nxt_draws) if len(idx) else None
+    summary["attempts"] = attempts
+    summary["proposal_failed"] = failed
+    return [summary]
 
 
 _CACHE = {}
