@@ -12,13 +12,21 @@
 #     infer's work the peer is given rather than does;
 #  3. the medians, the ratios, the CPU's vector width, and how the peer's
 #     posterior means agree with infer's.
-# Usage: experiments/numpy_peer.sh [DAY_DIR] [OUT] [REPS]
-# (default: the bundled SUMO day, /tmp/d2tsc_numpy_peer, 3).
+# Usage: experiments/numpy_peer.sh [DAY_DIR] [OUT] [REPS] [avx2]
+# (default: the bundled SUMO day, /tmp/d2tsc_numpy_peer, 3). With avx2, on
+# an AVX-512 machine, both run as on an AVX2 one: infer's kernels through
+# D2TSC_SIMD_TARGET=AVX2 (the rest of the build is x86-64-v3 already), and
+# NumPy's through NPY_DISABLE_CPU_FEATURES (OpenBLAS follows
+# OPENBLAS_CORETYPE, as the machine sets it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 day=${1:-data/sample}
 out=${2:-/tmp/d2tsc_numpy_peer}
 reps=${3:-3}
+if [ "${4:-}" = avx2 ]; then
+  export D2TSC_SIMD_TARGET=AVX2
+  export NPY_DISABLE_CPU_FEATURES="AVX512F AVX512CD AVX512_SKX AVX512_CLX AVX512_CNL AVX512_ICL"
+fi
 d2tsc=${D2TSC:-$PWD/build/apps/d2tsc}
 python=/usr/bin/python3  # Debian's, with numpy and scipy
 mkdir -p "$out"
@@ -57,6 +65,7 @@ median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR]=$1} END {print (NR
 width=scalar
 grep -q avx2 /proc/cpuinfo && width="AVX2 (256-bit)"
 grep -q avx512f /proc/cpuinfo && width="AVX-512 (512-bit)"
+[ "${4:-}" = avx2 ] && width="$width, run as AVX2 (256-bit)"
 echo "CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores, widest vectors $width"
 for t in 1 2; do
   i=$(echo "${times[infer$t]}" | median)

@@ -355,7 +355,8 @@ TEST(InferNewell, DumpFeedsTheNumpyPeer) {
   const std::string peer =
       "/usr/bin/python3 " + std::string(source) + "/experiments/numpy_peer.py";
   const std::string dir =
-      (std::filesystem::temp_directory_path() / "d2tsc_numpy_peer").string();
+      (std::filesystem::temp_directory_path() / "d2tsc_numpy_peer_e2e")
+          .string();
   std::filesystem::remove_all(dir);
   ASSERT_EQ(RunD2tsc("synth --out " + dir +
                          "/day --hours 1.5 --start 25200 "
@@ -372,6 +373,14 @@ TEST(InferNewell, DumpFeedsTheNumpyPeer) {
         << Slurp(dir + ".infer.log");
   const std::string dump = Slurp(dir + "/dump1.jsonl");
   EXPECT_EQ(dump, Slurp(dir + "/dump2.jsonl"));
+  // The paper's model has no such fits: refused, naming the field.
+  EXPECT_EQ(RunD2tsc("infer " + InferInputs(dir + "/day") + " --out " + dir +
+                         "/paper --model paper --dump-fit-inputs " + dir +
+                         "/paper.jsonl",
+                     dir + "/paper.log"),
+            64);
+  EXPECT_NE(Slurp(dir + "/paper.log").find("fit_input_dump"),
+            std::string::npos);
   int fitted = 0, records = 0;
   for (const auto& r : Rows(dir + "/est1/lane_cycles.csv"))
     fitted += r[8] == "ok";

@@ -36,6 +36,11 @@ void RewardInferenceOptions::Validate() const {
   ceres.Validate();
   if (batch_lane_cycles < 1)
     throw OptionError("batch_lane_cycles", "must be at least 1");
+  if (!fit_input_dump.empty() &&
+      (model != QueueModelKind::kNewell || method == FitMethod::kCeres))
+    throw OptionError("fit_input_dump",
+                      "dumps the MH fits of the newell model: needs --model "
+                      "newell and --method mh or both");
 }
 
 std::string RewardInferenceSummary::ToString() const {
