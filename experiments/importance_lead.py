@@ -19,14 +19,19 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import numpy_peer as P  # noqa: E402  (re-executes with its malloc settings)
+import numpy_peer  # noqa: E402,F401  (re-executes with its malloc settings)
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from peer.chains import copula_round, laplace_chains, walk_factor  # noqa: E402
+from peer.copula import Copula  # noqa: E402
+from peer.defaults import CHAINS, PER_ROUND  # noqa: E402
+from peer.lane_cycles import Rows, load  # noqa: E402
+from peer.summaries import quantities  # noqa: E402
 
 dump, est = sys.argv[1], sys.argv[2]
 limit = int(sys.argv[3]) if len(sys.argv) > 3 else None
 N, BLOCK, CHUNK = 1600, 200, 1024
-lc = P.load(dump, limit)
+lc = load(dump, limit)
 n = len(lc.records)
 rng = np.random.default_rng(7)
 logw = np.empty((n, N))
@@ -36,20 +41,20 @@ failed = np.zeros(n, bool)
 for b in range(0, n, CHUNK):
     cyc = np.arange(b, min(n, b + CHUNK))
     nc = len(cyc)
-    rows = P.Rows(lc, np.repeat(cyc, P.CHAINS))
-    d, x = P.laplace_chains(rows, rng)
+    rows = Rows(lc, np.repeat(cyc, CHAINS))
+    d, x = laplace_chains(rows, rng)
     pool = d.reshape(nc, -1, 3)
-    lower, upper = rows.lower[::P.CHAINS], rows.upper[::P.CHAINS]
+    lower, upper = rows.lower[::CHAINS], rows.upper[::CHAINS]
     for r in range(2):
-        cop = P.Copula(pool, lower, upper)
+        cop = Copula(pool, lower, upper)
         failed[cyc] |= ~cop.ok
-        walk = P.walk_factor(pool, lower, upper)
-        warm, x = P.copula_round(rows, cop, walk, x, P.PER_ROUND, 0.9, 0.02, rng)
+        walk = walk_factor(pool, lower, upper)
+        warm, x = copula_round(rows, cop, walk, x, PER_ROUND, 0.9, 0.02, rng)
         warm = warm.reshape(nc, -1, 3)
         pool = warm if r == 0 else np.concatenate([pool, warm], axis=1)
-    cop = P.Copula(pool, lower, upper)
+    cop = Copula(pool, lower, upper)
     failed[cyc] |= ~cop.ok
-    block_rows = P.Rows(lc, np.repeat(cyc, BLOCK))
+    block_rows = Rows(lc, np.repeat(cyc, BLOCK))
     bound = cop.bind(np.repeat(np.arange(nc), BLOCK))
     lo, hi = block_rows.lower, block_rows.upper
     log_vol = np.log(hi - lo).sum(axis=1)
@@ -67,7 +72,7 @@ for b in range(0, n, CHUNK):
         q = np.empty(len(y))
         for f in np.unique(lc.fid[owner]):
             sel = np.flatnonzero(lc.fid[owner] == f)
-            q[sel] = P.quantities(lc, owner[sel], y[sel])[0]
+            q[sel] = quantities(lc, owner[sel], y[sel])[0]
         delay[cyc, k:k + BLOCK] = q.reshape(nc, BLOCK)
     print(f"{b + nc} of {n}", file=sys.stderr)
 
