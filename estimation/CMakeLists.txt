@@ -91,8 +91,12 @@ d2tsc_add_test(estimation_test
   inference/copula_sampler_test.cc
   inference/newell_sbc_test.cc
   inference/newell_fit_test.cc
+  inference/fit_input_dump_test.cc
   rewards/reward_test.cc
 )
+if(D2TSC_BUILD_TESTS)
+  target_link_libraries(estimation_test PRIVATE nlohmann_json::nlohmann_json)
+endif()
 
 if(D2TSC_BUILD_BENCHMARKS)
   # The shared main of the benchmark executables (allocator settings).
