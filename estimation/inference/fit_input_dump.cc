@@ -1,7 +1,5 @@
 #include "estimation/inference/fit_input_dump.h"
 
-#include <algorithm>
-#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -94,21 +92,12 @@ int FitInputDump::Write(const std::string& path) const {
     ids[r.factor] = id;
     const GpFactor& f = *r.factor;
     const int n = f.size();
-    // S of the realised delay has zero rows past n (padding): only n x n.
-    Eigen::MatrixXd smoother(n, n);
-    std::vector<double> unit(f.padded_size(), 0.0), row(f.padded_size());
-    for (int c = 0; c < n; ++c) {
-      unit[c] = 1.0;
-      f.SmoothPrefix(unit.data(), n, row.data());
-      for (int i = 0; i < n; ++i) smoother(i, c) = row[i];
-      unit[c] = 0.0;
-    }
     json j;
     j["factor"] = id;
     j["n"] = n;
     j["log_normaliser"] = f.log_normaliser();
     j["whitening"] = MatrixJson(f.whitening(), n, n);
-    j["smoother"] = MatrixJson(smoother, n, n);
+    j["smoother"] = MatrixJson(f.smoother(), n, n);  // without the padding
     out << j.dump() << "\n";
   }
   for (const auto& [key, r] : records_)

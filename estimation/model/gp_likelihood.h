@@ -64,10 +64,12 @@ class GpFactor {
   // S residual to out, which must hold `rows` rounded up to a multiple of
   // 8 doubles (the last block is written whole).
   void SmoothPrefix(const double* residual, int rows, double* out) const;
+  // S itself, size() columns, its rows zero-padded to padded_size().
+  const Eigen::MatrixXd& smoother() const { return smoother_; }
 
  private:
   Eigen::MatrixXd chol_;
-  Eigen::MatrixXd whiten_;  // L^{-1}, lower triangular
+  Eigen::MatrixXd whiten_;    // L^{-1}, lower triangular
   Eigen::MatrixXd smoother_;  // S, zero rows up to padded_
   // Blocks (I, J), J <= I, of the zero-padded L^{-1}, row block after row
   // block, each 8x8 column-major; 64-byte aligned.

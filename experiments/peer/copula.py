@@ -118,12 +118,15 @@ class Copula:
 class BoundCopula:
     """A Copula's parameters per row, gathered once for a round's rows."""
 
+    # Per-coordinate parameters, gathered per row.
+    PARAMETERS = ("lower", "upper", "gap_low", "gap_high", "slope_low",
+                  "slope_high", "log_gap_low", "log_gap_high", "rate_low",
+                  "rate_high", "log_rate_low", "log_rate_high")
+
     def __init__(self, q, c):
         self.z0, self.dz = q.z0, q.dz
         self.z_top = q.z0 + (KNOTS - 1) * q.dz
-        for name in ("lower", "upper", "gap_low", "gap_high", "slope_low",
-                     "slope_high", "log_gap_low", "log_gap_high", "rate_low",
-                     "rate_high", "log_rate_low", "log_rate_high"):
+        for name in self.PARAMETERS:
             setattr(self, name, getattr(q, name)[c])
         self.knots = q.x[c]  # (rows, 3, KNOTS)
         self.flat_knots = self.knots.reshape(-1)
@@ -214,10 +217,7 @@ class BoundSubset(BoundCopula):
 
     def __init__(self, b, rows):  # noqa: super not called: a view
         self.z0, self.dz, self.z_top = b.z0, b.dz, b.z_top
-        for name in ("lower", "upper", "gap_low", "gap_high", "slope_low",
-                     "slope_high", "log_gap_low", "log_gap_high", "rate_low",
-                     "rate_high", "log_rate_low", "log_rate_high", "knots",
-                     "margin"):
+        for name in self.PARAMETERS + ("knots", "margin"):
             setattr(self, name, getattr(b, name)[rows])
         self.flat_knots = self.knots.reshape(-1)
         self.flat_slopes = b.flat_slopes.reshape(len(b.lower), 3, -1)[
