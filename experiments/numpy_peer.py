@@ -15,7 +15,7 @@ the C++ does from there, at infer's defaults:
   - the realised queue and delay of every distinct draw;
   - posterior mean, sd and 5/25/50/75/95% quantiles of 7 quantities, and
     rank-normalised split R-hat, bulk and tail ESS of 4 (Vehtari et al.
-    2021, ESS by FFT autocovariance and Geyer's initial monotone sequence);
+    2021; ESS lag by lag, Geyer's initial monotone sequence);
   - up to two reruns where R-hat > 1.01 or ESS < 400: a copula fitted to
     every draw so far, twice the kept draws of the attempt before.
 It differs from the C++ in its random numbers (NumPy's PCG64, not
@@ -23,11 +23,14 @@ mt19937_64 and Boost's distributions), so its draws agree in distribution,
 not bit for bit. `--check` compares its log density and draw quantities
 with the C++'s at the dump's check points.
 
-Lane-cycles are processed in chunks (--chunk) to bound memory; --workers
-splits the chunks over processes (NumPy and BLAS themselves run one thread
-each, as OPENBLAS_NUM_THREADS=1 set here makes them).
+Lane-cycles are processed in chunks (--chunk) to bound memory, and the
+reruns of all chunks together; --workers splits the lane-cycles over
+processes (NumPy and BLAS themselves run one thread each, as
+OPENBLAS_NUM_THREADS=1 set here makes them). The stages live in peer/:
+lane_cycles (the dump, the density), copula, chains, summaries.
 
-usage: numpy_peer.py DUMP [--out CSV] [--seed S] [--workers W] [--check]
+usage: numpy_peer.py DUMP [--out CSV] [--seed S] [--workers W] [--chunk N]
+                          [--limit N] [--check]
 """
 import os
 import sys
