@@ -156,9 +156,9 @@ def check(lc):
         pts = np.concatenate(pts)
         rows = Rows(lc, owner)
         lp = rows.log_density(pts[:, :3])
-        got = [lp] + list(quantities(lc, owner, pts[:, :3])[:2]) + \
-            list(quantities(lc, owner, pts[:, :3])[2:4])
-        want = [pts[:, 3], pts[:, 4], pts[:, 5], pts[:, 6], pts[:, 7]]
+        # delay, max queue, end residual, departures (the C++'s order)
+        got = [lp] + list(quantities(lc, owner, pts[:, :3])[:4])
+        want = [pts[:, j] for j in range(3, 8)]
         for j in range(5):
             w = np.nan_to_num(want[j], nan=-np.inf)
             g = got[j]
