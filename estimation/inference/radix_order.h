@@ -2,8 +2,10 @@
 // least-significant-digit radix sort on the values' bits. The summaries sort
 // a few thousand values per quantity and lane-cycle; at that size Boost's
 // spreadsort hands over to a comparison sort (below 3 000 elements), which
-// was the largest cost of a summary. The sort is stable: equal values keep
-// their index order, so the result is a pure function of the values.
+// was the largest cost of a summary. The passes run on the top four bytes
+// of the keys, and an insertion pass orders the few keys that share them
+// (the full eight passes where many do). The sort is stable: equal values
+// keep their index order, so the result is a pure function of the values.
 #ifndef D2TSC_ESTIMATION_INFERENCE_RADIX_ORDER_H_
 #define D2TSC_ESTIMATION_INFERENCE_RADIX_ORDER_H_
 

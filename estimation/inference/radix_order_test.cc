@@ -48,6 +48,37 @@ TEST(RadixOrderTest, MatchesAStableSortOnMixedSignsTiesAndMagnitudes) {
   }
 }
 
+// Values that share the keys' top 32 bits without being equal: a few, which
+// the insertion pass orders, and many (all within a relative 1e-9), which
+// take the full sort. Both must give the stable order.
+TEST(RadixOrderTest, OrdersValuesThatDifferOnlyInTheirLowBits) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit;
+  RadixWorkspace w;
+  for (int packed_every : {1, 7, 100}) {
+    for (int n : {2, 33, 640, 3001}) {
+      std::vector<double> v(n);
+      for (int i = 0; i < n; ++i) {
+        const double base = i % packed_every == 0 ? 0.125 : 1.0 + unit(rng);
+        // A low-bit offset, reversed against the index so the prefix sort
+        // leaves them out of order; some exact repeats.
+        v[i] = i % 5 == 4 ? v[i - 1]
+                          : base * (1.0 + 1e-12 * static_cast<double>(n - i));
+      }
+      std::vector<int> order;
+      RadixOrder(v.data(), n, &order, &w);
+      EXPECT_EQ(order, StableOrder(v))
+          << "n = " << n << ", packed every " << packed_every;
+      std::vector<double> sorted = v;
+      RadixSort(&sorted, &w);
+      std::vector<double> expected = v;
+      std::sort(expected.begin(), expected.end());
+      EXPECT_EQ(sorted, expected)
+          << "n = " << n << ", packed every " << packed_every;
+    }
+  }
+}
+
 TEST(RadixOrderTest, OrdersSignedZerosInfinitiesAndSubnormals) {
   const double inf = std::numeric_limits<double>::infinity();
   const double tiny = std::numeric_limits<double>::denorm_min();
