@@ -35,7 +35,7 @@ struct Workspace {
   RadixWorkspace radix;
   std::vector<int> order, split_order, folded, chain_begin, chain_end;
   std::vector<size_t> all_cum, split_cum;
-  std::vector<double> per_run, centred, means, vars;
+  std::vector<double> per_run, centred, means, vars, gap;
 };
 Workspace& ThreadWorkspace() {
   thread_local Workspace w;
@@ -406,16 +406,27 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
       std::lower_bound(split_order.begin(), split_order.end(), med,
                        [&](int r, double v) { return run_value[r] < v; }) -
       split_order.begin();
+  // The merge is branch-free (a select and two increments per step): which
+  // side comes next is a coin flip the branch predictor kept missing.
+  const size_t n_split = split_order.size();
   std::vector<int>& folded = w.folded;
-  folded.clear();
-  for (size_t lo = mid, hi = mid; lo > 0 || hi < split_order.size();) {
-    if (hi >= split_order.size() ||
-        (lo > 0 && med - run_value[split_order[lo - 1]] <=
-                       run_value[split_order[hi]] - med)) {
-      folded.push_back(split_order[--lo]);
-    } else {
-      folded.push_back(split_order[hi++]);
+  folded.resize(n_split);
+  std::vector<double>& gap = w.gap;
+  gap.resize(n_split);
+  for (size_t k = 0; k < mid; ++k)  // below the median, walking down
+    gap[k] = med - run_value[split_order[mid - 1 - k]];
+  for (size_t k = mid; k < n_split; ++k)
+    gap[k] = run_value[split_order[k]] - med;
+  {
+    size_t lo = 0, hi = mid, out = 0;
+    while (lo < mid && hi < n_split) {
+      const bool below = gap[lo] <= gap[hi];
+      folded[out++] = below ? split_order[mid - 1 - lo] : split_order[hi];
+      lo += below;
+      hi += !below;
     }
+    for (; lo < mid; ++lo) folded[out++] = split_order[mid - 1 - lo];
+    for (; hi < n_split; ++hi) folded[out++] = split_order[hi];
   }
   score(
       folded, [&](int r) { return std::abs(run_value[r] - med); }, zf);
