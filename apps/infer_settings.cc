@@ -99,6 +99,18 @@ std::vector<po::options_description> InferSettings::FitOptions() {
       DefaultedValue(&options.priors.residual_zero_scale_veh),
       "newell model: scale of the half-normal prior of a cleared cycle's "
       "residual queue r_0, veh")(
+      "flow-sd", DefaultedValue(&options.priors.flow_sd_veh),
+      "newell model: spread of the model's departures around the split "
+      "cycle flow, veh (with --flow-sd-share)")(
+      "flow-sd-share", DefaultedValue(&options.priors.flow_sd_share),
+      "newell model: the same spread's share of the cycle flow")(
+      "demand-saturated-share",
+      DefaultedValue(&options.priors.demand_saturated_share),
+      "newell model: cycles whose last count reaches this share of the "
+      "range's capacity are left out of the lane's demand")(
+      "residual-noise", DefaultedValue(&options.priors.residual_noise_veh),
+      "newell model: process noise added to the carried residual queue, "
+      "veh")(
       "gp-fixed", po::bool_switch(&fixed_kernel),
       "newell model: fit with the --gp-* kernel as given instead of learning "
       "each lane's h_0, eta and lambda from its residuals (they start from "
