@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "apps/program_options_util.h"
+#include "estimation/io/input_error.h"
 #include "fd_calibration/fd_lanes_file.h"
 
 namespace po = boost::program_options;
@@ -50,7 +51,11 @@ po::options_description DetectorInputs::CheckOptions() {
       "tolerance for greens adding up to the cycle and cycle continuity, s")(
       "max-rejected-share", DoubleValue(&log.max_rejected_share, 0.5),
       "stop (exit 65) when a file has a larger share of its rows rejected: "
-      "most rows rejected is an export mistake");
+      "most rows rejected is an export mistake")(
+      "flow-split", po::value(&flow_split)->default_value("time"),
+      "how an interval's stop-line flow is shared by the cycles it overlaps: "
+      "time (by their time inside it, the default) or green (by their green "
+      "inside it, where the stop line discharges)");
   return checks;
 }
 
@@ -75,8 +80,13 @@ LoadedDetectorData LoadDetectorData(const DetectorInputs& in) {
   }
   d.log = ReadDetectorLog(d.intersection, in.counts, in.flows, in.timing,
                           in.log, &d.rejects, &d.read);
+  if (in.flow_split != "time" && in.flow_split != "green")
+    throw OptionError("flow_split",
+                      "must be time or green, not \"" + in.flow_split + "\"");
   d.cycles = BuildLaneCycles(d.intersection, d.log, in.log.timing_tolerance_s,
-                             &d.lane_cycle_summary);
+                             &d.lane_cycle_summary,
+                             in.flow_split == "green" ? FlowSplit::kGreenShare
+                                                      : FlowSplit::kTimeShare);
   return d;
 }
 

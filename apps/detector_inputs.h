@@ -21,13 +21,17 @@ struct DetectorInputs {
   std::string fd;                // fd_lanes.json (empty: none)
   double jam_spacing_m = 0.0;    // override every lane (0: none)
   double starting_wave_s = 0.0;  // override every lane (0: none)
+  // How interval flows are shared by the cycles they overlap: "time" or
+  // "green" (FlowSplit).
+  std::string flow_split = "time";
   DetectorLogOptions log;
 
   // The four input files and --fd, --jam-spacing, --starting-wave-time.
   boost::program_options::options_description InputOptions();
   // --jam-spacing and --starting-wave-time alone.
   boost::program_options::options_description OverrideOptions();
-  // The row checks (count capacity factor, max flow, timing tolerance).
+  // The row checks (count capacity factor, max flow, timing tolerance) and
+  // --flow-split.
   boost::program_options::options_description CheckOptions();
   // The files given (for run.json).
   std::vector<std::string> Paths() const;

@@ -31,7 +31,7 @@ double MaxCount(const CountSeries& s, double from, double to) {
 
 void SplitLaneFlows(int lane, const Intersection& x, const DetectorLog& log,
                     std::vector<LaneCycle>* cycles,
-                    const std::vector<int>& lane_cycle_ids,
+                    const std::vector<int>& lane_cycle_ids, FlowSplit split,
                     LaneCycleSummary* summary) {
   const auto& flows = log.flows[lane];
   const CountSeries& counts = log.counts[lane];
@@ -55,23 +55,37 @@ void SplitLaneFlows(int lane, const Intersection& x, const DetectorLog& log,
   for (const FlowInterval& fi : flows) {
     const double lo = fi.start_s, hi = fi.start_s + dt;
     while (first < segs.size() && segs[first].end_s <= lo) ++first;
+    // With kGreenShare a cycle cut by the interval's edge gives the
+    // interval the share of its green inside it: a stop-line detector
+    // counts its departures in its green (with 180-s cycles and 300-s
+    // intervals, time shares can move a third of a saturated green's
+    // discharge into the neighbouring cycle). Time no lane-cycle covers
+    // keeps its time share.
     struct Part {
       size_t seg;
-      double share, a, mT, overlap;
+      double share, a, mT, overlap, departing;
     };
     std::vector<Part> parts;
-    double sum_a = 0.0, sum_m = 0.0, sum_overlap = 0.0;
+    double sum_a = 0.0, sum_m = 0.0, sum_departing = 0.0, sum_overlap = 0.0;
     for (size_t i = first; i < segs.size() && segs[i].start_s < hi; ++i) {
       const Segment& s = segs[i];
       const double overlap = std::min(hi, s.end_s) - std::max(lo, s.start_s);
       if (overlap <= 0) continue;
       const double len = s.end_s - s.start_s;
-      const double share = overlap / len;
+      double from = s.start_s;  // when the segment's departures may happen
+      if (split == FlowSplit::kGreenShare && s.lane_cycle >= 0) {
+        const LaneCycle& c = (*cycles)[s.lane_cycle];
+        if (c.green_s > 0) from = s.start_s + c.red_s;
+      }
+      const double departing =
+          std::max(0.0, std::min(hi, s.end_s) - std::max(lo, from));
+      const double share = departing / (s.end_s - from);
       const double a = CountAt(counts, s.start_s) - CountAt(counts, s.end_s);
       const double mT = MaxCount(counts, s.start_s, s.end_s) * len;
-      parts.push_back({i, share, a, mT, overlap});
+      parts.push_back({i, share, a, mT, overlap, departing});
       sum_a += share * a;
       sum_m += share * mT;
+      sum_departing += departing;
       sum_overlap += overlap;
     }
     IntervalSplit split;
@@ -88,8 +102,12 @@ void SplitLaneFlows(int lane, const Intersection& x, const DetectorLog& log,
     double assigned = 0.0;
     for (size_t j = 0; j < parts.size(); ++j) {
       const Part& p = parts[j];
-      amount[j] = fallback ? fi.flow_veh * p.overlap / sum_overlap
-                           : p.share * (p.a + zeta * p.mT);
+      // The fallback shares the flow by departure time, or by time where
+      // the interval holds no green (a flow counted on red).
+      amount[j] = !fallback ? p.share * (p.a + zeta * p.mT)
+                  : sum_departing > 0.0
+                      ? fi.flow_veh * p.departing / sum_departing
+                      : fi.flow_veh * p.overlap / sum_overlap;
       assigned += amount[j];
     }
     // Put the rounding residue on the largest part so that the parts add up
@@ -169,7 +187,8 @@ std::vector<LaneGreen> LaneGreens(const Intersection& x,
 std::vector<LaneCycle> BuildLaneCycles(const Intersection& x,
                                        const DetectorLog& log,
                                        double timing_tolerance_s,
-                                       LaneCycleSummary* summary) {
+                                       LaneCycleSummary* summary,
+                                       FlowSplit split) {
   std::vector<LaneCycle> out;
   const double gap_limit = 1.5 * x.count_interval_s;
   for (size_t l = 0; l < x.lanes.size(); ++l) {
@@ -217,7 +236,7 @@ std::vector<LaneCycle> BuildLaneCycles(const Intersection& x,
       ids.push_back(static_cast<int>(out.size()));
       out.push_back(std::move(c));
     }
-    SplitLaneFlows(static_cast<int>(l), x, log, &out, ids, summary);
+    SplitLaneFlows(static_cast<int>(l), x, log, &out, ids, split, summary);
   }
   summary->lane_cycles = static_cast<int>(out.size());
   return out;

@@ -61,20 +61,30 @@ struct LaneCycleSummary {
   std::vector<IntervalSplit> splits;
 };
 
+// How an interval's flow is shared by the lane-cycles it overlaps.
+enum class FlowSplit {
+  kTimeShare,   // by the share of each cycle's duration inside the interval
+  kGreenShare,  // by the share of its green, where a stop line discharges
+};
+
 // Builds the lane-cycles of every signalized lane and splits each interval
 // flow over the cycles it overlaps (DESIGN.md §5). The split of interval k
 // over segment c (a lane-cycle, or time no lane-cycle covers) is
 //   part_{c,k} = f_{c,k} (x^n(s_c) - x^n(e_c) + zeta_k m_c T_c),
-// with f_{c,k} the share of c's duration inside k, m_c the largest count in c
-// and zeta_k solved so that the parts add up to the interval flow; a
-// straddling cycle therefore takes from each interval in proportion to its
-// time there. When zeta_k would be negative or a part negative, interval k
-// falls back to shares by time. The cycle flow is the sum of its parts, so
-// cycle flows add back to interval flows exactly.
+// with f_{c,k} the share of c's duration inside k (FlowSplit::kTimeShare,
+// the paper's reading and the default) or of its green inside k
+// (kGreenShare: a stop-line detector counts the cycle's departures in its
+// green; uncovered time keeps its time share), m_c the largest count in c
+// and zeta_k solved so that the parts add up to the interval flow. When
+// zeta_k would be negative or a part negative, interval k falls back to
+// shares of the same time (with kGreenShare, by duration where k holds no
+// green). The cycle flow is the sum of its parts, so cycle flows add back
+// to interval flows exactly.
 std::vector<LaneCycle> BuildLaneCycles(const Intersection& intersection,
                                        const DetectorLog& log,
                                        double timing_tolerance_s,
-                                       LaneCycleSummary* summary);
+                                       LaneCycleSummary* summary,
+                                       FlowSplit split = FlowSplit::kTimeShare);
 
 }  // namespace d2tsc
 

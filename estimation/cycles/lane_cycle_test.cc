@@ -169,13 +169,14 @@ struct SplitCase {
   DetectorLog log = Cycles(7);
   std::vector<LaneCycle> cycles;
   LaneCycleSummary s;
-  explicit SplitCase(double (*count)(double)) {
+  explicit SplitCase(double (*count)(double),
+                     FlowSplit split = FlowSplit::kTimeShare) {
     for (double t = 0; t < 700; t += 5) {
       log.counts[0].time_s.push_back(t);
       log.counts[0].count_veh.push_back(count(t));
     }
     log.flows[0] = {{0, 37}, {300, 41}};
-    cycles = BuildLaneCycles(x, log, 0.5, &s);
+    cycles = BuildLaneCycles(x, log, 0.5, &s, split);
   }
 };
 
@@ -231,6 +232,46 @@ TEST(LaneCycleTest, ArrivalsProportionalToTheLargestCount) {
   EXPECT_NEAR(second->cycle_flow_veh, 2 * first->cycle_flow_veh, 1e-9);
 }
 
+double Two(double) { return 2; }
+
+// Worked by hand. Lane A's lane-cycles run from the end of its green: red
+// 60 s, then green 40 s ([40, 140) is green 100-140). The count is 2
+// throughout, so each part is share x zeta x 2 x T. Interval [0, 300): the
+// uncovered green [0, 40) (share 1 of 80), cycles 40 and 140 (share 1 of
+// 200 each), and cycle 240, whose green 300-340 is past the interval: share
+// 0, although 60% of its time is inside. zeta = 37 / 480. Interval
+// [300, 600): cycles 240, 340, 440 (200 each); cycle 540's green starts at
+// 600. So cycle 240 takes 41 / 3, and cycle 40 takes 37 x 200 / 480.
+TEST(LaneCycleTest, ByGreenShareAStraddlingCycleTakesItsFlowWhereItsGreenIs) {
+  SplitCase c(Two, FlowSplit::kGreenShare);
+  EXPECT_EQ(c.s.fallback_intervals, 0);
+  int checked = 0;
+  for (const LaneCycle& lc : c.cycles) {
+    if (lc.lane != 0) continue;
+    if (lc.start_s == 40) {
+      EXPECT_NEAR(lc.cycle_flow_veh, 37.0 * 200 / 480, 1e-9);
+      ++checked;
+    }
+    if (lc.start_s == 240) {
+      EXPECT_NEAR(lc.cycle_flow_veh, 41.0 / 3, 1e-9);
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 2);
+}
+
+// By time share the same cycle takes 60% of its departures from [0, 300):
+// parts 80, 200, 200 and 0.6 x 200 = 120, zeta = 37 / 600; then 0.4 x 200
+// = 80 beside 200, 200 (cycles 340, 440) and 0.6 x 200 (cycle 540), zeta =
+// 41 / 600.
+TEST(LaneCycleTest, ByTimeShareAStraddlingCycleTakesItsFlowByItsTime) {
+  SplitCase c(Two);
+  for (const LaneCycle& lc : c.cycles)
+    if (lc.lane == 0 && lc.start_s == 240) {
+      EXPECT_NEAR(lc.cycle_flow_veh, 37.0 * 120 / 600 + 41.0 * 80 / 600, 1e-9);
+    }
+}
+
 double Zero(double) { return 0; }
 
 TEST(LaneCycleTest, FallsBackToTimeSharesWithoutCounts) {
@@ -240,6 +281,23 @@ TEST(LaneCycleTest, FallsBackToTimeSharesWithoutCounts) {
     if (lc.lane == 0 && lc.start_s == 40) {
       EXPECT_NEAR(lc.cycle_flow_veh, 37.0 * 100 / 300, 1e-9);
       EXPECT_TRUE(lc.flow_split_fallback);
+    }
+}
+
+// By green share, without counts the interval is shared by the green inside
+// it: [0, 300) holds 40 s of green each of [0, 40) (uncovered), cycles 40
+// and 140; cycle 240's green is in the next interval.
+TEST(LaneCycleTest, ByGreenShareFallsBackToGreenTimeWithoutCounts) {
+  SplitCase c(Zero, FlowSplit::kGreenShare);
+  EXPECT_GT(c.s.fallback_intervals, 0);
+  for (const LaneCycle& lc : c.cycles)
+    if (lc.lane == 0 && lc.start_s == 40) {
+      EXPECT_NEAR(lc.cycle_flow_veh, 37.0 * 40 / 120, 1e-9);
+      EXPECT_TRUE(lc.flow_split_fallback);
+    }
+  for (const LaneCycle& lc : c.cycles)
+    if (lc.lane == 0 && lc.start_s == 240) {
+      EXPECT_NEAR(lc.cycle_flow_veh, 41.0 * 40 / 120, 1e-9);
     }
 }
 

@@ -56,6 +56,8 @@ struct NewellOptions {
   double demand_window_s = 900.0;
   // Cycles whose last count (at the green's end) reaches this share of
   // N_cap may not have discharged their arrivals: left out of the demand.
+  // (0.9 with --flow-split green measured better in jams on the SUMO days
+  // and worse on model-generated ones: ACCURACY.md.)
   double demand_saturated_share = 0.5;
   // Weight of a uniform component of the v_n prior over the box, so that
   // no arrival rate is ruled out by the priors alone.
