@@ -3,7 +3,9 @@
 # experiments/accuracy.sh (seed 1, days 1-6) with `d2tsc infer --threads 1`
 # and the given flags, two days at a time. It prints the CPU seconds, the
 # lane-cycles whose chains ran on after failed diagnostics, and the
-# lane-cycles still flagged rhat and low_ess (BENCHMARKS.md, "Sampler knobs").
+# lane-cycles still flagged rhat and low_ess (BENCHMARKS.md, "Sampler knobs"),
+# then validates the six days pooled ($out/validation.txt) and prints the
+# model's rows per regime and the 5-min totals (ACCURACY.md's tables).
 # Only the training days: a setting is chosen on them, and the test days
 # are run once with the chosen one.
 # Usage: experiments/sampler_knobs.sh NAME [infer flags...]
@@ -36,3 +38,11 @@ grep -h -o 'fitted [0-9]*\|low_ess [0-9]*\|rhat [0-9]*\|diagnostics [0-9]*' \
     END {printf "%s: CPU %s s; lane-cycles %d, rerun %d (%.1f%%); flagged rhat %d, low_ess %d\n",
          name, cpu, a["fitted"], a["diagnostics"],
          100 * a["diagnostics"] / a["fitted"], a["rhat"], a["low_ess"]}'
+args=()
+for dir in $days; do
+  day=$(basename "$dir")
+  args+=(--estimates "$out/$day" --truth "$dir"
+         --label "$(echo "$day" | cut -d_ -f3)_$(echo "$day" | cut -d_ -f4)")
+done
+"$d2tsc" validate "${args[@]}" --out "$out/validation" > "$out/validation.txt"
+grep -E '^(regime|overall) ' "$out/validation.txt" | grep ' model '
