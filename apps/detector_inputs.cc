@@ -70,6 +70,9 @@ std::string LoadedDetectorData::RowsLine() const {
 
 LoadedDetectorData LoadDetectorData(const DetectorInputs& in) {
   in.log.Validate();
+  if (in.flow_split != "time" && in.flow_split != "green")
+    throw OptionError("flow_split",
+                      "must be time or green, not \"" + in.flow_split + "\"");
   LoadedDetectorData d;
   d.intersection = ReadIntersection(in.intersection);
   if (!in.fd.empty()) d.fd_lanes = ApplyFdLanesJson(in.fd, &d.intersection);
@@ -80,9 +83,6 @@ LoadedDetectorData LoadDetectorData(const DetectorInputs& in) {
   }
   d.log = ReadDetectorLog(d.intersection, in.counts, in.flows, in.timing,
                           in.log, &d.rejects, &d.read);
-  if (in.flow_split != "time" && in.flow_split != "green")
-    throw OptionError("flow_split",
-                      "must be time or green, not \"" + in.flow_split + "\"");
   d.cycles = BuildLaneCycles(d.intersection, d.log, in.log.timing_tolerance_s,
                              &d.lane_cycle_summary,
                              in.flow_split == "green" ? FlowSplit::kGreenShare

@@ -286,6 +286,12 @@ TEST_F(InferEndToEnd, HelpExplainsOptionsWithUnitsAndDefaults) {
                      dir_ + "/bad_opt.log"),
             64);  // usage
   EXPECT_NE(Slurp(dir_ + "/bad_opt.log").find("chains"), std::string::npos);
+  EXPECT_EQ(RunD2tsc("infer --flow-split greens --intersection a --counts b "
+                     "--flows c --timing d --out e",
+                     dir_ + "/bad_split.log"),
+            64);  // usage, before any file is read
+  EXPECT_NE(Slurp(dir_ + "/bad_split.log").find("flow_split"),
+            std::string::npos);
 }
 
 }  // namespace
