@@ -68,11 +68,21 @@ std::string LoadedDetectorData::RowsLine() const {
   return s.str();
 }
 
+namespace {
+
+// --flow-split's value as the split it names.
+FlowSplit FlowSplitNamed(const std::string& name) {
+  if (name == "time") return FlowSplit::kTimeShare;
+  if (name == "green") return FlowSplit::kGreenShare;
+  throw OptionError("flow_split",
+                    "must be time or green, not \"" + name + "\"");
+}
+
+}  // namespace
+
 LoadedDetectorData LoadDetectorData(const DetectorInputs& in) {
   in.log.Validate();
-  if (in.flow_split != "time" && in.flow_split != "green")
-    throw OptionError("flow_split",
-                      "must be time or green, not \"" + in.flow_split + "\"");
+  const FlowSplit split = FlowSplitNamed(in.flow_split);
   LoadedDetectorData d;
   d.intersection = ReadIntersection(in.intersection);
   if (!in.fd.empty()) d.fd_lanes = ApplyFdLanesJson(in.fd, &d.intersection);
@@ -84,9 +94,7 @@ LoadedDetectorData LoadDetectorData(const DetectorInputs& in) {
   d.log = ReadDetectorLog(d.intersection, in.counts, in.flows, in.timing,
                           in.log, &d.rejects, &d.read);
   d.cycles = BuildLaneCycles(d.intersection, d.log, in.log.timing_tolerance_s,
-                             &d.lane_cycle_summary,
-                             in.flow_split == "green" ? FlowSplit::kGreenShare
-                                                      : FlowSplit::kTimeShare);
+                             &d.lane_cycle_summary, split);
   return d;
 }
 
