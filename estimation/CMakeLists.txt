@@ -33,8 +33,10 @@ add_library(d2tsc_estimation
   inference/radix_order.cc
   inference/mh_sampler.cc
   inference/copula_proposal.cc
+  inference/copula_proposal_batch.cc
   inference/copula_sampler.cc
   inference/newell_ceres_fit.cc
+  inference/newell_density_batch.cc
   inference/newell_fit.cc
   inference/process_memory.cc
   inference/reward_inference.cc
@@ -91,6 +93,7 @@ d2tsc_add_test(estimation_test
   inference/copula_sampler_test.cc
   inference/newell_sbc_test.cc
   inference/newell_fit_test.cc
+  inference/newell_density_batch_test.cc
   inference/fit_input_dump_test.cc
   rewards/reward_test.cc
 )

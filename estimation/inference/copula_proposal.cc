@@ -6,6 +6,7 @@
 #include <boost/random/uniform_01.hpp>
 #include <cmath>
 
+#include "estimation/inference/copula_proposal_batch.h"
 #include "estimation/inference/mcmc_diagnostics.h"
 #include "estimation/inference/radix_order.h"
 #include "estimation/io/input_error.h"
@@ -178,9 +179,16 @@ Point3 CopulaProposal::Draw(std::mt19937_64& rng) const {
 Point3 CopulaProposal::Draw(std::mt19937_64& rng, double* log_density) const {
   boost::random::normal_distribution<double> normal(0.0, 1.0);
   boost::random::uniform_01<double> unit;
-  const Component& k = components_[unit(rng) < wide_share_ ? 1 : 0];
-  const Eigen::Vector3d z =
-      k.chol * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+  // Named, so that the numbers are drawn in this order.
+  const double pick = unit(rng);
+  const double a = normal(rng), b = normal(rng), c = normal(rng);
+  return DrawFrom(pick, Eigen::Vector3d(a, b, c), log_density);
+}
+
+Point3 CopulaProposal::DrawFrom(double pick, const Eigen::Vector3d& normals,
+                                double* log_density) const {
+  const Component& k = components_[pick < wide_share_ ? 1 : 0];
+  const Eigen::Vector3d z = k.chol * normals;
   Point3 x;
   double log_jacobian = 0.0;
   bool clamped = false;
@@ -195,6 +203,46 @@ Point3 CopulaProposal::Draw(std::mt19937_64& rng, double* log_density) const {
   // is that of the point returned.
   *log_density = clamped ? LogDensity(x) : LogScoreDensity(z) + log_jacobian;
   return x;
+}
+
+void CopulaProposal::DrawBatch(const double* pick, const double* n0,
+                               const double* n1, const double* n2, int count,
+                               double* x0, double* x1, double* x2,
+                               double* log_q) const {
+  CopulaBatchView view;
+  for (int d = 0; d < 3; ++d) {
+    const Marginal& g = marginals_[d];
+    CopulaBatchView::Marginal& v = view.marginal[d];
+    v.x = g.x.data();
+    v.log_slope = g.log_slope.data();
+    v.slope_low = g.slope_low;
+    v.slope_high = g.slope_high;
+    v.lower = g.lower;
+    v.upper = g.upper;
+    v.log_gap_low = g.log_gap_low;
+    v.log_gap_high = g.log_gap_high;
+    v.rate_low = g.rate_low;
+    v.rate_high = g.rate_high;
+    v.log_rate_low = g.log_rate_low;
+    v.log_rate_high = g.log_rate_high;
+    v.margin = 1e-12 * (g.upper - g.lower);  // as Inside()
+  }
+  view.z0 = z0_;
+  view.dz = dz_;
+  view.knots = knots_;
+  for (int c = 0; c < 2; ++c) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        view.chol[c][3 * i + j] = components_[c].chol(i, j);
+        view.chol_inv[c][3 * i + j] = components_[c].chol_inv(i, j);
+      }
+    view.log_norm[c] = components_[c].log_norm;
+  }
+  view.wide_share = wide_share_;
+  CopulaDrawBatch(view, pick, n0, n1, n2, count, x0, x1, x2, log_q);
+  for (int i = 0; i < count; ++i)
+    if (std::isnan(log_q[i]))
+      log_q[i] = LogDensity(Point3(x0[i], x1[i], x2[i]));
 }
 
 double CopulaProposal::LogScoreDensity(const Eigen::Vector3d& z) const {

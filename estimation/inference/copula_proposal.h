@@ -44,6 +44,17 @@ class CopulaProposal {
   // The same draw (the same random numbers) and its log q, computed from
   // its normal scores rather than by inverting the maps (LogDensity).
   Point3 Draw(std::mt19937_64& rng, double* log_density) const;
+  // The draw Draw makes from its random numbers: the component uniform
+  // `pick` and three standard normals.
+  Point3 DrawFrom(double pick, const Eigen::Vector3d& normals,
+                  double* log_density) const;
+  // `count` draws at once, in SIMD lanes (copula_proposal_batch.h): the
+  // i-th from its component uniform pick[i] and standard normals
+  // n0..n2[i], into x0..x2[i] with its log q, as Draw gives them to
+  // rounding.
+  void DrawBatch(const double* pick, const double* n0, const double* n1,
+                 const double* n2, int count, double* x0, double* x1,
+                 double* x2, double* log_q) const;
   // log q(x), normalised over the box (-infinity on or outside it).
   double LogDensity(const Point3& x) const;
   // Normal score of x_d, and the log of dz/dx there.

@@ -1,9 +1,14 @@
 #include "estimation/inference/copula_proposal.h"
 
 #include <gtest/gtest.h>
+#include <hwy/targets.h>
 
 #include <cmath>
+#include <map>
 #include <random>
+#include <vector>
+
+#include "estimation/model/gp_kernels.h"
 
 namespace d2tsc {
 namespace {
@@ -183,6 +188,59 @@ TEST(CopulaProposalTest, RepresentsABimodalMarginal) {
   // The gap between the modes: a Gaussian with the draws' mean and sd puts
   // 24% there, the target 0.1%; nine knots leave about 6%.
   EXPECT_LT(middle / double(draws), 0.08);
+}
+
+TEST(CopulaProposalTest, BatchDrawsAreTheScalarDrawsOnEveryTarget) {
+  const auto q = CopulaProposal::Fit(Pilot(800, 3), QuietBox(), {});
+  ASSERT_TRUE(q.has_value());
+  // Normals up to 4 sd, so that both tails of every marginal are hit, and
+  // both components; 61 of them, so that every width ends on a partial
+  // vector.
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> unit;
+  std::normal_distribution<double> normal;
+  const int n = 61;
+  std::vector<double> pick(n), a(n), b(n), c(n);
+  for (int i = 0; i < n; ++i) {
+    pick[i] = unit(rng);
+    a[i] = 2.0 * normal(rng);
+    b[i] = 2.0 * normal(rng);
+    c[i] = 2.0 * normal(rng);
+  }
+  int tails = 0;
+  std::map<std::int64_t, std::vector<double>> by_target;
+  for (std::int64_t t : gp_kernels::RunnableTargets()) {
+    hwy::SetSupportedTargetsForTest(t);
+    std::vector<double> x0(n), x1(n), x2(n), lq(n);
+    q->DrawBatch(pick.data(), a.data(), b.data(), c.data(), n, x0.data(),
+                 x1.data(), x2.data(), lq.data());
+    for (int i = 0; i < n; ++i) {
+      double want_lq = 0.0;
+      const Point3 want =
+          q->DrawFrom(pick[i], Eigen::Vector3d(a[i], b[i], c[i]), &want_lq);
+      const Point3 got(x0[i], x1[i], x2[i]);
+      for (int d = 0; d < 3; ++d)
+        EXPECT_NEAR(got[d], want[d], 1e-12 * (std::abs(want[d]) + 1e-3))
+            << gp_kernels::TargetName(t) << " draw " << i << " dim " << d;
+      EXPECT_NEAR(lq[i], want_lq, 1e-11 * std::max(1.0, std::abs(want_lq)))
+          << gp_kernels::TargetName(t) << " draw " << i;
+      tails += std::abs(a[i]) > 2.5 || std::abs(c[i]) > 2.5;
+    }
+    std::vector<double> all = x0;
+    all.insert(all.end(), x1.begin(), x1.end());
+    all.insert(all.end(), x2.begin(), x2.end());
+    all.insert(all.end(), lq.begin(), lq.end());
+    by_target[t] = all;
+  }
+  hwy::SetSupportedTargetsForTest(0);
+  EXPECT_GT(tails, 0);
+  if (!by_target.count(HWY_AVX2)) return;
+  for (std::int64_t wide : {HWY_AVX3, HWY_AVX3_DL}) {
+    if (!by_target.count(wide)) continue;
+    for (size_t i = 0; i < by_target[wide].size(); ++i)
+      EXPECT_EQ(by_target[HWY_AVX2][i], by_target[wide][i])
+          << gp_kernels::TargetName(wide) << " " << i;
+  }
 }
 
 TEST(CopulaProposalTest, StuckPilotGivesNoProposal) {

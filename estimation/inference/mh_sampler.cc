@@ -11,6 +11,11 @@
 
 namespace d2tsc {
 
+void LogDensity::EvaluateBatch(const double* x0, const double* x1,
+                               const double* x2, int count, double* out) const {
+  for (int i = 0; i < count; ++i) out[i] = (*this)(Point3(x0[i], x1[i], x2[i]));
+}
+
 double CountedLogDensity(const LogDensity& target, const Point3& x,
                          int* nonfinite) {
   const double v = target(x);

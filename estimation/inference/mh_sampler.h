@@ -31,6 +31,11 @@ class LogDensity {
  public:
   virtual ~LogDensity() = default;
   virtual double operator()(const Point3& x) const = 0;
+  // out[i] = log p at (x0[i], x1[i], x2[i]), i < count: many points whose
+  // values do not depend on one another (a block of proposals drawn ahead).
+  // A target may evaluate them in SIMD lanes; this default loops.
+  virtual void EvaluateBatch(const double* x0, const double* x1,
+                             const double* x2, int count, double* out) const;
 };
 
 struct Box {

@@ -112,6 +112,55 @@ NewellCycleDensity::NewellCycleDensity(const LaneCycle& cycle, const Lane& lane,
         priors.residual_noise_veh * priors.residual_noise_veh +
         std::pow(priors.residual_noise_share * carried_.residual_mean_veh, 2));
   PreparePrior();
+  PrepareBatch();
+}
+
+void NewellCycleDensity::PrepareBatch() {
+  NewellDensityConstants& k = batch_;
+  k.red_s = cycle_.red_s;
+  k.green_s = cycle_.green_s;
+  k.prev_green_s = cycle_.prev_green_s;
+  k.lead_s = lane_.range_m / lane_.free_speed_m_s;
+  k.capacity_veh = lane_.capacity_veh();
+  k.starting_wave_s = lane_.starting_wave_s;
+  k.prev_known = std::isfinite(cycle_.prev_departures_veh);
+  k.prev_departures_veh = cycle_.prev_departures_veh;
+  k.prev_rate_cap = k.prev_known && cycle_.prev_green_s > 0
+                        ? cycle_.prev_departures_veh / cycle_.prev_green_s
+                        : 0.0;
+  k.n = factor_.size();
+  k.t = samples_.t.data();
+  k.y = samples_.y.data();
+  k.whiten = factor_.whitening().data();
+  k.log_normaliser = factor_.log_normaliser();
+  k.flow_veh = flow_veh_;
+  k.flow_sd_veh = flow_sd_veh_;
+  k.flow_log_sd = flow_log_sd_;
+  const PriorTerms& p = prior_;
+  k.arrival_log_c = p.log_arrival.log_c;
+  k.arrival_mean = p.log_arrival.mean;
+  k.arrival_inv_2var = p.log_arrival.inv_2var;
+  k.arrival_uniform = p.arrival_uniform;
+  k.saturation_log_c = p.saturation.log_c;
+  k.saturation_mean = p.saturation.mean;
+  k.saturation_inv_2var = p.saturation.inv_2var;
+  k.spike_log_c = p.spike.log_c;
+  k.spike_mean = p.spike.mean;
+  k.spike_inv_2var = p.spike.inv_2var;
+  k.residual_log_c = p.residual.log_c;
+  k.residual_mean = p.residual.mean;
+  k.residual_inv_2var = p.residual.inv_2var;
+  k.residual_uniform = p.residual_uniform;
+}
+
+void NewellCycleDensity::EvaluateBatch(const double* x0, const double* x1,
+                                       const double* x2, int count,
+                                       double* out) const {
+  if (batch_.n > kNewellBatchMaxSamples) {
+    LogDensity::EvaluateBatch(x0, x1, x2, count, out);
+    return;
+  }
+  NewellLogDensityBatch(batch_, x0, x1, x2, count, out);
 }
 
 NewellCycleDensity::Gauss NewellCycleDensity::Gauss::Of(double log_weight,

@@ -28,6 +28,7 @@
 #include "estimation/inference/ceres_fit.h"
 #include "estimation/inference/lane_cycle_fit.h"
 #include "estimation/inference/newell_ceres_fit.h"
+#include "estimation/inference/newell_density_batch.h"
 #include "estimation/io/intersection.h"
 #include "estimation/model/gp_likelihood.h"
 #include "estimation/model/newell_model.h"
@@ -142,6 +143,9 @@ class NewellCycleDensity : public LogDensity {
                      const GpFactor& factor, const NewellOptions& priors,
                      const Box& box, const CarriedState& carried);
   double operator()(const Point3& x) const override;
+  // The same density in SIMD lanes (newell_density_batch.h), to rounding.
+  void EvaluateBatch(const double* x0, const double* x1, const double* x2,
+                     int count, double* out) const override;
   // The priors: the forward ones, or around the smoothed values where the
   // carried state is smoothed.
   double LogPrior(const Point3& x) const;
@@ -181,8 +185,10 @@ class NewellCycleDensity : public LogDensity {
   double demand_veh_s_ = 0.0, demand_log_sd_ = 1.0;
   double residual_sd_ = 1.0;
   void PreparePrior();
+  void PrepareBatch();
   PriorTerms prior_;
   PaddedSamples samples_;
+  NewellDensityConstants batch_;
 };
 
 // The model's cycle geometry: the lane-cycle's timing and what the previous

@@ -1,0 +1,186 @@
+// Compiled once per Highway target: foreach_target.h includes this file
+// again for each, and the HWY_ONCE part at the end dispatches.
+#include "estimation/inference/copula_proposal_batch.h"
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#ifndef HWY_COMPILE_ALL_ATTAINABLE
+#define HWY_COMPILE_ALL_ATTAINABLE
+#endif
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "estimation/inference/copula_proposal_batch.cc"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+// After highway.h: it is compiled once per target too.
+#include <hwy/contrib/math/math-inl.h>
+
+HWY_BEFORE_NAMESPACE();
+namespace d2tsc {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using D = hn::ScalableTag<double>;
+using DI = hn::RebindToSigned<D>;
+using Vec = hn::Vec<D>;
+using Mask = hn::Mask<D>;
+constexpr int kMaxLanes = 8;
+
+// Value(d, z) with its log slope (CopulaProposal::Value), and whether the
+// value had to be moved inside the box.
+HWY_INLINE Vec Value(const CopulaBatchView& q, int dim, Vec z, Vec* log_slope,
+                     Mask* moved) {
+  const D d;
+  const DI di;
+  const CopulaBatchView::Marginal& g = q.marginal[dim];
+  const int top = q.knots - 1;
+  const Vec from_z0 = hn::Sub(z, hn::Set(d, q.z0));
+  const Vec u = hn::Div(from_z0, hn::Set(d, q.dz));
+  // Low tail: lower + gap exp((z - z0) slope / gap).
+  const double gap_low = g.x[0] - g.lower;
+  const Vec low =
+      hn::MulAdd(hn::Set(d, gap_low),
+                 hn::Exp(d, hn::Div(hn::Mul(from_z0, hn::Set(d, g.slope_low)),
+                                    hn::Set(d, gap_low))),
+                 hn::Set(d, g.lower));
+  const Vec low_slope = hn::Sub(hn::Set(d, g.log_rate_low - g.log_gap_low),
+                                hn::Div(from_z0, hn::Set(d, g.rate_low)));
+  // High tail: upper - gap exp(-(u - top) dz slope / gap).
+  const double gap_high = g.upper - g.x[top];
+  const Vec beyond = hn::Sub(u, hn::Set(d, top));
+  const Vec high = hn::NegMulAdd(
+      hn::Set(d, gap_high),
+      hn::Exp(d, hn::Div(hn::Mul(hn::Mul(hn::Neg(beyond), hn::Set(d, q.dz)),
+                                 hn::Set(d, g.slope_high)),
+                         hn::Set(d, gap_high))),
+      hn::Set(d, g.upper));
+  const double z_top = q.z0 + top * q.dz;
+  const Vec high_slope =
+      hn::Add(hn::Set(d, g.log_rate_high - g.log_gap_high),
+              hn::Div(hn::Sub(z, hn::Set(d, z_top)), hn::Set(d, g.rate_high)));
+  // Inside: the segment's linear map, its knots gathered.
+  const Vec seg =
+      hn::Min(hn::Floor(hn::Max(u, hn::Zero(d))), hn::Set(d, top - 1));
+  const auto k = hn::ConvertTo(di, seg);
+  const Vec xk = hn::GatherIndex(d, g.x, k);
+  const Vec xk1 = hn::GatherIndex(d, g.x + 1, k);
+  const Vec inner = hn::MulAdd(hn::Sub(u, seg), hn::Sub(xk1, xk), xk);
+  const Vec inner_slope = hn::GatherIndex(d, g.log_slope, k);
+  const Mask is_low = hn::Le(u, hn::Zero(d));
+  const Mask is_high = hn::Ge(u, hn::Set(d, top));
+  const Vec v =
+      hn::IfThenElse(is_low, low, hn::IfThenElse(is_high, high, inner));
+  *log_slope = hn::IfThenElse(is_low, low_slope,
+                              hn::IfThenElse(is_high, high_slope, inner_slope));
+  const Vec inside = hn::Min(hn::Max(v, hn::Set(d, g.lower + g.margin)),
+                             hn::Set(d, g.upper - g.margin));
+  *moved = hn::Or(*moved, hn::Ne(inside, v));
+  return inside;
+}
+
+// log of the component's normal density at z: log_norm - |C^{-1} z|^2 / 2.
+HWY_INLINE Vec Component(const CopulaBatchView& q, int c, Vec z0, Vec z1,
+                         Vec z2) {
+  const D d;
+  const double* m = q.chol_inv[c];
+  const Vec w0 = hn::Mul(hn::Set(d, m[0]), z0);
+  const Vec w1 =
+      hn::MulAdd(hn::Set(d, m[4]), z1, hn::Mul(hn::Set(d, m[3]), z0));
+  const Vec w2 = hn::MulAdd(
+      hn::Set(d, m[8]), z2,
+      hn::MulAdd(hn::Set(d, m[7]), z1, hn::Mul(hn::Set(d, m[6]), z0)));
+  const Vec sq = hn::MulAdd(w2, w2, hn::MulAdd(w1, w1, hn::Mul(w0, w0)));
+  return hn::NegMulAdd(hn::Set(d, 0.5), sq, hn::Set(d, q.log_norm[c]));
+}
+
+HWY_INLINE void Chunk(const CopulaBatchView& q, Vec pick, Vec n0, Vec n1,
+                      Vec n2, Vec* x0, Vec* x1, Vec* x2, Vec* log_q) {
+  const D d;
+  const Mask wide = hn::Lt(pick, hn::Set(d, q.wide_share));
+  auto entry = [&](int i) {
+    return hn::IfThenElse(wide, hn::Set(d, q.chol[1][i]),
+                          hn::Set(d, q.chol[0][i]));
+  };
+  const Vec z0 = hn::Mul(entry(0), n0);
+  const Vec z1 = hn::MulAdd(entry(4), n1, hn::Mul(entry(3), n0));
+  const Vec z2 =
+      hn::MulAdd(entry(8), n2, hn::MulAdd(entry(7), n1, hn::Mul(entry(6), n0)));
+  Mask moved = hn::Lt(pick, hn::Zero(d));  // none
+  Vec s0, s1, s2;
+  *x0 = Value(q, 0, z0, &s0, &moved);
+  *x1 = Value(q, 1, z1, &s1, &moved);
+  *x2 = Value(q, 2, z2, &s2, &moved);
+  Vec score = Component(q, 0, z0, z1, z2);
+  if (q.wide_share > 0.0) {
+    const Vec b = Component(q, 1, z0, z1, z2);
+    const Vec top = hn::Max(score, b);
+    score =
+        hn::Add(top, hn::Log1p(d, hn::Exp(d, hn::Sub(hn::Min(score, b), top))));
+  }
+  const Vec lq = hn::Add(score, hn::Add(hn::Add(s0, s1), s2));
+  *log_q = hn::IfThenElse(moved, hn::Set(d, NAN), lq);
+}
+
+void CopulaDrawBatchImpl(const CopulaBatchView& q,
+                         const double* HWY_RESTRICT pick,
+                         const double* HWY_RESTRICT n0,
+                         const double* HWY_RESTRICT n1,
+                         const double* HWY_RESTRICT n2, int count,
+                         double* HWY_RESTRICT x0, double* HWY_RESTRICT x1,
+                         double* HWY_RESTRICT x2, double* HWY_RESTRICT log_q) {
+  const D d;
+  const int lanes = static_cast<int>(hn::Lanes(d));
+  Vec a, b, c, l;
+  int i = 0;
+  for (; i + lanes <= count; i += lanes) {
+    Chunk(q, hn::LoadU(d, pick + i), hn::LoadU(d, n0 + i), hn::LoadU(d, n1 + i),
+          hn::LoadU(d, n2 + i), &a, &b, &c, &l);
+    hn::StoreU(a, d, x0 + i);
+    hn::StoreU(b, d, x1 + i);
+    hn::StoreU(c, d, x2 + i);
+    hn::StoreU(l, d, log_q + i);
+  }
+  if (i == count) return;
+  // The last, partial vector: its empty lanes repeat the first draw.
+  HWY_ALIGN double in[4][kMaxLanes], out[4][kMaxLanes];
+  for (int k = 0; k < lanes; ++k) {
+    const int from = i + k < count ? i + k : i;
+    in[0][k] = pick[from];
+    in[1][k] = n0[from];
+    in[2][k] = n1[from];
+    in[3][k] = n2[from];
+  }
+  Chunk(q, hn::Load(d, in[0]), hn::Load(d, in[1]), hn::Load(d, in[2]),
+        hn::Load(d, in[3]), &a, &b, &c, &l);
+  hn::Store(a, d, out[0]);
+  hn::Store(b, d, out[1]);
+  hn::Store(c, d, out[2]);
+  hn::Store(l, d, out[3]);
+  for (int k = 0; i + k < count; ++k) {
+    x0[i + k] = out[0][k];
+    x1[i + k] = out[1][k];
+    x2[i + k] = out[2][k];
+    log_q[i + k] = out[3][k];
+  }
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace d2tsc
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace d2tsc {
+
+HWY_EXPORT(CopulaDrawBatchImpl);
+
+void CopulaDrawBatch(const CopulaBatchView& q, const double* pick,
+                     const double* n0, const double* n1, const double* n2,
+                     int count, double* x0, double* x1, double* x2,
+                     double* log_q) {
+  HWY_DYNAMIC_DISPATCH(CopulaDrawBatchImpl)
+  (q, pick, n0, n1, n2, count, x0, x1, x2, log_q);
+}
+
+}  // namespace d2tsc
+#endif  // HWY_ONCE
