@@ -1,6 +1,7 @@
 #include "estimation/inference/copula_sampler.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <boost/random/exponential_distribution.hpp>
 #include <boost/random/normal_distribution.hpp>
 #include <boost/random/uniform_01.hpp>
@@ -21,10 +22,20 @@ struct Kernel {
   double independence = 0.0, global = 0.0;
 };
 
+// Iterations whose random numbers are drawn ahead together.
+constexpr int kDrawAhead = 128;
+
 // Runs `iterations` steps from `x`, appending every state to out->draws
 // (and counting the proposals). Leaves the chain's state in x. Every
 // proposal lies in the box by construction (the copula's, a reflected step,
 // a uniform draw), so none is rejected for leaving it.
+//
+// The random numbers of kDrawAhead iterations are drawn first, in
+// iteration order (the pick, the proposal's numbers, the acceptance's
+// exponential). The copula's and the uniform proposals do not depend on the
+// chain's state, so their densities are then evaluated together
+// (LogDensity::EvaluateBatch, in SIMD lanes); only the random-walk steps
+// wait for the state they start from.
 void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
               int iterations, std::mt19937_64& rng, Point3* x,
               ChainOutput* out) {
@@ -32,40 +43,86 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
   boost::random::normal_distribution<double> normal(0.0, 1.0);
   boost::random::exponential_distribution<double> exponential(1.0);
   const Point3 width = box.upper - box.lower;
+  enum Kind : unsigned char { kIndependent, kGlobal, kWalk };
+  Kind kind[kDrawAhead];
+  Point3 y[kDrawAhead];  // the proposal, or a walk's normal step
+  double lq[kDrawAhead], ly[kDrawAhead], e[kDrawAhead];
+  double b0[kDrawAhead], b1[kDrawAhead], b2[kDrawAhead], bl[kDrawAhead];
+  int at[kDrawAhead], c_at[kDrawAhead];
+  double c_pick[kDrawAhead], c0[kDrawAhead], c1[kDrawAhead], c2[kDrawAhead];
   double lp = CountedLogDensity(target, *x, &out->nonfinite);
   double lq_x = k.copula->LogDensity(*x);
   out->draws.reserve(out->draws.size() + iterations);  // no growth in the loop
-  for (int i = 0; i < iterations; ++i) {
-    const double pick = unit(rng);
-    const bool independent = pick < k.independence;
-    const bool global = !independent && pick < k.independence + k.global;
-    Point3 y;
-    double lq_y = 0.0;
-    if (independent) {
-      y = k.copula->Draw(rng, &lq_y);
-    } else if (global) {
-      y = box.lower +
-          width.cwiseProduct(Point3(unit(rng), unit(rng), unit(rng)));
-    } else {
-      y = *x + k.walk * Point3(normal(rng), normal(rng), normal(rng));
-      for (int d = 0; d < 3; ++d)
-        y[d] = Reflect(y[d], box.lower[d], box.upper[d]);
+  for (int first = 0; first < iterations; first += kDrawAhead) {
+    const int block = std::min(kDrawAhead, iterations - first);
+    int drawn = 0;
+    for (int i = 0; i < block; ++i) {
+      const double pick = unit(rng);
+      if (pick < k.independence) {
+        // The copula's numbers, in Draw's order; mapped below, together.
+        kind[i] = kIndependent;
+        c_pick[drawn] = unit(rng);
+        c0[drawn] = normal(rng);
+        c1[drawn] = normal(rng);
+        c2[drawn] = normal(rng);
+        c_at[drawn++] = i;
+      } else if (pick < k.independence + k.global) {
+        // Named draws: a constructor's arguments have no order.
+        kind[i] = kGlobal;
+        const double a = unit(rng), b = unit(rng), c = unit(rng);
+        y[i] = box.lower + width.cwiseProduct(Point3(a, b, c));
+      } else {
+        kind[i] = kWalk;
+        const double a = normal(rng), b = normal(rng), c = normal(rng);
+        y[i] = Point3(a, b, c);
+      }
+      // log U of a uniform U is minus a unit exponential: Boost's ziggurat
+      // draws one without a log.
+      e[i] = exponential(rng);
     }
-    const double ly = CountedLogDensity(target, y, &out->nonfinite);
-    double log_alpha = ly - lp;
-    if (independent && std::isfinite(ly)) log_alpha += lq_x - lq_y;
-    // log U of a uniform U is minus a unit exponential: Boost's ziggurat
-    // draws one without a log.
-    const bool accept =
-        std::isfinite(ly) && (log_alpha >= 0 || -exponential(rng) < log_alpha);
-    if (accept) {
-      *x = y;
-      lp = ly;
-      lq_x = independent ? lq_y : k.copula->LogDensity(y);
+    k.copula->DrawBatch(c_pick, c0, c1, c2, drawn, b0, b1, b2, bl);
+    for (int j = 0; j < drawn; ++j) {
+      y[c_at[j]] = Point3(b0[j], b1[j], b2[j]);
+      lq[c_at[j]] = bl[j];
     }
-    ++out->proposals;
-    out->accepted += accept;
-    out->draws.push_back(*x);
+    int batched = 0;
+    for (int i = 0; i < block; ++i) {
+      if (kind[i] == kWalk) continue;
+      b0[batched] = y[i][0];
+      b1[batched] = y[i][1];
+      b2[batched] = y[i][2];
+      at[batched++] = i;
+    }
+    target.EvaluateBatch(b0, b1, b2, batched, bl);
+    for (int j = 0; j < batched; ++j) {
+      double v = bl[j];
+      if (std::isnan(v)) {
+        ++out->nonfinite;
+        v = -INFINITY;
+      }
+      ly[at[j]] = v;
+    }
+    for (int i = 0; i < block; ++i) {
+      const bool independent = kind[i] == kIndependent;
+      if (kind[i] == kWalk) {
+        Point3 step = *x + k.walk * y[i];
+        for (int d = 0; d < 3; ++d)
+          step[d] = Reflect(step[d], box.lower[d], box.upper[d]);
+        y[i] = step;
+        ly[i] = CountedLogDensity(target, step, &out->nonfinite);
+      }
+      double log_alpha = ly[i] - lp;
+      if (independent && std::isfinite(ly[i])) log_alpha += lq_x - lq[i];
+      const bool accept = std::isfinite(ly[i]) && -e[i] < log_alpha;
+      if (accept) {
+        *x = y[i];
+        lp = ly[i];
+        lq_x = independent ? lq[i] : k.copula->LogDensity(y[i]);
+      }
+      ++out->proposals;
+      out->accepted += accept;
+      out->draws.push_back(*x);
+    }
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "estimation/inference/test_newell_lane.h"
@@ -98,9 +99,18 @@ TEST(NewellFitTest, RecoversACarriedResidualQueue) {
     EXPECT_NEAR(e[c].max_queue_m.q50, truth[c].max_queue_m,
                 0.1 * truth[c].max_queue_m + 5.0)
         << c;
-    EXPECT_NEAR(e[c].delay_veh_s.mean, truth[c].delay_veh_s,
-                0.15 * truth[c].delay_veh_s + 20.0)
+    // Within 15% where the posterior is narrow; where it is wide (the
+    // third cycle starts from the queue the second left: a delay sd of
+    // about 340 veh s, 18% of the truth) within 1.5 of its sd, and the
+    // truth inside the 90% interval. (The sampler's Monte Carlo error on
+    // the mean is about 15 veh s there: 0.15 x truth alone had been met
+    // by 15 veh s, a seed's luck.)
+    EXPECT_NEAR(
+        e[c].delay_veh_s.mean, truth[c].delay_veh_s,
+        std::max(0.15 * truth[c].delay_veh_s + 20.0, 1.5 * e[c].delay_veh_s.sd))
         << c;
+    EXPECT_GE(truth[c].delay_veh_s, e[c].delay_veh_s.q05) << c;
+    EXPECT_LE(truth[c].delay_veh_s, e[c].delay_veh_s.q95) << c;
   }
   // The residual the second cycle left is the third's r_0.
   EXPECT_NEAR(e[2].xi0.mean, truth[1].end_residual_veh,
