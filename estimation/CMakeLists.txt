@@ -38,6 +38,7 @@ add_library(d2tsc_estimation
   inference/newell_ceres_fit.cc
   inference/newell_density_batch.cc
   inference/newell_fit.cc
+  inference/newell_quantities_batch.cc
   inference/process_memory.cc
   inference/reward_inference.cc
   rewards/reward.cc
@@ -94,6 +95,7 @@ d2tsc_add_test(estimation_test
   inference/newell_sbc_test.cc
   inference/newell_fit_test.cc
   inference/newell_density_batch_test.cc
+  inference/newell_quantities_batch_test.cc
   inference/fit_input_dump_test.cc
   rewards/reward_test.cc
 )

@@ -222,6 +222,19 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
                                   const LaneCycleFitOptions& o,
                                   const DrawQuantityFn& quantities,
                                   bool carries_residual) {
+  return SummarizeChains(
+      cycle, lane, chains, o,
+      [&](const Point3* x, int count, DrawQuantities* out) {
+        for (int i = 0; i < count; ++i) out[i] = quantities(x[i]);
+      },
+      carries_residual);
+}
+
+LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
+                                  const std::vector<ChainOutput>& chains,
+                                  const LaneCycleFitOptions& o,
+                                  const DrawQuantityBatchFn& quantities,
+                                  bool carries_residual) {
   LaneCycleEstimate e;
   if (!StartEstimate(cycle, chains, o, &e)) return e;
   // The summarised draws are the diagnosed draws. A rejected proposal
@@ -241,9 +254,15 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
   };
   std::vector<double> pool_delay(static_cast<size_t>(m) * n);
   int over = 0, beyond = 0, cleared = 0;
+  thread_local std::vector<Point3> distinct;
+  thread_local std::vector<DrawQuantities> derived;
+  distinct.resize(R);
+  derived.resize(R);
+  for (int r = 0; r < R; ++r) distinct[r] = draw(runs.first[r]);
+  quantities(distinct.data(), R, derived.data());
   for (int r = 0; r < R; ++r) {
-    const Point3& x = draw(runs.first[r]);
-    const DrawQuantities qd = quantities(x);
+    const Point3& x = distinct[r];
+    const DrawQuantities& qd = derived[r];
     for (int d = 0; d < 3; ++d) quantity(d)[r] = x[d];
     quantity(3)[r] = qd.delay_veh_s;
     quantity(4)[r] = qd.max_queue_m;

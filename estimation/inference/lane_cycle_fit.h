@@ -171,6 +171,10 @@ struct DrawQuantities {
   bool oversaturated = false;
 };
 using DrawQuantityFn = std::function<DrawQuantities(const Point3&)>;
+// The quantities of many draws: out[i] of x[i], i < count (a model that
+// computes them in SIMD lanes, NewellQuantities::Batch).
+using DrawQuantityBatchFn =
+    std::function<void(const Point3* x, int count, DrawQuantities* out)>;
 
 // Posterior summaries and diagnostics of every kept draw of MH chains (not
 // the paper's sampler), with queue and delay from `quantities`: the model
@@ -181,6 +185,12 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
                                   const std::vector<ChainOutput>& chains,
                                   const LaneCycleFitOptions& options,
                                   const DrawQuantityFn& quantities,
+                                  bool carries_residual);
+// The same, the quantities of all distinct draws computed in one batch.
+LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
+                                  const std::vector<ChainOutput>& chains,
+                                  const LaneCycleFitOptions& options,
+                                  const DrawQuantityBatchFn& quantities,
                                   bool carries_residual);
 
 // Precheck, all chains in turn, and summary.

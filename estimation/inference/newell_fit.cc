@@ -273,6 +273,23 @@ NewellQuantities::NewellQuantities(const NewellLane& lane,
                                    const LaneCycle* counts,
                                    const GpFactor* factor)
     : lane_(lane), cycle_(cycle), factor_(counts ? factor : nullptr) {
+  NewellQuantityConstants& k = batch_;
+  k.red_s = cycle.red_s;
+  k.green_s = cycle.green_s;
+  k.prev_green_s = cycle.prev_green_s;
+  k.prev_known = std::isfinite(cycle.prev_departures_veh);
+  k.prev_departures_veh = cycle.prev_departures_veh;
+  k.prev_rate_cap = k.prev_known && cycle.prev_green_s > 0
+                        ? cycle.prev_departures_veh / cycle.prev_green_s
+                        : 0.0;
+  k.lead_s = lane.range_m / lane.free_speed_m_s;
+  k.capacity_veh = lane.capacity_veh();
+  k.starting_wave_s = lane.starting_wave_s;
+  k.jam_density_veh_m = lane.jam_density_veh_m;
+  k.free_speed_m_s = lane.free_speed_m_s;
+  k.wave_speed_m_s = lane.wave_speed_m_s();
+  k.halt_time_s = lane.halt_time_s;
+  k.storage_m = lane.storage_m;
   if (factor_ == nullptr) return;
   const int n = static_cast<int>(counts->t_s.size());
   t_ = Eigen::Map<const Eigen::VectorXd>(counts->t_s.data(), n);
@@ -283,6 +300,33 @@ NewellQuantities::NewellQuantities(const NewellLane& lane,
   dt_.resize(n);
   for (int i = 0; i < n; ++i)
     dt_[i] = (i + 1 < n ? t_[i + 1] : cycle_.cycle_s()) - t_[i];
+  k.n = n;
+  k.t = t_.data();
+  k.y = y_.data();
+  k.dt = dt_.data();
+  k.smoother = factor_->smoother().data();
+  k.stride = factor_->padded_size();
+}
+
+void NewellQuantities::Batch(const Point3* x, int count,
+                             DrawQuantities* out) const {
+  if (batch_.n > kNewellQuantitiesMaxSamples) {
+    for (int i = 0; i < count; ++i) out[i] = (*this)(x[i]);
+    return;
+  }
+  // Scratch per thread, grown to the largest batch: no allocation per call.
+  thread_local std::vector<double> scratch;
+  scratch.resize(8 * static_cast<size_t>(count));
+  double* in[3] = {scratch.data(), scratch.data() + count,
+                   scratch.data() + 2 * count};
+  double* q[5];
+  for (int j = 0; j < 5; ++j) q[j] = scratch.data() + (3 + j) * count;
+  for (int i = 0; i < count; ++i)
+    for (int d = 0; d < 3; ++d) in[d][i] = x[i][d];
+  NewellQuantitiesBatch(batch_, in[0], in[1], in[2], count, q[0], q[1], q[2],
+                        q[3], q[4]);
+  for (int i = 0; i < count; ++i)
+    out[i] = {q[0][i], q[1][i], q[2][i], q[3][i], q[4][i] != 0.0};
 }
 
 DrawQuantities NewellQuantities::operator()(const Point3& x) const {
@@ -331,7 +375,9 @@ LaneCycleEstimate FitOne(const LaneCycle& c, const Lane& lane,
   const NewellCycle geometry = ToNewellCycle(c, carried);
   const NewellQuantities realised(
       newell_lane, geometry, priors.correct_to_counts ? &c : nullptr, factor);
-  auto quantities = [&](const Point3& x) { return realised(x); };
+  auto quantities = [&](const Point3* x, int count, DrawQuantities* out) {
+    realised.Batch(x, count, out);
+  };
   if (factor == nullptr)
     return SummarizeChains(c, lane, {}, options, quantities, true);
   const NewellCycleDensity target(c, lane, *factor, priors, box, carried);
@@ -340,7 +386,8 @@ LaneCycleEstimate FitOne(const LaneCycle& c, const Lane& lane,
     map = FitNewellCeres(c, newell_lane, geometry, *factor, box,
                          target.MapPrior(), method.ceres_options);
   if (!method.mh) {
-    LaneCycleEstimate e = CeresPointEstimate(c, lane, map, options, quantities);
+    LaneCycleEstimate e = CeresPointEstimate(
+        c, lane, map, options, [&](const Point3& x) { return realised(x); });
     if (e.status == FitStatus::kOk) AttachCeresFit(map, &e);
     return e;
   }

@@ -29,6 +29,7 @@
 #include "estimation/inference/lane_cycle_fit.h"
 #include "estimation/inference/newell_ceres_fit.h"
 #include "estimation/inference/newell_density_batch.h"
+#include "estimation/inference/newell_quantities_batch.h"
 #include "estimation/io/intersection.h"
 #include "estimation/model/gp_likelihood.h"
 #include "estimation/model/newell_model.h"
@@ -209,11 +210,15 @@ class NewellQuantities {
   NewellQuantities(const NewellLane& lane, const NewellCycle& cycle,
                    const LaneCycle* counts, const GpFactor* factor);
   DrawQuantities operator()(const Point3& x) const;
+  // The same for x[0..count), in SIMD lanes (newell_quantities_batch.h),
+  // to rounding.
+  void Batch(const Point3* x, int count, DrawQuantities* out) const;
 
  private:
   NewellLane lane_;
   NewellCycle cycle_;
   const GpFactor* factor_;
+  NewellQuantityConstants batch_;
   Eigen::VectorXd t_, y_, dt_;
   mutable Eigen::VectorXd r_, g_, term_;  // g_: padded to the factor's blocks
 };

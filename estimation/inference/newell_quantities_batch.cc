@@ -1,0 +1,213 @@
+// Compiled once per Highway target: foreach_target.h includes this file
+// again for each, and the HWY_ONCE part at the end dispatches.
+#include "estimation/inference/newell_quantities_batch.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+#ifndef HWY_COMPILE_ALL_ATTAINABLE
+#define HWY_COMPILE_ALL_ATTAINABLE
+#endif
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "estimation/inference/newell_quantities_batch.cc"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+HWY_BEFORE_NAMESPACE();
+namespace d2tsc {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using D = hn::ScalableTag<double>;
+using Vec = hn::Vec<D>;
+using Mask = hn::Mask<D>;
+constexpr int kMaxLanes = 8;
+
+struct Out {
+  Vec queue, delay, residual, departures, over;
+};
+
+// One vector of draws (NewellModel::QueueDelay and NewellQuantities).
+HWY_INLINE Out Chunk(const NewellQuantityConstants& k, Vec v, Vec s, Vec r0,
+                     double* HWY_RESTRICT res) {
+  const D d;
+  const size_t lanes = hn::Lanes(d);
+  const Vec zero = hn::Zero(d), one = hn::Set(d, 1.0);
+  const double Tr = k.red_s, Tg = k.green_s, Tc = k.red_s + k.green_s;
+  Out o;
+  // Vertical queue at the green's start, then the discharge.
+  const Vec vg = hn::MulAdd(v, hn::Set(d, Tr), r0);
+  const Vec s_v = hn::Sub(s, v);
+  const Mask clears =
+      hn::And(hn::Gt(s, v), hn::Le(vg, hn::Mul(s_v, hn::Set(d, Tg))));
+  const Vec busy = hn::IfThenElse(clears, hn::Div(vg, s_v), hn::Set(d, Tg));
+  // r_0 T_r + v T_r^2 / 2 + V(T_r) busy + (v - s) busy^2 / 2.
+  const Vec half = hn::Set(d, 0.5);
+  Vec delay = hn::Add(
+      hn::Mul(r0, hn::Set(d, Tr)),
+      hn::Mul(hn::Mul(hn::Mul(half, v), hn::Set(d, Tr)), hn::Set(d, Tr)));
+  delay = hn::Add(delay, hn::Mul(vg, busy));
+  delay =
+      hn::Add(delay, hn::Mul(hn::Mul(hn::Mul(half, hn::Neg(s_v)), busy), busy));
+  o.departures = hn::IfThenElse(clears, hn::MulAdd(v, hn::Set(d, Tc), r0),
+                                hn::Mul(s, hn::Set(d, Tg)));
+  o.residual = hn::IfThenElseZero(hn::Not(clears),
+                                  hn::NegMulAdd(s_v, hn::Set(d, Tg), vg));
+  o.over = hn::IfThenZeroElse(clears, one);
+  const Vec clear_s = hn::Add(hn::Set(d, Tr), busy);
+  // Back of the standing queue of the red whose green starts at b, with
+  // vertical queue vb then.
+  const double kj = k.jam_density_veh_m, w = k.wave_speed_m_s;
+  const double per_m = 1.0 / k.free_speed_m_s + 1.0 / w;
+  const double halt = k.halt_time_s;
+  const Vec k_meet = hn::NegMulAdd(v, hn::Set(d, per_m), hn::Set(d, kj));
+  const Mask meet = hn::Gt(k_meet, zero);
+  const Vec k_end =
+      hn::Max(hn::Sub(hn::Set(d, kj), hn::Div(v, hn::Set(d, k.free_speed_m_s))),
+              hn::Set(d, 1e-9));
+  auto back = [&](double b, Vec vb) {
+    const Vec num = hn::NegMulAdd(v, hn::Set(d, halt), vb);
+    const Vec x = hn::Div(num, k_meet);
+    const Vec t = hn::Add(hn::Set(d, b), hn::Div(x, hn::Set(d, w)));
+    const Vec to_end = hn::Div(
+        hn::Max(zero, hn::MulAdd(v, hn::Set(d, Tc - halt - b), vb)), k_end);
+    Vec q = hn::IfThenElse(hn::And(meet, hn::Le(t, hn::Set(d, Tc))), x, to_end);
+    q = hn::IfThenZeroElse(hn::And(meet, hn::Le(t, zero)), q);
+    return hn::IfThenZeroElse(hn::Le(num, zero), q);
+  };
+  Vec q = back(Tr, vg);
+  // The previous green's rate: v_s (at most its mean rate when known)
+  // where it left a queue, v_n where not, ramped over the first vehicle.
+  Vec saturated = s;
+  if (k.prev_known && k.prev_green_s > 0)
+    saturated = hn::Min(s, hn::Set(d, k.prev_rate_cap));
+  const Vec prev_rate = hn::MulAdd(hn::Sub(saturated, v), hn::Min(one, r0), v);
+  if (k.prev_green_s > 0.0) {
+    const Vec prev_departures =
+        k.prev_known ? hn::Set(d, k.prev_departures_veh)
+                     : hn::Mul(prev_rate, hn::Set(d, k.prev_green_s));
+    const Vec vb = hn::NegMulAdd(v, hn::Set(d, k.prev_green_s),
+                                 hn::Add(r0, prev_departures));
+    q = hn::IfThenElse(hn::Gt(r0, zero), hn::Max(q, back(-k.prev_green_s, vb)),
+                       q);
+  }
+  o.queue = hn::Min(q, hn::Set(d, k.storage_m));
+  if (k.n == 0) {
+    o.delay = delay;
+    return o;
+  }
+  // The realised-arrival correction: the count residuals, their smooth
+  // part S r as far as the latest-clearing lane needs, and each sample's
+  // surplus where the range was not jammed and the queue had not cleared.
+  auto departures = [&](double t) {
+    if (t < 0.0)
+      return hn::Mul(prev_rate, hn::Set(d, std::max(t, -k.prev_green_s)));
+    return hn::Min(hn::Mul(s, hn::Set(d, std::max(0.0, t - Tr))),
+                   hn::MulAdd(v, hn::Set(d, t), r0));
+  };
+  const Vec cap = hn::Set(d, k.capacity_veh);
+  const int n = k.n;
+  for (int i = 0; i < n; ++i) {
+    const double t = k.t[i];
+    const Vec dep = departures(t);
+    const Vec entered =
+        hn::Sub(hn::MulAdd(v, hn::Set(d, t + k.lead_s), r0), dep);
+    const Vec jam =
+        hn::Sub(hn::Add(cap, departures(t - k.starting_wave_s)), dep);
+    const Vec count = hn::Max(zero, hn::Min(entered, jam));
+    hn::Store(hn::Sub(hn::Set(d, k.y[i]), count), d, res + i * lanes);
+  }
+  const double latest = hn::GetLane(hn::MaxOfLanes(d, clear_s));
+  int rows = 0;
+  while (rows < n && k.t[rows] + k.lead_s < latest) ++rows;
+  Vec extra = zero;
+  for (int row = 0; row < rows; row += 4) {
+    Vec g[4] = {zero, zero, zero, zero};
+    for (int j = 0; j < n; ++j) {
+      const Vec r = hn::Load(d, res + j * lanes);
+      const double* col = k.smoother + static_cast<size_t>(j) * k.stride + row;
+      for (int p = 0; p < 4; ++p)
+        g[p] = hn::MulAdd(hn::Set(d, col[p]), r, g[p]);
+    }
+    for (int p = 0; p < 4 && row + p < rows; ++p) {
+      const double t = k.t[row + p];
+      const double at = t + k.lead_s;
+      const Vec dep = departures(t);
+      const Mask free =
+          hn::Le(hn::Sub(hn::MulAdd(v, hn::Set(d, at), r0), dep),
+                 hn::Sub(hn::Add(cap, departures(t - k.starting_wave_s)), dep));
+      const Vec vertical =
+          hn::Sub(hn::MulAdd(v, hn::Set(d, at), r0), departures(at));
+      const Vec e =
+          hn::Mul(hn::Set(d, k.dt[row + p]),
+                  hn::Sub(hn::Max(zero, hn::Add(vertical, g[p])), vertical));
+      const Mask use = hn::And(free, hn::Lt(hn::Set(d, at), clear_s));
+      extra = hn::Add(extra, hn::IfThenElseZero(use, e));
+    }
+  }
+  o.delay = hn::Max(zero, hn::Add(delay, extra));
+  return o;
+}
+
+void NewellQuantitiesBatchImpl(
+    const NewellQuantityConstants& k, const double* HWY_RESTRICT v_n,
+    const double* HWY_RESTRICT v_s, const double* HWY_RESTRICT r0, int count,
+    double* HWY_RESTRICT max_queue_m, double* HWY_RESTRICT delay_veh_s,
+    double* HWY_RESTRICT end_residual_veh, double* HWY_RESTRICT departures_veh,
+    double* HWY_RESTRICT oversaturated) {
+  const D d;
+  const int lanes = static_cast<int>(hn::Lanes(d));
+  HWY_ALIGN double res[kNewellQuantitiesMaxSamples * kMaxLanes];
+  double* outs[5] = {max_queue_m, delay_veh_s, end_residual_veh, departures_veh,
+                     oversaturated};
+  auto store = [&](const Out& o, double* const* to, int at) {
+    hn::StoreU(o.queue, d, to[0] + at);
+    hn::StoreU(o.delay, d, to[1] + at);
+    hn::StoreU(o.residual, d, to[2] + at);
+    hn::StoreU(o.departures, d, to[3] + at);
+    hn::StoreU(o.over, d, to[4] + at);
+  };
+  int i = 0;
+  for (; i + lanes <= count; i += lanes)
+    store(Chunk(k, hn::LoadU(d, v_n + i), hn::LoadU(d, v_s + i),
+                hn::LoadU(d, r0 + i), res),
+          outs, i);
+  if (i == count) return;
+  // The last, partial vector: its empty lanes repeat the first draw.
+  HWY_ALIGN double in[3][kMaxLanes], tail[5][kMaxLanes];
+  for (int l = 0; l < lanes; ++l) {
+    const int from = i + l < count ? i + l : i;
+    in[0][l] = v_n[from];
+    in[1][l] = v_s[from];
+    in[2][l] = r0[from];
+  }
+  double* tails[5] = {tail[0], tail[1], tail[2], tail[3], tail[4]};
+  store(
+      Chunk(k, hn::Load(d, in[0]), hn::Load(d, in[1]), hn::Load(d, in[2]), res),
+      tails, 0);
+  for (int q = 0; q < 5; ++q)
+    for (int l = 0; i + l < count; ++l) outs[q][i + l] = tail[q][l];
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace d2tsc
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace d2tsc {
+
+HWY_EXPORT(NewellQuantitiesBatchImpl);
+
+void NewellQuantitiesBatch(const NewellQuantityConstants& k, const double* v_n,
+                           const double* v_s, const double* r0, int count,
+                           double* max_queue_m, double* delay_veh_s,
+                           double* end_residual_veh, double* departures_veh,
+                           double* oversaturated) {
+  HWY_DYNAMIC_DISPATCH(NewellQuantitiesBatchImpl)
+  (k, v_n, v_s, r0, count, max_queue_m, delay_veh_s, end_residual_veh,
+   departures_veh, oversaturated);
+}
+
+}  // namespace d2tsc
+#endif  // HWY_ONCE

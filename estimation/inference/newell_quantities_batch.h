@@ -1,0 +1,48 @@
+// NewellQuantitiesBatch: NewellQuantities (queue, delay with the
+// realised-arrival correction, residual, departures) of many draws at once,
+// one draw per SIMD lane: what the summaries compute for every distinct
+// draw of a lane-cycle's chains. The model's branches (does the queue
+// clear, do the waves meet in the cycle) become selects, and the smoother's
+// rows S r run for a whole vector of residuals per row, as far as the
+// latest-clearing lane needs. Dispatched at run time like gp_kernels.h;
+// AVX2 and AVX-512 give the same bits, lane by lane. Against the scalar
+// NewellQuantities the values agree to rounding
+// (newell_quantities_batch_test.cc).
+#ifndef D2TSC_ESTIMATION_INFERENCE_NEWELL_QUANTITIES_BATCH_H_
+#define D2TSC_ESTIMATION_INFERENCE_NEWELL_QUANTITIES_BATCH_H_
+
+namespace d2tsc {
+
+// The lane-cycle's constants (model/newell_model.h's geometry and lane).
+struct NewellQuantityConstants {
+  double red_s = 0, green_s = 0, prev_green_s = 0;
+  bool prev_known = false;
+  double prev_departures_veh = 0, prev_rate_cap = 0;
+  double lead_s = 0, capacity_veh = 0, starting_wave_s = 0;
+  double jam_density_veh_m = 0, free_speed_m_s = 1, wave_speed_m_s = 1;
+  double halt_time_s = 0, storage_m = 0;
+  // The counts, for the realised-arrival correction (n = 0: none): sample
+  // times, counts, the stretch each stands for, and the column-major
+  // smoother S with `stride` rows.
+  int n = 0;
+  const double* t = nullptr;
+  const double* y = nullptr;
+  const double* dt = nullptr;
+  const double* smoother = nullptr;
+  int stride = 0;
+};
+
+// The most samples a lane-cycle may have for NewellQuantitiesBatch.
+constexpr int kNewellQuantitiesMaxSamples = 256;
+
+// For i < count: the quantities of theta (v_n[i], v_s[i], r0[i]).
+// `oversaturated` gets 1 or 0.
+void NewellQuantitiesBatch(const NewellQuantityConstants& k, const double* v_n,
+                           const double* v_s, const double* r0, int count,
+                           double* max_queue_m, double* delay_veh_s,
+                           double* end_residual_veh, double* departures_veh,
+                           double* oversaturated);
+
+}  // namespace d2tsc
+
+#endif  // D2TSC_ESTIMATION_INFERENCE_NEWELL_QUANTITIES_BATCH_H_
