@@ -111,15 +111,24 @@ ChainVariances Variances(const RunChains& x, const double* v) {
   means.resize(x.m);
   vars.resize(x.m);
   const int* length = x.runs->length.data();
+  // Four partial sums each: one running sum waits on its adds' latency.
   for (int c = 0; c < x.m; ++c) {
-    double sum = 0.0;
-    for (int k = x.begin[c]; k < x.end[c]; ++k) sum += length[k] * v[k];
-    const double mu = sum / x.n;
-    double ss = 0.0;
-    for (int k = x.begin[c]; k < x.end[c]; ++k)
-      ss += length[k] * (v[k] - mu) * (v[k] - mu);
+    const int b = x.begin[c], e = x.end[c];
+    double s[4] = {0.0, 0.0, 0.0, 0.0};
+    int k = b;
+    for (; k + 4 <= e; k += 4)
+      for (int p = 0; p < 4; ++p) s[p] += length[k + p] * v[k + p];
+    for (; k < e; ++k) s[0] += length[k] * v[k];
+    const double mu = ((s[0] + s[1]) + (s[2] + s[3])) / x.n;
+    double q[4] = {0.0, 0.0, 0.0, 0.0};
+    for (k = b; k + 4 <= e; k += 4)
+      for (int p = 0; p < 4; ++p) {
+        const double d = v[k + p] - mu;
+        q[p] += length[k + p] * d * d;
+      }
+    for (; k < e; ++k) q[0] += length[k] * (v[k] - mu) * (v[k] - mu);
     means[c] = mu;
-    vars[c] = ss / (x.n - 1);
+    vars[c] = ((q[0] + q[1]) + (q[2] + q[3])) / (x.n - 1);
   }
   return Pool(x.m, x.n);
 }
@@ -331,11 +340,9 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
   split_order.clear();
   all_cum.clear();
   split_cum.clear();
-  double sum = 0.0;
   for (size_t k_all = 0, k_split = 0; int r : order) {
     all_cum.push_back(k_all);
     k_all += runs.length[r];
-    sum += run_value[r] * runs.length[r];
     if (runs.split_start[r] >= 0) {
       split_order.push_back(r);
       split_cum.push_back(k_split);
@@ -357,10 +364,23 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
     return a + (h - lo) * (at(hi) - a);
   };
   PosteriorSummary& p = out.posterior;
-  p.mean = sum / all;
-  double ss = 0.0;
-  for (int r = 0; r < runs.runs(); ++r)
-    ss += runs.length[r] * (run_value[r] - p.mean) * (run_value[r] - p.mean);
+  // Moments over the runs in run order, four partial sums each (one
+  // running sum waits on its adds' latency).
+  const int* length = runs.length.data();
+  const int n_runs = runs.runs();
+  auto weighted_sum = [&](auto term) {
+    double s[4] = {0.0, 0.0, 0.0, 0.0};
+    int r = 0;
+    for (; r + 4 <= n_runs; r += 4)
+      for (int q = 0; q < 4; ++q) s[q] += length[r + q] * term(r + q);
+    for (; r < n_runs; ++r) s[0] += length[r] * term(r);
+    return (s[0] + s[1]) + (s[2] + s[3]);
+  };
+  p.mean = weighted_sum([&](int r) { return run_value[r]; }) / all;
+  const double ss = weighted_sum([&](int r) {
+    const double d = run_value[r] - p.mean;
+    return d * d;
+  });
   p.sd = all > 1 ? std::sqrt(ss / (all - 1)) : 0.0;
   p.q05 = quantile(order, all_cum, all, 0.05);
   p.q25 = quantile(order, all_cum, all, 0.25);
