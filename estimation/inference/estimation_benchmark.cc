@@ -180,6 +180,72 @@ void BM_NewellQuantities(benchmark::State& state) {
 }
 BENCHMARK(BM_NewellQuantities);
 
+// The same per draw, the draws of a cycle in one batch, one per SIMD lane
+// (what the summaries call).
+void BM_NewellQuantitiesBatch(benchmark::State& state) {
+  const testing::NewellLaneDay day;
+  const NewellLane nl = NewellLaneOf(day.lane, 3.0);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> v_n(0.02, 0.3), v_s(0.35, 0.55),
+      r0(0.0, 8.0);
+  std::vector<Point3> draws(64);
+  for (Point3& x : draws) x = Point3(v_n(rng), v_s(rng), r0(rng));
+  std::vector<NewellQuantities> q;
+  for (const LaneCycle& c : day.cycles)
+    q.emplace_back(nl, NewellCycle{c.red_s, c.green_s, c.prev_green_s, NAN}, &c,
+                   day.factor.get());
+  std::vector<DrawQuantities> out(draws.size());
+  double sum = 0.0;
+  for (auto _ : state)
+    for (const NewellQuantities& f : q) {
+      f.Batch(draws.data(), static_cast<int>(draws.size()), out.data());
+      sum += out[0].delay_veh_s;
+    }
+  benchmark::DoNotOptimize(sum);
+  state.SetItemsProcessed(state.iterations() * q.size() * draws.size());
+}
+BENCHMARK(BM_NewellQuantitiesBatch);
+
+// The Newell lane-cycle log posterior per theta: one at a time (Arg 0, the
+// random-walk steps) or 128 in one batch (Arg 1, the copula's and uniform
+// proposals drawn ahead).
+void BM_NewellDensity(benchmark::State& state) {
+  const testing::NewellLaneDay day;
+  const NewellOptions priors;
+  const Box box = NewellBox(day.lane, ParameterBounds{}, priors);
+  CarriedState carried;
+  carried.valid = true;
+  carried.zero_share = 0.6;
+  carried.residual_mean_veh = 3.0;
+  carried.residual_sd_veh = 1.5;
+  carried.departures_veh = 16.0;
+  carried.demand_veh_s = 0.12;
+  const NewellCycleDensity target(day.cycles[20], day.lane, *day.factor, priors,
+                                  box, carried);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> v_n(0.02, 0.3), v_s(0.35, 0.55),
+      r0(0.0, 8.0);
+  const int n = 128;
+  std::vector<double> a(n), b(n), c(n), out(n);
+  for (int i = 0; i < n; ++i) {
+    a[i] = v_n(rng);
+    b[i] = v_s(rng);
+    c[i] = r0(rng);
+  }
+  double sum = 0.0;
+  for (auto _ : state) {
+    if (state.range(0) == 1) {
+      target.EvaluateBatch(a.data(), b.data(), c.data(), n, out.data());
+      sum += out[0];
+    } else {
+      for (int i = 0; i < n; ++i) sum += target(Point3(a[i], b[i], c[i]));
+    }
+  }
+  benchmark::DoNotOptimize(sum);
+  state.SetItemsProcessed(state.iterations() * n);
+}
+BENCHMARK(BM_NewellDensity)->Arg(0)->Arg(1);
+
 // The default fit of one lane's cycles (Ceres MAP, copula chains 4 x 1000
 // with a rerun where the diagnostics fail, summaries, backward pass):
 // reported per lane-cycle. Arg 3: the same without the rerun; 1: the
