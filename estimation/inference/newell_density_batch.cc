@@ -13,8 +13,10 @@
 #define HWY_TARGET_INCLUDE "estimation/inference/newell_density_batch.cc"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
-// After highway.h: it is compiled once per target too.
+// After highway.h: they are compiled once per target too.
 #include <hwy/contrib/math/math-inl.h>
+
+#include "estimation/inference/newell_lanes-inl.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace d2tsc {
@@ -62,30 +64,18 @@ HWY_INLINE Vec Chunk(const NewellDensityConstants& k, Vec v, Vec s, Vec r0,
   const D d;
   const size_t lanes = hn::Lanes(d);
   const Vec zero = hn::Zero(d), one = hn::Set(d, 1.0);
-  // The previous green's rate: v_s (at most its mean rate when known)
-  // where it left a queue, v_n where not, ramped over the first vehicle.
-  Vec saturated = s;
-  if (k.prev_known && k.prev_green_s > 0)
-    saturated = hn::Min(s, hn::Set(d, k.prev_rate_cap));
-  const Vec prev_rate = hn::MulAdd(hn::Sub(saturated, v), hn::Min(one, r0), v);
-  // D(t) at a sample-dependent constant time.
-  auto departures = [&](double t) {
-    if (t < 0.0)
-      return hn::Mul(prev_rate, hn::Set(d, std::max(t, -k.prev_green_s)));
-    const Vec arrived = hn::MulAdd(v, hn::Set(d, t), r0);
-    return hn::Min(hn::Mul(s, hn::Set(d, std::max(0.0, t - k.red_s))), arrived);
-  };
-  const Vec cap = hn::Set(d, k.capacity_veh);
-  for (int i = 0; i < k.n; ++i) {
-    const double t = k.t[i];
-    const Vec dep = departures(t);
-    const Vec entered =
-        hn::Sub(hn::MulAdd(v, hn::Set(d, t + k.lead_s), r0), dep);
-    const Vec jam =
-        hn::Sub(hn::Add(cap, departures(t - k.starting_wave_s)), dep);
-    const Vec count = hn::Max(zero, hn::Min(entered, jam));
-    hn::Store(hn::Sub(hn::Set(d, k.y[i]), count), d, res + i * lanes);
-  }
+  newell_lanes::Geometry g;
+  g.red_s = k.red_s;
+  g.prev_green_s = k.prev_green_s;
+  g.prev_known = k.prev_known;
+  g.prev_rate_cap = k.prev_rate_cap;
+  g.lead_s = k.lead_s;
+  g.capacity_veh = k.capacity_veh;
+  g.starting_wave_s = k.starting_wave_s;
+  const newell_lanes::Curves<D> model(g, v, s, r0);
+  for (int i = 0; i < k.n; ++i)
+    hn::Store(hn::Sub(hn::Set(d, k.y[i]), model.Count(k.t[i])), d,
+              res + i * lanes);
   // |L^{-1} r|^2: rows four at a time, so that four independent sums hide
   // the FMA latency; each row sums its columns in order.
   Vec sq0 = zero, sq1 = zero, sq2 = zero, sq3 = zero;

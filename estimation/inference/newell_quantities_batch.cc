@@ -13,6 +13,8 @@
 #define HWY_TARGET_INCLUDE "estimation/inference/newell_quantities_batch.cc"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
+// After highway.h: it is compiled once per target too.
+#include "estimation/inference/newell_lanes-inl.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace d2tsc {
@@ -77,16 +79,19 @@ HWY_INLINE Out Chunk(const NewellQuantityConstants& k, Vec v, Vec s, Vec r0,
     return hn::IfThenZeroElse(hn::Le(num, zero), q);
   };
   Vec q = back(Tr, vg);
-  // The previous green's rate: v_s (at most its mean rate when known)
-  // where it left a queue, v_n where not, ramped over the first vehicle.
-  Vec saturated = s;
-  if (k.prev_known && k.prev_green_s > 0)
-    saturated = hn::Min(s, hn::Set(d, k.prev_rate_cap));
-  const Vec prev_rate = hn::MulAdd(hn::Sub(saturated, v), hn::Min(one, r0), v);
+  newell_lanes::Geometry geometry;
+  geometry.red_s = k.red_s;
+  geometry.prev_green_s = k.prev_green_s;
+  geometry.prev_known = k.prev_known;
+  geometry.prev_rate_cap = k.prev_rate_cap;
+  geometry.lead_s = k.lead_s;
+  geometry.capacity_veh = k.capacity_veh;
+  geometry.starting_wave_s = k.starting_wave_s;
+  const newell_lanes::Curves<D> model(geometry, v, s, r0);
   if (k.prev_green_s > 0.0) {
     const Vec prev_departures =
         k.prev_known ? hn::Set(d, k.prev_departures_veh)
-                     : hn::Mul(prev_rate, hn::Set(d, k.prev_green_s));
+                     : hn::Mul(model.prev_rate, hn::Set(d, k.prev_green_s));
     const Vec vb = hn::NegMulAdd(v, hn::Set(d, k.prev_green_s),
                                  hn::Add(r0, prev_departures));
     q = hn::IfThenElse(hn::Gt(r0, zero), hn::Max(q, back(-k.prev_green_s, vb)),
@@ -100,24 +105,10 @@ HWY_INLINE Out Chunk(const NewellQuantityConstants& k, Vec v, Vec s, Vec r0,
   // The realised-arrival correction: the count residuals, their smooth
   // part S r as far as the latest-clearing lane needs, and each sample's
   // surplus where the range was not jammed and the queue had not cleared.
-  auto departures = [&](double t) {
-    if (t < 0.0)
-      return hn::Mul(prev_rate, hn::Set(d, std::max(t, -k.prev_green_s)));
-    return hn::Min(hn::Mul(s, hn::Set(d, std::max(0.0, t - Tr))),
-                   hn::MulAdd(v, hn::Set(d, t), r0));
-  };
-  const Vec cap = hn::Set(d, k.capacity_veh);
   const int n = k.n;
-  for (int i = 0; i < n; ++i) {
-    const double t = k.t[i];
-    const Vec dep = departures(t);
-    const Vec entered =
-        hn::Sub(hn::MulAdd(v, hn::Set(d, t + k.lead_s), r0), dep);
-    const Vec jam =
-        hn::Sub(hn::Add(cap, departures(t - k.starting_wave_s)), dep);
-    const Vec count = hn::Max(zero, hn::Min(entered, jam));
-    hn::Store(hn::Sub(hn::Set(d, k.y[i]), count), d, res + i * lanes);
-  }
+  for (int i = 0; i < n; ++i)
+    hn::Store(hn::Sub(hn::Set(d, k.y[i]), model.Count(k.t[i])), d,
+              res + i * lanes);
   const double latest = hn::GetLane(hn::MaxOfLanes(d, clear_s));
   int rows = 0;
   while (rows < n && k.t[rows] + k.lead_s < latest) ++rows;
@@ -133,12 +124,10 @@ HWY_INLINE Out Chunk(const NewellQuantityConstants& k, Vec v, Vec s, Vec r0,
     for (int p = 0; p < 4 && row + p < rows; ++p) {
       const double t = k.t[row + p];
       const double at = t + k.lead_s;
-      const Vec dep = departures(t);
-      const Mask free =
-          hn::Le(hn::Sub(hn::MulAdd(v, hn::Set(d, at), r0), dep),
-                 hn::Sub(hn::Add(cap, departures(t - k.starting_wave_s)), dep));
-      const Vec vertical =
-          hn::Sub(hn::MulAdd(v, hn::Set(d, at), r0), departures(at));
+      Vec entered, jam;
+      model.Terms(t, &entered, &jam);
+      const Mask free = hn::Le(entered, jam);
+      const Vec vertical = hn::Sub(model.Arrivals(at), model.Departures(at));
       const Vec e =
           hn::Mul(hn::Set(d, k.dt[row + p]),
                   hn::Sub(hn::Max(zero, hn::Add(vertical, g[p])), vertical));
