@@ -64,15 +64,7 @@ HWY_INLINE Vec Chunk(const NewellDensityConstants& k, Vec v, Vec s, Vec r0,
   const D d;
   const size_t lanes = hn::Lanes(d);
   const Vec zero = hn::Zero(d), one = hn::Set(d, 1.0);
-  newell_lanes::Geometry g;
-  g.red_s = k.red_s;
-  g.prev_green_s = k.prev_green_s;
-  g.prev_known = k.prev_known;
-  g.prev_rate_cap = k.prev_rate_cap;
-  g.lead_s = k.lead_s;
-  g.capacity_veh = k.capacity_veh;
-  g.starting_wave_s = k.starting_wave_s;
-  const newell_lanes::Curves<D> model(g, v, s, r0);
+  const newell_lanes::Curves<D> model(k.curves, v, s, r0);
   for (int i = 0; i < k.n; ++i)
     hn::Store(hn::Sub(hn::Set(d, k.y[i]), model.Count(k.t[i])), d,
               res + i * lanes);
@@ -114,12 +106,12 @@ HWY_INLINE Vec Chunk(const NewellDensityConstants& k, Vec v, Vec s, Vec r0,
   const Vec sq = hn::Add(hn::Add(sq0, sq1), hn::Add(sq2, sq3));
   Vec lp = hn::NegMulAdd(hn::Set(d, 0.5), sq, hn::Set(d, k.log_normaliser));
   // The cycle's departures around the split flow.
-  const Vec vg = hn::MulAdd(v, hn::Set(d, k.red_s), r0);
-  const Vec room = hn::Mul(hn::Sub(s, v), hn::Set(d, k.green_s));
+  const Vec vg = hn::MulAdd(v, hn::Set(d, k.curves.red_s), r0);
+  const Vec room = hn::Mul(hn::Sub(s, v), hn::Set(d, k.curves.green_s));
   const auto clears = hn::And(hn::Gt(s, v), hn::Le(vg, room));
-  const Vec cycle_dep =
-      hn::IfThenElse(clears, hn::MulAdd(v, hn::Set(d, k.red_s + k.green_s), r0),
-                     hn::Mul(s, hn::Set(d, k.green_s)));
+  const Vec cycle_dep = hn::IfThenElse(
+      clears, hn::MulAdd(v, hn::Set(d, k.curves.red_s + k.curves.green_s), r0),
+      hn::Mul(s, hn::Set(d, k.curves.green_s)));
   const Vec z = hn::Div(hn::Sub(cycle_dep, hn::Set(d, k.flow_veh)),
                         hn::Set(d, k.flow_sd_veh));
   lp = hn::Add(lp, hn::NegMulAdd(hn::Set(d, 0.5), hn::Mul(z, z),

@@ -15,6 +15,8 @@
 #ifndef D2TSC_ESTIMATION_INFERENCE_NEWELL_DENSITY_BATCH_H_
 #define D2TSC_ESTIMATION_INFERENCE_NEWELL_DENSITY_BATCH_H_
 
+#include "estimation/inference/newell_curve_geometry.h"
+
 namespace d2tsc {
 
 // Everything the density needs of one lane-cycle, fixed per lane-cycle:
@@ -22,14 +24,7 @@ namespace d2tsc {
 // the priors' precomputed terms (each Gauss term is log_c - (x - mean)^2
 // inv_2var; an absent one has log_c = -infinity).
 struct NewellDensityConstants {
-  // Geometry: T_r, T_c, T_gp, L/u, N_cap, t^S.
-  double red_s = 0, green_s = 0, prev_green_s = 0;
-  double lead_s = 0, capacity_veh = 0, starting_wave_s = 0;
-  // Departures of the previous green, when known (else NaN), and their
-  // mean rate (the saturated rate's cap).
-  double prev_departures_veh = 0;
-  bool prev_known = false;
-  double prev_rate_cap = 0;
+  NewellCurveGeometry curves;
   // The counts: n samples at times t, counts y; the lower-triangular
   // L^{-1} column-major with leading dimension n.
   int n = 0;

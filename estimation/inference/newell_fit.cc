@@ -117,17 +117,7 @@ NewellCycleDensity::NewellCycleDensity(const LaneCycle& cycle, const Lane& lane,
 
 void NewellCycleDensity::PrepareBatch() {
   NewellDensityConstants& k = batch_;
-  k.red_s = cycle_.red_s;
-  k.green_s = cycle_.green_s;
-  k.prev_green_s = cycle_.prev_green_s;
-  k.lead_s = lane_.range_m / lane_.free_speed_m_s;
-  k.capacity_veh = lane_.capacity_veh();
-  k.starting_wave_s = lane_.starting_wave_s;
-  k.prev_known = std::isfinite(cycle_.prev_departures_veh);
-  k.prev_departures_veh = cycle_.prev_departures_veh;
-  k.prev_rate_cap = k.prev_known && cycle_.prev_green_s > 0
-                        ? cycle_.prev_departures_veh / cycle_.prev_green_s
-                        : 0.0;
+  k.curves = CurveGeometryOf(lane_, cycle_);
   k.n = factor_.size();
   k.t = samples_.t.data();
   k.y = samples_.y.data();
@@ -274,17 +264,7 @@ NewellQuantities::NewellQuantities(const NewellLane& lane,
                                    const GpFactor* factor)
     : lane_(lane), cycle_(cycle), factor_(counts ? factor : nullptr) {
   NewellQuantityConstants& k = batch_;
-  k.red_s = cycle.red_s;
-  k.green_s = cycle.green_s;
-  k.prev_green_s = cycle.prev_green_s;
-  k.prev_known = std::isfinite(cycle.prev_departures_veh);
-  k.prev_departures_veh = cycle.prev_departures_veh;
-  k.prev_rate_cap = k.prev_known && cycle.prev_green_s > 0
-                        ? cycle.prev_departures_veh / cycle.prev_green_s
-                        : 0.0;
-  k.lead_s = lane.range_m / lane.free_speed_m_s;
-  k.capacity_veh = lane.capacity_veh();
-  k.starting_wave_s = lane.starting_wave_s;
+  k.curves = CurveGeometryOf(lane, cycle);
   k.jam_density_veh_m = lane.jam_density_veh_m;
   k.free_speed_m_s = lane.free_speed_m_s;
   k.wave_speed_m_s = lane.wave_speed_m_s();

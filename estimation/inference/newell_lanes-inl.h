@@ -14,21 +14,15 @@
 
 #include <algorithm>
 
+#include "estimation/inference/newell_curve_geometry.h"
+
 HWY_BEFORE_NAMESPACE();
 namespace d2tsc {
 namespace HWY_NAMESPACE {
 namespace newell_lanes {
 namespace hn = hwy::HWY_NAMESPACE;
 
-// The lane-cycle's geometry, as the curves need it.
-struct Geometry {
-  double red_s = 0, prev_green_s = 0;
-  // The previous green's mean rate when its departures are known (it caps
-  // the saturated rate), else not used.
-  bool prev_known = false;
-  double prev_rate_cap = 0;
-  double lead_s = 0, capacity_veh = 0, starting_wave_s = 0;
-};
+using Geometry = NewellCurveGeometry;
 
 template <class D>
 struct Curves {

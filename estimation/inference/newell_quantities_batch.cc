@@ -36,7 +36,8 @@ HWY_INLINE Out Chunk(const NewellQuantityConstants& k, Vec v, Vec s, Vec r0,
   const D d;
   const size_t lanes = hn::Lanes(d);
   const Vec zero = hn::Zero(d), one = hn::Set(d, 1.0);
-  const double Tr = k.red_s, Tg = k.green_s, Tc = k.red_s + k.green_s;
+  const double Tr = k.curves.red_s, Tg = k.curves.green_s,
+               Tc = k.curves.red_s + k.curves.green_s;
   Out o;
   // Vertical queue at the green's start, then the discharge.
   const Vec vg = hn::MulAdd(v, hn::Set(d, Tr), r0);
@@ -79,23 +80,16 @@ HWY_INLINE Out Chunk(const NewellQuantityConstants& k, Vec v, Vec s, Vec r0,
     return hn::IfThenZeroElse(hn::Le(num, zero), q);
   };
   Vec q = back(Tr, vg);
-  newell_lanes::Geometry geometry;
-  geometry.red_s = k.red_s;
-  geometry.prev_green_s = k.prev_green_s;
-  geometry.prev_known = k.prev_known;
-  geometry.prev_rate_cap = k.prev_rate_cap;
-  geometry.lead_s = k.lead_s;
-  geometry.capacity_veh = k.capacity_veh;
-  geometry.starting_wave_s = k.starting_wave_s;
-  const newell_lanes::Curves<D> model(geometry, v, s, r0);
-  if (k.prev_green_s > 0.0) {
+  const newell_lanes::Curves<D> model(k.curves, v, s, r0);
+  if (k.curves.prev_green_s > 0.0) {
     const Vec prev_departures =
-        k.prev_known ? hn::Set(d, k.prev_departures_veh)
-                     : hn::Mul(model.prev_rate, hn::Set(d, k.prev_green_s));
-    const Vec vb = hn::NegMulAdd(v, hn::Set(d, k.prev_green_s),
+        k.curves.prev_known
+            ? hn::Set(d, k.curves.prev_departures_veh)
+            : hn::Mul(model.prev_rate, hn::Set(d, k.curves.prev_green_s));
+    const Vec vb = hn::NegMulAdd(v, hn::Set(d, k.curves.prev_green_s),
                                  hn::Add(r0, prev_departures));
-    q = hn::IfThenElse(hn::Gt(r0, zero), hn::Max(q, back(-k.prev_green_s, vb)),
-                       q);
+    q = hn::IfThenElse(hn::Gt(r0, zero),
+                       hn::Max(q, back(-k.curves.prev_green_s, vb)), q);
   }
   o.queue = hn::Min(q, hn::Set(d, k.storage_m));
   if (k.n == 0) {
@@ -111,7 +105,7 @@ HWY_INLINE Out Chunk(const NewellQuantityConstants& k, Vec v, Vec s, Vec r0,
               res + i * lanes);
   const double latest = hn::GetLane(hn::MaxOfLanes(d, clear_s));
   int rows = 0;
-  while (rows < n && k.t[rows] + k.lead_s < latest) ++rows;
+  while (rows < n && k.t[rows] + k.curves.lead_s < latest) ++rows;
   Vec extra = zero;
   for (int row = 0; row < rows; row += 4) {
     Vec g[4] = {zero, zero, zero, zero};
@@ -123,7 +117,7 @@ HWY_INLINE Out Chunk(const NewellQuantityConstants& k, Vec v, Vec s, Vec r0,
     }
     for (int p = 0; p < 4 && row + p < rows; ++p) {
       const double t = k.t[row + p];
-      const double at = t + k.lead_s;
+      const double at = t + k.curves.lead_s;
       Vec entered, jam;
       model.Terms(t, &entered, &jam);
       const Mask free = hn::Le(entered, jam);

@@ -11,14 +11,13 @@
 #ifndef D2TSC_ESTIMATION_INFERENCE_NEWELL_QUANTITIES_BATCH_H_
 #define D2TSC_ESTIMATION_INFERENCE_NEWELL_QUANTITIES_BATCH_H_
 
+#include "estimation/inference/newell_curve_geometry.h"
+
 namespace d2tsc {
 
 // The lane-cycle's constants (model/newell_model.h's geometry and lane).
 struct NewellQuantityConstants {
-  double red_s = 0, green_s = 0, prev_green_s = 0;
-  bool prev_known = false;
-  double prev_departures_veh = 0, prev_rate_cap = 0;
-  double lead_s = 0, capacity_veh = 0, starting_wave_s = 0;
+  NewellCurveGeometry curves;
   double jam_density_veh_m = 0, free_speed_m_s = 1, wave_speed_m_s = 1;
   double halt_time_s = 0, storage_m = 0;
   // The counts, for the realised-arrival correction (n = 0: none): sample
