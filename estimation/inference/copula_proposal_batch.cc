@@ -16,6 +16,8 @@
 // After highway.h: it is compiled once per target too.
 #include <hwy/contrib/math/math-inl.h>
 
+#include "estimation/inference/lane_batches-inl.h"
+
 HWY_BEFORE_NAMESPACE();
 namespace d2tsc {
 namespace HWY_NAMESPACE {
@@ -25,7 +27,6 @@ using D = hn::ScalableTag<double>;
 using DI = hn::RebindToSigned<D>;
 using Vec = hn::Vec<D>;
 using Mask = hn::Mask<D>;
-constexpr int kMaxLanes = 8;
 
 // Value(d, z) with its log slope (CopulaProposal::Value), and whether the
 // value had to be moved inside the box.
@@ -129,40 +130,12 @@ void CopulaDrawBatchImpl(const CopulaBatchView& q,
                          const double* HWY_RESTRICT n2, int count,
                          double* HWY_RESTRICT x0, double* HWY_RESTRICT x1,
                          double* HWY_RESTRICT x2, double* HWY_RESTRICT log_q) {
-  const D d;
-  const int lanes = static_cast<int>(hn::Lanes(d));
-  Vec a, b, c, l;
-  int i = 0;
-  for (; i + lanes <= count; i += lanes) {
-    Chunk(q, hn::LoadU(d, pick + i), hn::LoadU(d, n0 + i), hn::LoadU(d, n1 + i),
-          hn::LoadU(d, n2 + i), &a, &b, &c, &l);
-    hn::StoreU(a, d, x0 + i);
-    hn::StoreU(b, d, x1 + i);
-    hn::StoreU(c, d, x2 + i);
-    hn::StoreU(l, d, log_q + i);
-  }
-  if (i == count) return;
-  // The last, partial vector: its empty lanes repeat the first draw.
-  HWY_ALIGN double in[4][kMaxLanes], out[4][kMaxLanes];
-  for (int k = 0; k < lanes; ++k) {
-    const int from = i + k < count ? i + k : i;
-    in[0][k] = pick[from];
-    in[1][k] = n0[from];
-    in[2][k] = n1[from];
-    in[3][k] = n2[from];
-  }
-  Chunk(q, hn::Load(d, in[0]), hn::Load(d, in[1]), hn::Load(d, in[2]),
-        hn::Load(d, in[3]), &a, &b, &c, &l);
-  hn::Store(a, d, out[0]);
-  hn::Store(b, d, out[1]);
-  hn::Store(c, d, out[2]);
-  hn::Store(l, d, out[3]);
-  for (int k = 0; i + k < count; ++k) {
-    x0[i + k] = out[0][k];
-    x1[i + k] = out[1][k];
-    x2[i + k] = out[2][k];
-    log_q[i + k] = out[3][k];
-  }
+  const double* in[4] = {pick, n0, n1, n2};
+  double* to[4] = {x0, x1, x2, log_q};
+  lane_batches::ForEachVector<4, 4>(
+      D(), count, in, to, [&](const Vec* x, Vec* y) {
+        Chunk(q, x[0], x[1], x[2], x[3], &y[0], &y[1], &y[2], &y[3]);
+      });
 }
 
 }  // namespace HWY_NAMESPACE

@@ -16,6 +16,7 @@
 // After highway.h: they are compiled once per target too.
 #include <hwy/contrib/math/math-inl.h>
 
+#include "estimation/inference/lane_batches-inl.h"
 #include "estimation/inference/newell_lanes-inl.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -138,26 +139,12 @@ void NewellLogDensityBatchImpl(const NewellDensityConstants& k,
                                const double* HWY_RESTRICT v_s,
                                const double* HWY_RESTRICT r0, int count,
                                double* HWY_RESTRICT out) {
-  const D d;
-  const int lanes = static_cast<int>(hn::Lanes(d));
   HWY_ALIGN double res[kMaxSamples * kMaxLanes];
-  int i = 0;
-  for (; i + lanes <= count; i += lanes)
-    hn::StoreU(Chunk(k, hn::LoadU(d, v_n + i), hn::LoadU(d, v_s + i),
-                     hn::LoadU(d, r0 + i), res),
-               d, out + i);
-  if (i == count) return;
-  // The last, partial vector: its empty lanes repeat the first theta.
-  HWY_ALIGN double a[kMaxLanes], b[kMaxLanes], c[kMaxLanes], o[kMaxLanes];
-  for (int l = 0; l < lanes; ++l) {
-    const int from = i + l < count ? i + l : i;
-    a[l] = v_n[from];
-    b[l] = v_s[from];
-    c[l] = r0[from];
-  }
-  hn::Store(Chunk(k, hn::Load(d, a), hn::Load(d, b), hn::Load(d, c), res), d,
-            o);
-  for (int l = 0; i + l < count; ++l) out[i + l] = o[l];
+  const double* in[3] = {v_n, v_s, r0};
+  double* to[1] = {out};
+  lane_batches::ForEachVector<3, 1>(
+      D(), count, in, to,
+      [&](const Vec* x, Vec* y) { y[0] = Chunk(k, x[0], x[1], x[2], res); });
 }
 
 }  // namespace HWY_NAMESPACE

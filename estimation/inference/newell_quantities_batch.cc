@@ -14,6 +14,7 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 // After highway.h: it is compiled once per target too.
+#include "estimation/inference/lane_batches-inl.h"
 #include "estimation/inference/newell_lanes-inl.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -139,38 +140,19 @@ void NewellQuantitiesBatchImpl(
     double* HWY_RESTRICT max_queue_m, double* HWY_RESTRICT delay_veh_s,
     double* HWY_RESTRICT end_residual_veh, double* HWY_RESTRICT departures_veh,
     double* HWY_RESTRICT oversaturated) {
-  const D d;
-  const int lanes = static_cast<int>(hn::Lanes(d));
   HWY_ALIGN double res[kNewellQuantitiesMaxSamples * kMaxLanes];
-  double* outs[5] = {max_queue_m, delay_veh_s, end_residual_veh, departures_veh,
-                     oversaturated};
-  auto store = [&](const Out& o, double* const* to, int at) {
-    hn::StoreU(o.queue, d, to[0] + at);
-    hn::StoreU(o.delay, d, to[1] + at);
-    hn::StoreU(o.residual, d, to[2] + at);
-    hn::StoreU(o.departures, d, to[3] + at);
-    hn::StoreU(o.over, d, to[4] + at);
-  };
-  int i = 0;
-  for (; i + lanes <= count; i += lanes)
-    store(Chunk(k, hn::LoadU(d, v_n + i), hn::LoadU(d, v_s + i),
-                hn::LoadU(d, r0 + i), res),
-          outs, i);
-  if (i == count) return;
-  // The last, partial vector: its empty lanes repeat the first draw.
-  HWY_ALIGN double in[3][kMaxLanes], tail[5][kMaxLanes];
-  for (int l = 0; l < lanes; ++l) {
-    const int from = i + l < count ? i + l : i;
-    in[0][l] = v_n[from];
-    in[1][l] = v_s[from];
-    in[2][l] = r0[from];
-  }
-  double* tails[5] = {tail[0], tail[1], tail[2], tail[3], tail[4]};
-  store(
-      Chunk(k, hn::Load(d, in[0]), hn::Load(d, in[1]), hn::Load(d, in[2]), res),
-      tails, 0);
-  for (int q = 0; q < 5; ++q)
-    for (int l = 0; i + l < count; ++l) outs[q][i + l] = tail[q][l];
+  const double* in[3] = {v_n, v_s, r0};
+  double* to[5] = {max_queue_m, delay_veh_s, end_residual_veh, departures_veh,
+                   oversaturated};
+  lane_batches::ForEachVector<3, 5>(
+      D(), count, in, to, [&](const Vec* x, Vec* y) {
+        const Out o = Chunk(k, x[0], x[1], x[2], res);
+        y[0] = o.queue;
+        y[1] = o.delay;
+        y[2] = o.residual;
+        y[3] = o.departures;
+        y[4] = o.over;
+      });
 }
 
 }  // namespace HWY_NAMESPACE
