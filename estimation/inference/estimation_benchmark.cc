@@ -156,53 +156,50 @@ BENCHMARK(BM_CeresFit)
     ->Arg(36)
     ->Unit(benchmark::kMillisecond);
 
+// The Newell lane's day, its cycles' quantity functions and 64 draws.
+struct QuantitiesCase {
+  testing::NewellLaneDay day;
+  std::vector<Point3> draws = std::vector<Point3>(64);
+  std::vector<NewellQuantities> q;
+  QuantitiesCase() {
+    const NewellLane nl = NewellLaneOf(day.lane, 3.0);
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> v_n(0.02, 0.3), v_s(0.35, 0.55),
+        r0(0.0, 8.0);
+    for (Point3& x : draws) x = Point3(v_n(rng), v_s(rng), r0(rng));
+    for (const LaneCycle& c : day.cycles)
+      q.emplace_back(nl, NewellCycle{c.red_s, c.green_s, c.prev_green_s, NAN},
+                     &c, day.factor.get());
+  }
+};
+
 // The queue, delay (with the realised-arrival correction) and residual of
 // one draw: what the summaries compute for every distinct draw. 64 draws
 // per cycle of the Newell lane's day, reported per draw.
 void BM_NewellQuantities(benchmark::State& state) {
-  const testing::NewellLaneDay day;
-  const NewellLane nl = NewellLaneOf(day.lane, 3.0);
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> v_n(0.02, 0.3), v_s(0.35, 0.55),
-      r0(0.0, 8.0);
-  std::vector<Point3> draws(64);
-  for (Point3& x : draws) x = Point3(v_n(rng), v_s(rng), r0(rng));
-  std::vector<NewellQuantities> q;
-  for (const LaneCycle& c : day.cycles)
-    q.emplace_back(nl, NewellCycle{c.red_s, c.green_s, c.prev_green_s, NAN}, &c,
-                   day.factor.get());
+  const QuantitiesCase k;
   double sum = 0.0;
   for (auto _ : state)
-    for (const NewellQuantities& f : q)
-      for (const Point3& x : draws) sum += f(x).delay_veh_s;
+    for (const NewellQuantities& f : k.q)
+      for (const Point3& x : k.draws) sum += f(x).delay_veh_s;
   benchmark::DoNotOptimize(sum);
-  state.SetItemsProcessed(state.iterations() * q.size() * draws.size());
+  state.SetItemsProcessed(state.iterations() * k.q.size() * k.draws.size());
 }
 BENCHMARK(BM_NewellQuantities);
 
 // The same per draw, the draws of a cycle in one batch, one per SIMD lane
 // (what the summaries call).
 void BM_NewellQuantitiesBatch(benchmark::State& state) {
-  const testing::NewellLaneDay day;
-  const NewellLane nl = NewellLaneOf(day.lane, 3.0);
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> v_n(0.02, 0.3), v_s(0.35, 0.55),
-      r0(0.0, 8.0);
-  std::vector<Point3> draws(64);
-  for (Point3& x : draws) x = Point3(v_n(rng), v_s(rng), r0(rng));
-  std::vector<NewellQuantities> q;
-  for (const LaneCycle& c : day.cycles)
-    q.emplace_back(nl, NewellCycle{c.red_s, c.green_s, c.prev_green_s, NAN}, &c,
-                   day.factor.get());
-  std::vector<DrawQuantities> out(draws.size());
+  const QuantitiesCase k;
+  std::vector<DrawQuantities> out(k.draws.size());
   double sum = 0.0;
   for (auto _ : state)
-    for (const NewellQuantities& f : q) {
-      f.Batch(draws.data(), static_cast<int>(draws.size()), out.data());
+    for (const NewellQuantities& f : k.q) {
+      f.Batch(k.draws.data(), static_cast<int>(k.draws.size()), out.data());
       sum += out[0].delay_veh_s;
     }
   benchmark::DoNotOptimize(sum);
-  state.SetItemsProcessed(state.iterations() * q.size() * draws.size());
+  state.SetItemsProcessed(state.iterations() * k.q.size() * k.draws.size());
 }
 BENCHMARK(BM_NewellQuantitiesBatch);
 
