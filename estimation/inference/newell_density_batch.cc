@@ -107,12 +107,9 @@ HWY_INLINE Vec Chunk(const NewellDensityConstants& k, Vec v, Vec s, Vec r0,
   const Vec sq = hn::Add(hn::Add(sq0, sq1), hn::Add(sq2, sq3));
   Vec lp = hn::NegMulAdd(hn::Set(d, 0.5), sq, hn::Set(d, k.log_normaliser));
   // The cycle's departures around the split flow.
-  const Vec vg = hn::MulAdd(v, hn::Set(d, k.curves.red_s), r0);
-  const Vec room = hn::Mul(hn::Sub(s, v), hn::Set(d, k.curves.green_s));
-  const auto clears = hn::And(hn::Gt(s, v), hn::Le(vg, room));
-  const Vec cycle_dep = hn::IfThenElse(
-      clears, hn::MulAdd(v, hn::Set(d, k.curves.red_s + k.curves.green_s), r0),
-      hn::Mul(s, hn::Set(d, k.curves.green_s)));
+  Vec vg, cycle_dep;
+  hn::Mask<D> clears;
+  model.Discharge(&vg, &clears, &cycle_dep);
   const Vec z = hn::Div(hn::Sub(cycle_dep, hn::Set(d, k.flow_veh)),
                         hn::Set(d, k.flow_sd_veh));
   lp = hn::Add(lp, hn::NegMulAdd(hn::Set(d, 0.5), hn::Mul(z, z),

@@ -61,6 +61,17 @@ struct Curves {
     *entered = hn::Sub(Arrivals(t + g.lead_s), dep);
     *jam = hn::Sub(hn::Add(cap, Departures(t - g.starting_wave_s)), dep);
   }
+  // The green's discharge: the vertical queue at its start V(T_r), whether
+  // the queue clears within the green, and the cycle's departures D(T_c).
+  HWY_INLINE void Discharge(Vec* vg, hn::Mask<D>* clears,
+                            Vec* departures) const {
+    *vg = Arrivals(g.red_s);
+    *clears =
+        hn::And(hn::Gt(s, v),
+                hn::Le(*vg, hn::Mul(hn::Sub(s, v), hn::Set(d, g.green_s))));
+    *departures = hn::IfThenElse(*clears, Arrivals(g.red_s + g.green_s),
+                                 hn::Mul(s, hn::Set(d, g.green_s)));
+  }
   HWY_INLINE Vec Count(double t) const {
     Vec entered, jam;
     Terms(t, &entered, &jam);

@@ -40,11 +40,12 @@ HWY_INLINE Out Chunk(const NewellQuantityConstants& k, Vec v, Vec s, Vec r0,
   const double Tr = k.curves.red_s, Tg = k.curves.green_s,
                Tc = k.curves.red_s + k.curves.green_s;
   Out o;
+  const newell_lanes::Curves<D> model(k.curves, v, s, r0);
   // Vertical queue at the green's start, then the discharge.
-  const Vec vg = hn::MulAdd(v, hn::Set(d, Tr), r0);
+  Vec vg;
+  Mask clears;
+  model.Discharge(&vg, &clears, &o.departures);
   const Vec s_v = hn::Sub(s, v);
-  const Mask clears =
-      hn::And(hn::Gt(s, v), hn::Le(vg, hn::Mul(s_v, hn::Set(d, Tg))));
   const Vec busy = hn::IfThenElse(clears, hn::Div(vg, s_v), hn::Set(d, Tg));
   // r_0 T_r + v T_r^2 / 2 + V(T_r) busy + (v - s) busy^2 / 2.
   const Vec half = hn::Set(d, 0.5);
@@ -54,8 +55,6 @@ HWY_INLINE Out Chunk(const NewellQuantityConstants& k, Vec v, Vec s, Vec r0,
   delay = hn::Add(delay, hn::Mul(vg, busy));
   delay =
       hn::Add(delay, hn::Mul(hn::Mul(hn::Mul(half, hn::Neg(s_v)), busy), busy));
-  o.departures = hn::IfThenElse(clears, hn::MulAdd(v, hn::Set(d, Tc), r0),
-                                hn::Mul(s, hn::Set(d, Tg)));
   o.residual = hn::IfThenElseZero(hn::Not(clears),
                                   hn::NegMulAdd(s_v, hn::Set(d, Tg), vg));
   o.over = hn::IfThenZeroElse(clears, one);
@@ -81,7 +80,6 @@ HWY_INLINE Out Chunk(const NewellQuantityConstants& k, Vec v, Vec s, Vec r0,
     return hn::IfThenZeroElse(hn::Le(num, zero), q);
   };
   Vec q = back(Tr, vg);
-  const newell_lanes::Curves<D> model(k.curves, v, s, r0);
   if (k.curves.prev_green_s > 0.0) {
     const Vec prev_departures =
         k.curves.prev_known
