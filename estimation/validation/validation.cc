@@ -317,6 +317,9 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
       in.start_s = j.interval_start_s;
       in.true_delay_veh_s += j.true_delay_veh_s;
       in.any_oversaturated |= (bits & kFlagOversaturated) != 0;
+      in.truth_jammed |=
+          has_truth && (j.regime == std::string("oversaturated") ||
+                        j.regime == std::string("lane_end"));
       in.naive_delay_veh_s += j.naive_delay_veh_s;
       r.lane_cycles.push_back(j);
     }
@@ -415,14 +418,17 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
     add(scope, group, "max_queue_m", q, qn, o.mape_min_queue_m);
     add(scope, group, "delay_veh_s", d, dn, o.mape_min_delay_veh_s);
   }
+  // Intervals by the truth: a jam's lane-cycles err together, so the
+  // totals of intervals holding one are measured apart.
   std::vector<std::pair<std::string, std::string>> interval_groups = {
-      {"overall", "all"}};
+      {"overall", "all"}, {"regime", "jammed"}, {"regime", "cleared"}};
   for (const std::string& label : labels)
     interval_groups.push_back({"label", label});
   for (const auto& [scope, group] : interval_groups) {
     std::vector<Pair> id, idn;
     for (const JoinedInterval& in : r.intervals) {
       if (scope == "label" && in.label != group) continue;
+      if (scope == "regime" && in.truth_jammed != (group == "jammed")) continue;
       id.push_back({in.delay, in.true_delay_veh_s, in.delay_q25, in.delay_q75,
                     in.delay_q05, in.delay_q95, in.delay_predictive});
       idn.push_back(
@@ -445,7 +451,9 @@ void WriteMetricsCsv(const std::string& path, const std::string& header,
          "queue reached the lane's upstream end (its true length is a lower "
          "bound: max-queue rows other than its own leave it out), "
          "oversaturated = queue never cleared in the green, beyond_range = "
-         "true max queue beyond the detection range, else undersaturated\n"
+         "true max queue beyond the detection range, else undersaturated; "
+         "for interval_delay_veh_s, jammed = an interval holding an "
+         "oversaturated or lane_end lane-cycle, else cleared\n"
       << "# quantity: max_queue_m (m per lane-cycle), delay_veh_s (veh s per "
          "lane-cycle) or interval_delay_veh_s (veh s per 5-min interval, all "
          "lanes)\n"

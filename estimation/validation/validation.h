@@ -80,6 +80,9 @@ struct JoinedInterval {
   double delay_sd = 0.0;
   PredictiveQuantiles delay_predictive;
   bool any_oversaturated = false;  // a lane-cycle flagged oversaturated
+  // A lane-cycle whose true queue did not clear (regime oversaturated or
+  // lane_end): the interval's regime is then "jammed", else "cleared".
+  bool truth_jammed = false;
 };
 
 struct ErrorMetrics {
