@@ -108,6 +108,10 @@ std::vector<po::options_description> InferSettings::FitOptions() {
       DefaultedValue(&options.priors.demand_saturated_share),
       "newell model: cycles whose last count reaches this share of the "
       "range's capacity are left out of the lane's demand")(
+      "jam-lane-correlation",
+      DefaultedValue(&options.rewards.jam_lane_correlation),
+      "5-min rewards: correlation of the errors of different lanes' jams in "
+      "one interval (0 independent, 1 comonotone)")(
       "residual-noise", DefaultedValue(&options.priors.residual_noise_veh),
       "newell model: process noise added to the carried residual queue, "
       "veh")(

@@ -222,6 +222,15 @@ TEST(InferNewell, ThePosteriorCoversAModelGeneratedDay) {
   // posterior_cover90 (columns 9-15).
   int checked = 0;
   for (const auto& m : Rows(dir + "/val/metrics.csv")) {
+    if (m[0] == "regime" && m[1] == "jammed" && m[3] == "model") {
+      // The intervals holding a jam: summed with the lanes' jams
+      // independent they covered 0.71 at 90% on this day, 0.67-0.85 on
+      // six (ACCURACY.md); coupled, 0.85-0.97.
+      ++checked;
+      const double c90 = std::stod(m[15]);
+      EXPECT_GE(c90, 0.80) << "jammed 5-min totals over " << m[4];
+      EXPECT_LE(c90, 0.99) << "jammed 5-min totals over " << m[4];
+    }
     if (m[0] != "overall" || m[3] != "model") continue;
     const double c50 = std::stod(m[14]), c90 = std::stod(m[15]);
     SCOPED_TRACE(m[2] + " over " + m[4]);
@@ -233,7 +242,7 @@ TEST(InferNewell, ThePosteriorCoversAModelGeneratedDay) {
     EXPECT_GE(c50, 0.36);
     EXPECT_LE(c50, 0.64);
   }
-  EXPECT_EQ(checked, 3);
+  EXPECT_EQ(checked, 4);
 }
 
 TEST_F(InferEndToEnd, BadRowsAreRejectedAndStructuralErrorsStop) {

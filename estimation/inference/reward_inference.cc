@@ -34,6 +34,7 @@ void RewardInferenceOptions::Validate() const {
   gp.Validate();
   if (threads < 0) throw OptionError("threads", "must be >= 0 (0 = all)");
   ceres.Validate();
+  rewards.Validate();
   if (batch_lane_cycles < 1)
     throw OptionError("batch_lane_cycles", "must be at least 1");
   if (!fit_input_dump.empty() &&
@@ -175,7 +176,9 @@ RewardInferenceResult InferRewards(
     });
     if (progress) progress(end, n);
   }
-  result.rewards = ComputeRewards(cycles, result.estimates);
+  RewardOptions reward_options = o.rewards;
+  reward_options.seed = o.seed;
+  result.rewards = ComputeRewards(cycles, result.estimates, reward_options);
 
   RewardInferenceSummary& s = result.summary;
   s.lane_cycles = n;

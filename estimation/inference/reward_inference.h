@@ -47,6 +47,9 @@ struct RewardInferenceOptions {
   CeresFitOptions ceres;  // used by ceres and both
   LaneCycleFitOptions fit;
   GpKernelOptions gp;
+  // How the 5-min rewards add up their lane-cycles' draws (its seed is
+  // replaced by the run seed).
+  RewardOptions rewards;
   // Run seed; all randomness flows from it.
   std::uint64_t seed = 1;
   // Worker threads; 0 = all hardware threads.

@@ -1,16 +1,49 @@
 #include "estimation/rewards/reward.h"
 
 #include <algorithm>
+#include <bit>
+#include <boost/random/normal_distribution.hpp>
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <random>
 #include <tuple>
+
+#include "estimation/inference/seed_sequence.h"
+#include "estimation/io/input_error.h"
 
 namespace d2tsc {
 
+void RewardOptions::Validate() const {
+  if (!(jam_lane_correlation >= 0.0 && jam_lane_correlation <= 1.0))
+    throw OptionError(
+        "jam_lane_correlation",
+        "must be in [0, 1], got " + std::to_string(jam_lane_correlation));
+}
+
+namespace {
+
+// `count` standard normal scores of the stream of an interval's shared
+// scores (lane -1) or of the jam starting at (lane, time).
+void NormalScores(std::uint64_t seed, int lane, double time_s, size_t count,
+                  std::vector<double>* out) {
+  std::mt19937_64 rng(
+      StreamSeed({seed, 0x5e3dULL, static_cast<std::uint64_t>(lane + 1),
+                  std::bit_cast<std::uint64_t>(time_s)}));
+  boost::random::normal_distribution<double> normal;
+  out->resize(count);
+  for (double& z : *out) z = normal(rng);
+}
+
+}  // namespace
+
 std::vector<IntervalReward> ComputeRewards(
     const std::vector<LaneCycle>& cycles,
-    const std::vector<LaneCycleEstimate>& estimates) {
+    const std::vector<LaneCycleEstimate>& estimates,
+    const RewardOptions& options) {
+  options.Validate();
+  const double rho = options.jam_lane_correlation;
+  std::vector<double> shared, own, latent;
   std::map<double, std::vector<size_t>> by_interval;
   std::map<double, bool> recorded;
   for (size_t i = 0; i < cycles.size(); ++i) {
@@ -63,20 +96,34 @@ std::vector<IntervalReward> ComputeRewards(
       std::stable_sort(order->begin(), order->end(),
                        [&](size_t a, size_t b) { return d[a] < d[b]; });
     };
+    if (rho > 0.0) NormalScores(options.seed, -1, start, draws, &shared);
     for (size_t k = 0; k < fitted.size(); ++k) {
       const size_t i = fitted[k];
       const std::vector<double>& d = estimates[i].delay_draws;
       const bool continues_jam =
           k > 0 && cycles[fitted[k - 1]].lane == cycles[i].lane &&
           (estimates[fitted[k - 1]].flags & kFlagOversaturated);
-      if (!continues_jam) {
+      const bool starts_jam =
+          !continues_jam && (estimates[i].flags & kFlagOversaturated);
+      if (!continues_jam && !(starts_jam && rho > 0.0)) {
         for (size_t j = 0; j < draws; ++j) {
           tot[j] += d[j];
           wsum[j] += d[j] * cycles[i].cycle_flow_veh;
         }
         // A jam may start here: keep the rank order of these draws.
-        if (estimates[i].flags & kFlagOversaturated) by_value(d, &lead_rank);
+        if (starts_jam) by_value(d, &lead_rank);
         continue;
+      }
+      if (starts_jam) {
+        // The joint draws in the order of the jam's latent scores: the
+        // r-th smallest of its draws goes to lead_rank[r].
+        NormalScores(options.seed, cycles[i].lane, cycles[i].start_s, draws,
+                     &own);
+        latent.resize(draws);
+        for (size_t j = 0; j < draws; ++j)
+          latent[j] =
+              std::sqrt(rho) * shared[j] + std::sqrt(1.0 - rho) * own[j];
+        by_value(latent, &lead_rank);
       }
       by_value(d, &rank);
       for (size_t r = 0; r < draws; ++r) {

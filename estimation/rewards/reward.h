@@ -16,6 +16,7 @@
 #ifndef D2TSC_ESTIMATION_REWARDS_REWARD_H_
 #define D2TSC_ESTIMATION_REWARDS_REWARD_H_
 
+#include <cstdint>
 #include <vector>
 
 #include "estimation/cycles/lane_cycle.h"
@@ -38,9 +39,22 @@ struct IntervalReward {
   bool any_oversaturated = false;  // a fitted lane-cycle flagged so
 };
 
+struct RewardOptions {
+  // Correlation of the normal scores that pair the draws of different
+  // lanes' jams in one interval (0: independent, each jam's draws in their
+  // own order; 1: comonotone). Chosen on model-generated training days
+  // (ACCURACY.md, "Jams of different lanes err together").
+  double jam_lane_correlation = 0.3;
+  // Seed of the latent scores; every interval's and jam's stream derives
+  // from it, the interval's start and the jam's lane and cycle.
+  std::uint64_t seed = 1;
+  void Validate() const;  // throws OptionError naming the field
+};
+
 std::vector<IntervalReward> ComputeRewards(
     const std::vector<LaneCycle>& cycles,
-    const std::vector<LaneCycleEstimate>& estimates);
+    const std::vector<LaneCycleEstimate>& estimates,
+    const RewardOptions& options = {});
 
 }  // namespace d2tsc
 
