@@ -342,16 +342,13 @@ DrawQuantities NewellQuantities::operator()(const Point3& x) const {
   return out;
 }
 
-namespace {
-
-// A lane-cycle's fit given what the previous one passes it.
-LaneCycleEstimate FitOne(const LaneCycle& c, const Lane& lane,
-                         const NewellLane& newell_lane, const GpFactor* factor,
-                         const LaneCycleFitOptions& options,
-                         const NewellOptions& priors,
-                         const NewellFitMethod& method, const Box& box,
-                         const CarriedState& carried, std::uint64_t run_seed,
-                         std::vector<ChainOutput>* chains) {
+LaneCycleEstimate FitNewellLaneCycle(
+    const LaneCycle& c, const Lane& lane, const NewellLane& newell_lane,
+    const GpFactor* factor, const LaneCycleFitOptions& options,
+    const NewellOptions& priors, const NewellFitMethod& method, const Box& box,
+    const CarriedState& carried, std::uint64_t run_seed,
+    std::vector<ChainOutput>* chains) {
+  chains->resize(options.sampler.chains);
   const NewellCycle geometry = ToNewellCycle(c, carried);
   const NewellQuantities realised(
       newell_lane, geometry, priors.correct_to_counts ? &c : nullptr, factor);
@@ -435,6 +432,8 @@ LaneCycleEstimate FitOne(const LaneCycle& c, const Lane& lane,
   if (method.ceres && e.status == FitStatus::kOk) AttachCeresFit(map, &e);
   return e;
 }
+
+namespace {
 
 // What a fitted lane-cycle passes to the next.
 CarriedState CarryForward(const LaneCycle& c, const LaneCycleEstimate& e) {
@@ -582,8 +581,8 @@ void FitNewellLane(const std::vector<LaneCycle>& cycles,
     carried.demand_veh_s = demand[p];
     before[p] = carried;
     LaneCycleEstimate& e = (*estimates)[ids[p]];
-    e = FitOne(c, lane, newell_lane, factors[ids[p]], options, priors, method,
-               box, carried, run_seed, &chains);
+    e = FitNewellLaneCycle(c, lane, newell_lane, factors[ids[p]], options,
+                           priors, method, box, carried, run_seed, &chains);
     seen[p] = ResidualSeen(c, newell_lane, carried, e, priors);
     carried = e.status == FitStatus::kOk ? CarryForward(c, e) : CarriedState{};
   }
@@ -630,9 +629,9 @@ void FitNewellLane(const std::vector<LaneCycle>& cycles,
           std::sqrt(before_share * (1.0 - before_share) * total + 1.0);
       s.smoothed_v_n = std::max(
           1e-4, e.v_n.mean + share * mismatch / cycles[ids[p]].cycle_s());
-      (*estimates)[ids[p]] =
-          FitOne(cycles[ids[p]], lane, newell_lane, factors[ids[p]], options,
-                 priors, method, box, s, run_seed, &chains);
+      (*estimates)[ids[p]] = FitNewellLaneCycle(
+          cycles[ids[p]], lane, newell_lane, factors[ids[p]], options, priors,
+          method, box, s, run_seed, &chains);
       before_share += share;
     }
     a = b - 1;

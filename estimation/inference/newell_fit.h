@@ -234,6 +234,19 @@ void NewellLaneResiduals(const std::vector<LaneCycle>& cycles,
                          std::vector<std::vector<double>>* times,
                          std::vector<std::vector<double>>* residuals);
 
+// One lane-cycle's fit given what the previous one passes it, as
+// FitNewellLane runs it: the Ceres MAP, MH chains from its Laplace
+// approximation and the copula, and while R-hat or ESS fail, the chains run
+// on (SamplerOptions::copula_retries). Chains seed from (run_seed, lane,
+// cycle start, chain); `chains` receives the last attempt's. Without a GP
+// factor the lane-cycle is not fitted.
+LaneCycleEstimate FitNewellLaneCycle(
+    const LaneCycle& c, const Lane& lane, const NewellLane& newell_lane,
+    const GpFactor* factor, const LaneCycleFitOptions& options,
+    const NewellOptions& priors, const NewellFitMethod& method, const Box& box,
+    const CarriedState& carried, std::uint64_t run_seed,
+    std::vector<ChainOutput>* chains);
+
 // Fits the lane-cycles `ids` of one lane (indices into `cycles`, in time
 // order) and writes their estimates. A forward pass carries each cycle's
 // residual queue into the next. Where the range was jammed at the red's
