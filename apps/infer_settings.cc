@@ -99,6 +99,12 @@ std::vector<po::options_description> InferSettings::FitOptions() {
       DefaultedValue(&options.priors.residual_zero_scale_veh),
       "newell model: scale of the half-normal prior of a cleared cycle's "
       "residual queue r_0, veh")(
+      "r0-stretch", DefaultedValue(&options.priors.r0_stretch_slope),
+      "newell model: the chains move along r_0 in a coordinate that widens "
+      "[0, --r0-stretch-knee) by 1 / this (1: r_0 itself), so that they "
+      "cross between a narrow cleared spike and the carried queue")(
+      "r0-stretch-knee", DefaultedValue(&options.priors.r0_stretch_knee_veh),
+      "newell model: r_0 below which --r0-stretch widens, veh")(
       "flow-sd", DefaultedValue(&options.priors.flow_sd_veh),
       "newell model: spread of the model's departures around the split "
       "cycle flow, veh (with --flow-sd-share)")(

@@ -35,6 +35,7 @@ add_library(d2tsc_estimation
   inference/copula_proposal.cc
   inference/copula_proposal_batch.cc
   inference/copula_sampler.cc
+  inference/r0_stretch.cc
   inference/newell_ceres_fit.cc
   inference/newell_density_batch.cc
   inference/newell_fit.cc
@@ -90,6 +91,7 @@ d2tsc_add_test(estimation_test
   inference/mcmc_diagnostics_test.cc
   inference/mh_sampler_test.cc
   inference/copula_proposal_test.cc
+  inference/r0_stretch_test.cc
   inference/radix_order_test.cc
   inference/copula_sampler_test.cc
   inference/newell_sbc_test.cc

@@ -7,6 +7,7 @@
 
 #include "estimation/inference/copula_sampler.h"
 #include "estimation/inference/fit_input_dump.h"
+#include "estimation/inference/r0_stretch.h"
 #include "estimation/inference/seed_sequence.h"
 #include "estimation/io/input_error.h"
 
@@ -65,6 +66,10 @@ void NewellOptions::Validate() const {
     throw OptionError("residual_noise_share", "must be non-negative");
   if (!(residual_zero_scale_veh > 0))
     throw OptionError("residual_zero_scale_veh", "must be positive");
+  if (!(r0_stretch_slope > 0 && r0_stretch_slope <= 1))
+    throw OptionError("r0_stretch_slope", "must be in (0, 1]");
+  if (!(r0_stretch_knee_veh > 0))
+    throw OptionError("r0_stretch_knee_veh", "must be positive");
   if (!(halt_time_s >= 0))
     throw OptionError("halt_time_s", "must be non-negative");
   if (!(default_storage_m > 0))
@@ -379,8 +384,24 @@ LaneCycleEstimate FitNewellLaneCycle(
   std::vector<std::uint64_t> seeds(options.sampler.chains);
   for (int ch = 0; ch < options.sampler.chains; ++ch)
     seeds[ch] = ChainSeed(run_seed, c.lane, c.start_s, ch);
+  // The copula chains move in the stretched coordinate of r_0
+  // (r0_stretch.h); what they return is mapped back for the summaries.
+  const R0Stretch stretch(priors.r0_stretch_slope, priors.r0_stretch_knee_veh);
+  const StretchedDensity stretched(target, stretch);
+  const LogDensity& chain_target =
+      stretch.identity() ? static_cast<const LogDensity&>(target) : stretched;
+  const Box chain_box = stretch.ToChains(box);
+  std::vector<ChainOutput> chain_draws;  // in the chains' coordinate
+  auto to_theta = [&] {
+    if (stretch.identity())
+      *chains = chain_draws;
+    else
+      *chains = stretch.ToTheta(chain_draws);
+  };
   if (copula) {
-    *chains = RunCopulaChains(target, box, options.sampler, proposal, seeds);
+    chain_draws = RunCopulaChains(chain_target, chain_box, options.sampler,
+                                  stretch.ToChains(proposal), seeds);
+    to_theta();
   } else {
     for (int ch = 0; ch < options.sampler.chains; ++ch) {
       const std::uint64_t seed = seeds[ch];
@@ -421,8 +442,10 @@ LaneCycleEstimate FitNewellLaneCycle(
       for (size_t ch = 0; ch < seeds.size(); ++ch)
         attempt_seeds[ch] =
             StreamSeed({seeds[ch], static_cast<std::uint64_t>(attempt)});
-      *chains = ContinueCopulaChains(target, box, options.sampler, *chains,
-                                     attempt_seeds, kept);
+      chain_draws =
+          ContinueCopulaChains(chain_target, chain_box, options.sampler,
+                               chain_draws, attempt_seeds, kept);
+      to_theta();
       e = SummarizeChains(c, lane, *chains, options, quantities, true);
       e.sampler_attempts = 1 + attempt;
     }

@@ -18,6 +18,7 @@
 #include "estimation/inference/copula_sampler.h"
 #include "estimation/inference/newell_ceres_fit.h"
 #include "estimation/inference/newell_fit.h"
+#include "estimation/inference/r0_stretch.h"
 #include "estimation/inference/seed_sequence.h"
 #include "estimation/model/gp_likelihood.h"
 #include "estimation/model/newell_model.h"
@@ -219,7 +220,13 @@ TEST(NewellSbcTest, RanksOfTheTruthAreUniform) {
     for (int ch = 0; ch < sampler.chains; ++ch)
       seeds.push_back(StreamSeed({77, static_cast<std::uint64_t>(rep),
                                   static_cast<std::uint64_t>(ch)}));
-    tally.Add(truth, RunCopulaChains(target, k.box, sampler, laplace, seeds));
+    // In the chains' coordinate of r_0, as FitNewellLaneCycle runs them.
+    const R0Stretch stretch(k.priors.r0_stretch_slope,
+                            k.priors.r0_stretch_knee_veh);
+    const StretchedDensity stretched(target, stretch);
+    tally.Add(truth, stretch.ToTheta(RunCopulaChains(
+                         stretched, stretch.ToChains(k.box), sampler,
+                         stretch.ToChains(laplace), seeds)));
   }
   tally.Check(0.85, 0.95);
 }
