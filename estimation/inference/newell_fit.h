@@ -76,13 +76,15 @@ struct NewellOptions {
   // cleared queue is 0; the counts cannot tell 0 from half a vehicle, so
   // the spike's mean (0.8 x the scale) stays in every cleared cycle's
   // posterior: at 0.5 it added about 15 veh s of delay to each (training
-  // days and model-generated days alike).
-  double residual_zero_scale_veh = 0.1;
+  // days and model-generated days alike). Narrower spikes need the
+  // stretch below for the chains to follow them (ACCURACY.md, "A narrower
+  // cleared-queue spike").
+  double residual_zero_scale_veh = 0.07;
   // The copula chains move along r_0 in a coordinate that widens [0,
   // r0_stretch_knee_veh) by 1 / r0_stretch_slope (r0_stretch.h), so they
   // cross between a narrow cleared spike and the carried mode (1: r_0
   // itself).
-  double r0_stretch_slope = 1.0;
+  double r0_stretch_slope = 0.25;
   double r0_stretch_knee_veh = 0.25;
   // Backward pass: log-sd of the smoothed v_n prior, and the share of a
   // cycle's arrivals taken as their sd where the fit has no posterior sd

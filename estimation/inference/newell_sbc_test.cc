@@ -232,10 +232,9 @@ TEST(NewellSbcTest, RanksOfTheTruthAreUniform) {
 }
 
 // The fit as FitNewellLane runs it, reruns included: what the user gets.
-// (At a cleared-queue spike of 0.05 veh instead of the default 0.1, the
-// first attempt fails the test above and the reruns bring most of it back,
-// not all: over five seeds the 90% coverage of v_n read 0.87 against 0.90
-// at 0.1. ACCURACY.md.)
+// (With chains in r_0 itself, a cleared-queue spike of 0.05 veh failed the
+// test above and the reruns brought most of it back, not all: over five
+// seeds the 90% coverage of v_n read 0.87. ACCURACY.md.)
 TEST(NewellSbcTest, RanksOfTheTruthAreUniformAfterReruns) {
   const SbcCase k;
   RankTally tally;
