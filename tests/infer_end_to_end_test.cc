@@ -225,7 +225,7 @@ TEST(InferNewell, ThePosteriorCoversAModelGeneratedDay) {
     if (m[0] == "regime" && m[1] == "jammed" && m[3] == "model") {
       // The intervals holding a jam: summed with the lanes' jams
       // independent they covered 0.71 at 90% on this day, 0.67-0.85 on
-      // six (ACCURACY.md); coupled, 0.85-0.97.
+      // six (ACCURACY.md); coupled, 0.82-0.96 (0.87 here).
       ++checked;
       const double c90 = std::stod(m[15]);
       EXPECT_GE(c90, 0.80) << "jammed 5-min totals over " << m[4];
