@@ -8,7 +8,8 @@
 # INFER_ARGS, then validated. Prints, per seed, the posterior c90 / c50 of
 # the lane-cycle max queue and delay and of the 5-min totals: all of them,
 # those holding a true jam and the rest.
-# Seeds 21-23 chose the defaults' jam coupling; 31-33 were held out.
+# Seeds 21-23 chose the defaults' jam coupling and cleared spike; 31-33
+# were held out.
 # Usage: experiments/synth_coverage.sh [OUT] [SEEDS...]
 #   (default /tmp/d2tsc_synth_coverage 21 22 23 31 32 33: about 2 minutes
 #   on 2 cores)
