@@ -66,10 +66,7 @@ void NewellOptions::Validate() const {
     throw OptionError("residual_noise_share", "must be non-negative");
   if (!(residual_zero_scale_veh > 0))
     throw OptionError("residual_zero_scale_veh", "must be positive");
-  if (!(r0_stretch_slope > 0 && r0_stretch_slope <= 1))
-    throw OptionError("r0_stretch_slope", "must be in (0, 1]");
-  if (!(r0_stretch_knee_veh > 0))
-    throw OptionError("r0_stretch_knee_veh", "must be positive");
+  R0Stretch(r0_stretch_slope, r0_stretch_knee_veh);  // throws naming them
   if (!(halt_time_s >= 0))
     throw OptionError("halt_time_s", "must be non-negative");
   if (!(default_storage_m > 0))
