@@ -138,6 +138,18 @@ void VerdictSection(std::ostream& o, const ValidationResult& r,
          "cannot be judged on this day; ACCURACY.md gives them on simulated "
          "days. The lane verdicts below use the estimates' own "
          "diagnostics.</li>";
+  // A 90% coverage against issue 12's band.
+  auto judge = [&](double c90) {
+    if (std::isnan(c90)) {
+      o << "No intervals.";
+      return;
+    }
+    o << "90% intervals cover " << HtmlNumber(100 * c90) << "% of the truths: "
+      << (c90 >= 0.85 && c90 <= 0.95 ? "calibrated"
+          : c90 < 0.85               ? "<b>too narrow</b>, do not rely on them"
+                                     : "too wide (conservative)")
+      << ".";
+  };
   const char* names[] = {"max_queue_m", "delay_veh_s", "interval_delay_veh_s"};
   const char* titles[] = {"Max queue per lane-cycle", "Delay per lane-cycle",
                           "5-min total delay (the reward's)"};
@@ -150,17 +162,17 @@ void VerdictSection(std::ostream& o, const ValidationResult& r,
       << HtmlNumber(100 * (n ? n->m.mape : NAN)) << "% &mdash; "
       << (n && m->m.mape < n->m.mape ? "beats it" : "<b>does not beat it</b>")
       << ". ";
-    const double c90 = m->m.cover90;
-    if (std::isnan(c90))
-      o << "No intervals.";
-    else
-      o << "90% intervals cover " << HtmlNumber(100 * c90)
-        << "% of the truths: "
-        << (c90 >= 0.85 && c90 <= 0.95 ? "calibrated"
-            : c90 < 0.85               ? "<b>too narrow</b>, do not rely on "
-                                         "them"
-                                       : "too wide (conservative)")
-        << ".";
+    judge(m->m.cover90);
+    o << "</li>";
+  }
+  // The intervals holding a jam, apart: few of them, so the pooled row
+  // can look calibrated while they are not.
+  if (const MetricRow* m =
+          FindRow(r, "regime", "jammed", "interval_delay_veh_s", "model");
+      m && m->m.n > 0) {
+    o << "<li><b>5-min totals of intervals holding a jam</b> (" << m->m.n
+      << " intervals): ";
+    judge(m->m.cover90);
     o << "</li>";
   }
   // Regimes where the model does not beat the naive estimator.

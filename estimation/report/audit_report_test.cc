@@ -64,5 +64,48 @@ TEST(AuditReportTest, ListsImplausibleValuesAndDrawsTheStorage) {
             std::string::npos);
 }
 
+// The verdict judges the intervals holding a jam apart from the pooled
+// 5-min row, which their few intervals barely move.
+TEST(AuditReportTest, TheVerdictJudgesJammedIntervalsApart) {
+  const std::string dir = testing::ScratchDir() + "/audit_report_jam";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/counts.csv") << "time_s,lane,count_veh\n";
+  ValidationResult r;
+  r.has_truth = true;
+  auto row = [&](const char* scope, const char* group, int n, double c90) {
+    MetricRow m{scope, group, "interval_delay_veh_s", "model", {}};
+    m.m.n = n;
+    m.m.cover90 = c90;
+    r.metrics.push_back(m);
+  };
+  row("overall", "all", 288, 0.90);
+  row("regime", "jammed", 22, 0.60);
+  row("regime", "cleared", 266, 0.92);
+  AuditReportOptions o;
+  Lane lane;
+  lane.id = "N_T1";
+  lane.signalized = true;
+  Intersection x;
+  x.lanes.push_back(lane);
+  o.intersection = x;
+  o.worst_cycles = 0;
+  WriteAuditReport(dir + "/report.html", r, dir, o);
+  const std::string html = testing::ReadFileText(dir + "/report.html");
+  EXPECT_NE(html.find("90% intervals cover 90.0% of the truths: calibrated"),
+            std::string::npos)
+      << html.substr(0, 3000);
+  EXPECT_NE(html.find("<b>5-min totals of intervals holding a jam</b> (22 "
+                      "intervals): 90% intervals cover 60.0% of the truths: "
+                      "<b>too narrow</b>"),
+            std::string::npos)
+      << html.substr(0, 3000);
+  // No jammed row, no line.
+  r.metrics.erase(r.metrics.begin() + 1);
+  WriteAuditReport(dir + "/report2.html", r, dir, o);
+  EXPECT_EQ(testing::ReadFileText(dir + "/report2.html")
+                .find("intervals holding a jam</b>"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace d2tsc
