@@ -318,8 +318,7 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
       in.true_delay_veh_s += j.true_delay_veh_s;
       in.any_oversaturated |= (bits & kFlagOversaturated) != 0;
       in.truth_jammed |=
-          has_truth && (j.regime == std::string("oversaturated") ||
-                        j.regime == std::string("lane_end"));
+          has_truth && (j.regime == "oversaturated" || j.regime == "lane_end");
       in.naive_delay_veh_s += j.naive_delay_veh_s;
       r.lane_cycles.push_back(j);
     }
