@@ -1,6 +1,7 @@
 #include "estimation/inference/mcmc_diagnostics.h"
 
 #include <algorithm>
+#include <bit>
 #include <boost/math/distributions/normal.hpp>
 #include <cmath>
 #include <cstdint>
@@ -36,6 +37,8 @@ struct Workspace {
   std::vector<int> order, split_order, folded, chain_begin, chain_end;
   std::vector<size_t> all_cum, split_cum;
   std::vector<double> per_run, centred, means, vars, gap;
+  std::vector<char> low, high;  // tail indicators per run
+  std::vector<std::uint64_t> bits;
 };
 Workspace& ThreadWorkspace() {
   thread_local Workspace w;
@@ -155,17 +158,15 @@ inline double LagDot(const double* x, int len, int t) {
          ((acc[4] + acc[5]) + (acc[6] + acc[7]));
 }
 
-// ESS of m chains of n values, centred by their chain means, by Geyer's
-// initial monotone sequence over pairs (rho_2k + rho_2k+1) of the
-// multi-chain autocorrelation.
-double GeyerEss(const std::vector<double>& centred, int m, int n,
-                const ChainVariances& v) {
+// ESS of m chains of n values by Geyer's initial monotone sequence over
+// pairs (rho_2k + rho_2k+1) of the multi-chain autocorrelation.
+// `lag_sum(t)` is the sum over chains of the lag-t products of the values
+// centred by their chain means, sum_c sum_{i < n - t} x_ci x_c,i+t.
+template <typename LagSum>
+double GeyerEss(LagSum lag_sum, int m, int n, const ChainVariances& v) {
   // Mean over chains of the biased autocovariance at lag t.
   auto rho = [&](int t) {
-    double acov = 0.0;
-    for (int c = 0; c < m; ++c)
-      acov += LagDot(centred.data() + static_cast<size_t>(c) * n, n - t, t);
-    acov /= static_cast<double>(m) * n;
+    const double acov = lag_sum(t) / (static_cast<double>(m) * n);
     return 1.0 - (v.W - acov) / v.var_plus;
   };
   double tau = 0.0;
@@ -182,6 +183,17 @@ double GeyerEss(const std::vector<double>& centred, int m, int n,
   const double S = static_cast<double>(m) * n;
   tau = std::max(tau, 1.0 / std::log10(S));
   return S / tau;
+}
+double GeyerEss(const std::vector<double>& centred, int m, int n,
+                const ChainVariances& v) {
+  return GeyerEss(
+      [&](int t) {
+        double sum = 0.0;
+        for (int c = 0; c < m; ++c)
+          sum += LagDot(centred.data() + static_cast<size_t>(c) * n, n - t, t);
+        return sum;
+      },
+      m, n, v);
 }
 
 double Ess(const std::vector<double>& x, int m, int n) {
@@ -209,6 +221,76 @@ double Ess(const RunChains& x, const double* value, const ChainVariances& v) {
       std::fill_n(centred.data() + r.split_start[k], r.length[k],
                   value[k] - means[c]);
   return GeyerEss(centred, x.m, x.n, v);
+}
+
+// ESS of the 0/1 indicator `one[r]` of split-chain runs, exactly as Ess of
+// the expanded draws (to rounding), from bit sets: the lag-t products of a
+// chain's centred indicator sum to P(t) - mu (A(t) + B(t)) + (n - t) mu^2,
+// where P(t) counts the pairs of ones t apart (a popcount of the chain's
+// bits and-ed with themselves shifted by t), A(t) the ones before n - t and
+// B(t) those from t on. A lag costs n / 64 words instead of n products: the
+// tail ESS's two indicators were two thirds of the ESS work.
+double IndicatorEss(const RunChains& x, const std::vector<char>& one) {
+  const int m = x.m, n = x.n;
+  const int words = (n + 63) / 64;
+  const size_t stride = words + 1;  // a zero word after each chain's bits
+  Workspace& w = ThreadWorkspace();
+  std::vector<std::uint64_t>& bits = w.bits;
+  bits.assign(static_cast<size_t>(m) * stride, 0);
+  std::vector<double>& means = w.means;
+  std::vector<double>& vars = w.vars;
+  means.resize(m);
+  vars.resize(m);
+  const DrawRuns& r = *x.runs;
+  // Ones in [0, to) of a chain's bits.
+  auto ones_before = [](const std::uint64_t* b, int to) {
+    int count = 0, i = 0;
+    for (; (i + 1) * 64 <= to; ++i) count += std::popcount(b[i]);
+    if (to & 63)
+      count += std::popcount(b[i] & ((std::uint64_t{1} << (to & 63)) - 1));
+    return count;
+  };
+  for (int c = 0; c < m; ++c) {
+    std::uint64_t* b = bits.data() + c * stride;
+    int ones = 0;
+    for (int k = x.begin[c]; k < x.end[c]; ++k) {
+      if (!one[k]) continue;
+      ones += r.length[k];
+      // The run's bits [i, e), a word at a time.
+      for (int i = r.split_start[k] - c * n, e = i + r.length[k]; i < e;) {
+        const int lo = i & 63, hi = std::min(64, lo + (e - i));
+        const std::uint64_t upto =
+            hi == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << hi) - 1;
+        b[i >> 6] |= upto & (~std::uint64_t{0} << lo);
+        i += hi - lo;
+      }
+    }
+    means[c] = static_cast<double>(ones) / n;
+    vars[c] = static_cast<double>(ones) * (n - ones) /
+              (static_cast<double>(n) * (n - 1));
+  }
+  const ChainVariances v = Pool(m, n);
+  if (!(v.W > 0.0) || !(v.var_plus > 0.0)) return NAN;
+  auto lag_sum = [&](int t) {
+    const int q = t >> 6, s = t & 63;
+    double sum = 0.0;
+    for (int c = 0; c < m; ++c) {
+      const std::uint64_t* b = bits.data() + c * stride;
+      int pairs = 0;
+      for (int i = 0; i + q < words; ++i) {
+        // Bits 64 i ... 64 i + 63 of the chain shifted down by t; the zero
+        // word after the chain's last supplies the high part at its end.
+        const std::uint64_t shifted =
+            s == 0 ? b[i + q] : (b[i + q] >> s) | (b[i + q + 1] << (64 - s));
+        pairs += std::popcount(b[i] & shifted);
+      }
+      const double mu = means[c], ones = mu * n;
+      const double a = ones_before(b, n - t), from_t = ones - ones_before(b, t);
+      sum += pairs - mu * (a + from_t) + (n - t) * mu * mu;
+    }
+    return sum;
+  };
+  return GeyerEss(lag_sum, m, n, v);
 }
 
 // Normal scores Phi^{-1}((r - 3/8) / (S + 1/4)) of every average rank r of
@@ -415,8 +497,8 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
   };
   const int R = runs.runs();
   std::vector<double>& per_run = w.per_run;
-  per_run.resize(4 * static_cast<size_t>(R));
-  double *z = per_run.data(), *zf = z + R, *ilo = zf + R, *ihi = ilo + R;
+  per_run.resize(2 * static_cast<size_t>(R));
+  double *z = per_run.data(), *zf = z + R;
   score(
       split_order, [&](int r) { return run_value[r]; }, z);
   // Folded values |x - median| in increasing order: merge the runs below the
@@ -452,9 +534,12 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
       folded, [&](int r) { return std::abs(run_value[r] - med); }, zf);
   const double q05 = quantile(split_order, split_cum, S, 0.05);
   const double q95 = quantile(split_order, split_cum, S, 0.95);
+  std::vector<char>&low = w.low, &high = w.high;
+  low.assign(R, 0);
+  high.assign(R, 0);
   for (int r : split_order) {
-    ilo[r] = run_value[r] <= q05 ? 1.0 : 0.0;
-    ihi[r] = run_value[r] <= q95 ? 1.0 : 0.0;
+    low[r] = run_value[r] <= q05;
+    high[r] = run_value[r] <= q95;
   }
   // Each split chain's runs: a run starts at each half's first draw (flat
   // c n and c n + n - half), and for an odd n the middle draw is a run of
@@ -479,8 +564,7 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
   const ChainVariances vz = Variances(split, z);
   g.ess_bulk = Ess(split, z, vz);
   g.rhat = std::max(RhatOf(vz), RhatOf(Variances(split, zf)));
-  const double ess_lo = Ess(split, ilo, Variances(split, ilo));
-  g.ess_tail = std::min(ess_lo, Ess(split, ihi, Variances(split, ihi)));
+  g.ess_tail = std::min(IndicatorEss(split, low), IndicatorEss(split, high));
   return out;
 }
 

@@ -111,6 +111,24 @@ TEST(McmcDiagnosticsTest, SummarizeDrawsMatchesSeparateFunctions) {
   }
 }
 
+// The run path counts the tail indicators' lag products in 64-bit words:
+// slow chains (autocorrelation past lag 200) and split lengths that are not
+// whole words check the shifts across word boundaries against the draws.
+TEST(McmcDiagnosticsTest, TailEssOfSlowChainsMatchesTheDraws) {
+  for (int n : {1001, 700, 258}) {
+    std::vector<double> x = Ar1(4, n, 0.99, 40 + n);
+    std::mt19937_64 rng(n);
+    for (size_t k = 1; k < x.size(); ++k)
+      if (k % n != 0 && rng() % 2 == 0) x[k] = x[k - 1];
+    const ConvergenceDiagnostics d = Diagnose({x.data(), 4, n});
+    const QuantitySummary s = SummarizeDraws({x.data(), 4, n});
+    ASSERT_TRUE(std::isfinite(d.ess_tail));
+    EXPECT_LT(d.ess_tail, 0.05 * 4 * n);  // the lags reach far
+    EXPECT_NEAR(s.diagnostics.ess_tail, d.ess_tail, 1e-10 * d.ess_tail);
+    EXPECT_NEAR(s.diagnostics.ess_bulk, d.ess_bulk, 1e-10 * d.ess_bulk);
+  }
+}
+
 TEST(McmcDiagnosticsTest, SummarizeQuantilesByHand) {
   std::vector<double> v = {5, 1, 4, 2, 3};  // sorted 1..5
   const PosteriorSummary s = Summarize(v);
