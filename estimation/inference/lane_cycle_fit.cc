@@ -242,23 +242,31 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
   // every quantity is summarised from its values per run.
   const int m = static_cast<int>(chains.size());
   const int n = static_cast<int>(chains[0].draws.size());
-  auto draw = [&](int k) -> const Point3& {
-    return chains[k / n].draws[k % n];
-  };
-  const DrawRuns runs =
-      DrawRuns::Find(m, n, [&](int k) { return draw(k) == draw(k - 1); });
+  // Buffers kept per thread: fresh ones per lane-cycle cost page faults.
+  thread_local DrawRuns runs;
+  thread_local std::vector<double> values, pool_delay;
+  thread_local std::vector<Point3> distinct;
+  thread_local std::vector<DrawQuantities> derived;
+  DrawRuns::Find(
+      m, n,
+      [&](int c, int i) {
+        return chains[c].draws[i] == chains[c].draws[i - 1];
+      },
+      &runs);
   const int R = runs.runs();
-  std::vector<double> values(7 * static_cast<size_t>(R));
+  values.resize(7 * static_cast<size_t>(R));
   auto quantity = [&](int q) {
     return values.data() + static_cast<size_t>(q) * R;
   };
-  std::vector<double> pool_delay(static_cast<size_t>(m) * n);
+  pool_delay.resize(static_cast<size_t>(m) * n);
   int over = 0, beyond = 0, cleared = 0;
-  thread_local std::vector<Point3> distinct;
-  thread_local std::vector<DrawQuantities> derived;
   distinct.resize(R);
   derived.resize(R);
-  for (int r = 0; r < R; ++r) distinct[r] = draw(runs.first[r]);
+  for (int r = 0, c = 0; r < R; ++r) {
+    const int k = runs.first[r];
+    while (k >= (c + 1) * n) ++c;  // runs ascend: no division per run
+    distinct[r] = chains[c].draws[k - c * n];
+  }
   quantities(distinct.data(), R, derived.data());
   for (int r = 0; r < R; ++r) {
     const Point3& x = distinct[r];

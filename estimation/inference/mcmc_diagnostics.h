@@ -7,6 +7,7 @@
 #ifndef D2TSC_ESTIMATION_INFERENCE_MCMC_DIAGNOSTICS_H_
 #define D2TSC_ESTIMATION_INFERENCE_MCMC_DIAGNOSTICS_H_
 
+#include <type_traits>
 #include <vector>
 
 namespace d2tsc {
@@ -65,9 +66,16 @@ struct DrawRuns {
   std::vector<int> split_start;
 
   int runs() const { return static_cast<int>(first.size()); }
-  // `repeats(k)`: whether flat draw k equals draw k - 1 of the same chain.
+  // `repeats(k)`, or `repeats(c, i)`: whether flat draw k = c per_chain + i
+  // equals draw k - 1 of the same chain. Reuses `out`'s storage.
   template <typename Repeats>
-  static DrawRuns Find(int chains, int per_chain, Repeats repeats);
+  static void Find(int chains, int per_chain, Repeats repeats, DrawRuns* out);
+  template <typename Repeats>
+  static DrawRuns Find(int chains, int per_chain, Repeats repeats) {
+    DrawRuns r;
+    Find(chains, per_chain, repeats, &r);
+    return r;
+  }
 };
 
 // Summary and diagnostics together from one sort of the runs: the hot path
@@ -88,16 +96,24 @@ double SortedQuantile(const std::vector<double>& sorted, double p);
 PosteriorSummary Summarize(std::vector<double>& values);
 
 template <typename Repeats>
-DrawRuns DrawRuns::Find(int chains, int per_chain, Repeats repeats) {
-  DrawRuns r;
+void DrawRuns::Find(int chains, int per_chain, Repeats repeats, DrawRuns* out) {
+  DrawRuns& r = *out;
   r.chains = chains;
   r.per_chain = per_chain;
+  r.first.clear();
+  r.length.clear();
+  r.split_start.clear();
   const int n = per_chain, half = n / 2;
   for (int c = 0; c < chains; ++c)
     for (int i = 0; i < n; ++i) {
       const int k = c * n + i;
       const bool boundary = i == 0 || i == half || i == n - half;
-      if (!boundary && repeats(k)) {
+      bool repeat = false;
+      if constexpr (std::is_invocable_v<Repeats, int, int>)
+        repeat = !boundary && repeats(c, i);
+      else
+        repeat = !boundary && repeats(k);
+      if (repeat) {
         ++r.length.back();
         continue;
       }
@@ -108,7 +124,6 @@ DrawRuns DrawRuns::Find(int chains, int per_chain, Repeats repeats) {
                                   ? (2 * c + 1) * half + i - half - (n % 2)
                                   : -1);
     }
-  return r;
 }
 
 }  // namespace d2tsc
