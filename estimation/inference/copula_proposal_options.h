@@ -19,7 +19,7 @@ struct CopulaProposalOptions {
   // A defensive component: this share of the proposal has its scores
   // widened by wide_factor more, which bounds the importance weights of
   // states in the tails (a chain would otherwise stick there).
-  double wide_share = 0.15;
+  double wide_share = 0.25;
   double wide_factor = 2.0;
   void Validate() const;  // throws OptionError naming the field
 };

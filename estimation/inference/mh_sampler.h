@@ -87,7 +87,7 @@ struct SamplerOptions {
   double copula_warmup_fraction = 0.3;
   // Shares of the kept iterations that propose from the copula and
   // uniformly over the box; the rest are random-walk steps.
-  double copula_independence_probability = 0.8;
+  double copula_independence_probability = 0.9;
   double copula_global_probability = 0.02;
   // The copula itself: its knots, tails and widening.
   CopulaProposalOptions copula_proposal;
