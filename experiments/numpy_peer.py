@@ -9,9 +9,9 @@ and backward passes that set those priors stay the C++'s) and does the work
 the C++ does from there, at infer's defaults:
   - 4 chains: a Laplace round (100 iterations, the first 20 dropped), two
     copula warm-up rounds of 100, then 700 kept iterations proposing from
-    the copula (80%), uniformly over the box (2%) or by a random walk;
+    the copula (90%), uniformly over the box (2%) or by a random walk;
   - the Gaussian copula with 9 quantile knots per coordinate, exponential
-    tails to the box, and a wide defensive component (15%, x2);
+    tails to the box, and a wide defensive component (25%, x2);
   - the realised queue and delay of every distinct draw;
   - posterior mean, sd and 5/25/50/75/95% quantiles of 7 quantities, and
     rank-normalised split R-hat, bulk and tail ESS of 4 (Vehtari et al.
