@@ -389,12 +389,8 @@ LaneCycleEstimate FitNewellLaneCycle(
       stretch.identity() ? static_cast<const LogDensity&>(target) : stretched;
   const Box chain_box = stretch.ToChains(box);
   std::vector<ChainOutput> chain_draws;  // in the chains' coordinate
-  auto to_theta = [&] {
-    if (stretch.identity())
-      *chains = chain_draws;
-    else
-      *chains = stretch.ToTheta(chain_draws);
-  };
+  // Without a stretch ToTheta is the identity to the bit.
+  auto to_theta = [&] { *chains = stretch.ToTheta(chain_draws); };
   if (copula) {
     chain_draws = RunCopulaChains(chain_target, chain_box, options.sampler,
                                   stretch.ToChains(proposal), seeds);
