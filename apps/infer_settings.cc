@@ -157,6 +157,10 @@ std::vector<po::options_description> InferSettings::FitOptions() {
                        "flag lane-cycles whose largest R-hat exceeds this")(
       "min-ess", DoubleValue(&options.fit.min_ess, 400.0),
       "flag lane-cycles whose smallest bulk/tail ESS is below this, draws")(
+      "nearly-cleared-veh", DoubleValue(&options.fit.nearly_cleared_veh, 12.0),
+      "flag nearly_cleared an oversaturated lane-cycle whose median end "
+      "residual is under this, veh (an interval calibration class rests on "
+      "it: change it and refit)")(
       "reward-draws", po::value(&options.fit.reward_draws)->default_value(200),
       "thinned delay draws per lane-cycle behind the reward intervals");
   return {sampler, model_group, checks};

@@ -31,6 +31,8 @@ void LaneCycleFitOptions::Validate() const {
   if (reward_draws < 1) throw OptionError("reward_draws", "must be at least 1");
   if (!(storage_margin_m >= 0.0))
     throw OptionError("storage_margin_m", "must be non-negative");
+  if (!(nearly_cleared_veh >= 0.0))
+    throw OptionError("nearly_cleared_veh", "must be non-negative");
 }
 
 const char* FitStatusName(FitStatus status) {
@@ -53,7 +55,7 @@ constexpr const char* kFlagNames[] = {
     "low_ess",       "count_gap",         "flow_fallback",
     "nonfinite",     "few_accepted",      "methods_disagree",
     "ceres_failed",  "proposal_fallback", "at_storage",
-    "long_queue"};
+    "long_queue",    "nearly_cleared"};
 constexpr int kFlagCount = static_cast<int>(std::size(kFlagNames));
 }  // namespace
 
@@ -180,7 +182,8 @@ bool StartEstimate(const LaneCycle& cycle,
 // posterior summaries are in place.
 void FinishEstimate(const LaneCycle& cycle, const Lane& lane,
                     const std::vector<double>& pool_delay, int over, int beyond,
-                    const LaneCycleFitOptions& o, LaneCycleEstimate* e) {
+                    bool residual_known, const LaneCycleFitOptions& o,
+                    LaneCycleEstimate* e) {
   e->rhat_max = 0.0;
   e->ess_min = INFINITY;
   for (const ConvergenceDiagnostics& g : e->diagnostics) {
@@ -208,6 +211,9 @@ void FinishEstimate(const LaneCycle& cycle, const Lane& lane,
   if (std::isfinite(lane.storage_m) &&
       e->max_queue_m.q50 >= lane.storage_m - o.storage_margin_m)
     e->flags |= kFlagAtStorage;
+  if ((e->flags & kFlagOversaturated) && residual_known &&
+      e->end_residual_veh.q50 < o.nearly_cleared_veh)
+    e->flags |= kFlagNearlyCleared;
   if (!(e->rhat_max <= o.rhat_threshold)) e->flags |= kFlagRhat;
   if (!(e->ess_min >= o.min_ess)) e->flags |= kFlagLowEss;
   if (cycle.count_gap) e->flags |= kFlagCountGap;
@@ -295,7 +301,8 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
   }
   e.cleared_share = static_cast<double>(cleared) / (static_cast<double>(m) * n);
   e.draws = m * n;
-  FinishEstimate(cycle, lane, pool_delay, over, beyond, o, &e);
+  FinishEstimate(cycle, lane, pool_delay, over, beyond, carries_residual, o,
+                 &e);
   return e;
 }
 
@@ -363,7 +370,7 @@ LaneCycleEstimate SummarizeLaneCycle(const LaneCycle& cycle, const Lane& lane,
   std::vector<double> d = pool_delay;
   e.delay_veh_s = Summarize(d);
   e.max_queue_m = Summarize(queue);
-  FinishEstimate(cycle, lane, pool_delay, over, beyond, o, &e);
+  FinishEstimate(cycle, lane, pool_delay, over, beyond, false, o, &e);
   return e;
 }
 

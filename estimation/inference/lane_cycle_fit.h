@@ -47,6 +47,10 @@ struct LaneCycleFitOptions {
   // Flag at_storage when the median max queue is within this of the lane's
   // storage length, m (the ground truth's lane-end margin).
   double storage_margin_m = 20.0;
+  // Flag nearly_cleared when the estimate calls the cycle oversaturated but
+  // the median queue left at its end is under this many vehicles. The
+  // interval calibration's classes rest on it: change it and refit.
+  double nearly_cleared_veh = 12.0;
   void Validate() const;  // throws OptionError naming the field
 };
 
@@ -73,6 +77,10 @@ enum LaneCycleFlag : unsigned {
   // Median max queue at least twice the detection range: the counts saw
   // its front only; its length rests on conservation with the departures.
   kFlagLongQueue = 1u << 12,
+  // Oversaturated, but the median queue left at the cycle's end is under
+  // nearly_cleared_veh: past the range such a cycle has often cleared in
+  // truth, and its delay errs far less than a jam's.
+  kFlagNearlyCleared = 1u << 13,
 };
 std::string FlagNames(unsigned flags);
 // The bit mask of FlagNames' text (names separated by ';'); names it does

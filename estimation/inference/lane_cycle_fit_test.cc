@@ -186,10 +186,51 @@ TEST(LaneCycleFitTest, FlagsOversaturationAndQueueBeyondRange) {
       << FlagNames(e.flags) << " " << e.max_queue_m.q50;
 }
 
+// nearly_cleared marks an oversaturated estimate whose median end residual
+// is under nearly_cleared_veh, and nothing else. The end residual of a draw
+// is its third coordinate, spread evenly over [0, 10): the median is 5.
+TEST(LaneCycleFitTest, FlagsANearlyClearedJam) {
+  const Lane lane;
+  LaneCycle c;
+  c.red_s = 60;
+  c.green_s = 40;
+  c.flow_complete = true;
+  c.cycle_flow_veh = 10;
+  testing::SampleModelCounts(lane, {0.1, 0.5, 0}, &c);
+  std::vector<ChainOutput> chains(4);
+  for (int k = 0; k < 4; ++k)
+    for (int i = 0; i < 500; ++i)
+      chains[k].draws.push_back(
+          {0.1, 0.5, 10.0 * ((i * 4 + k) % 2000) / 2000.0});
+  auto flags = [&](double threshold, bool oversaturated, bool residual) {
+    LaneCycleFitOptions o;
+    o.nearly_cleared_veh = threshold;
+    return SummarizeChains(
+               c, lane, chains, o,
+               [&](const Point3& x) {
+                 DrawQuantities q;
+                 q.end_residual_veh = x[2];
+                 q.oversaturated = oversaturated;
+                 return q;
+               },
+               residual)
+        .flags;
+  };
+  EXPECT_TRUE(flags(8.0, true, true) & kFlagOversaturated);
+  EXPECT_TRUE(flags(8.0, true, true) & kFlagNearlyCleared);
+  EXPECT_TRUE(flags(5.1, true, true) & kFlagNearlyCleared);
+  EXPECT_FALSE(flags(4.9, true, true) & kFlagNearlyCleared);
+  // Not oversaturated, or a model that carries no residual: never.
+  EXPECT_FALSE(flags(1e9, false, true) & kFlagNearlyCleared);
+  EXPECT_FALSE(flags(1e9, true, false) & kFlagNearlyCleared);
+  EXPECT_NE(FlagNames(flags(8.0, true, true)).find("nearly_cleared"),
+            std::string::npos);
+}
+
 // validate reads the flags back from lane_cycles.csv: every mask survives
 // the round trip, and a name the reader does not know is left out.
 TEST(LaneCycleFitTest, FlagNamesRoundTrip) {
-  for (unsigned mask = 0; mask < (1u << 13); ++mask)
+  for (unsigned mask = 0; mask < (1u << 14); ++mask)
     ASSERT_EQ(FlagsFromNames(FlagNames(mask)), mask) << FlagNames(mask);
   EXPECT_EQ(FlagsFromNames("long_queue;no_such_flag;oversaturated"),
             kFlagLongQueue | kFlagOversaturated);

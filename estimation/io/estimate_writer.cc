@@ -126,7 +126,8 @@ void WriteLaneCyclesCsv(const std::string& path, const std::string& header,
       {"flags",
        "semicolon-separated flags: oversaturated, beyond_range, rhat, low_ess, "
        "count_gap, flow_fallback, nonfinite, few_accepted, methods_disagree, "
-       "ceres_failed, proposal_fallback, at_storage, long_queue"});
+       "ceres_failed, proposal_fallback, at_storage, long_queue, "
+       "nearly_cleared"});
   cols.push_back({"ceres_v_n_veh_s",
                   "Ceres smoothed-fit optimum of v_n (method ceres/both)"});
   cols.push_back({"ceres_v_s_veh_s", "Ceres optimum of v_s"});

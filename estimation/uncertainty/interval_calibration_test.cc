@@ -162,7 +162,20 @@ TEST(PredictiveIntervalsTest, ClassesFromTheFlags) {
       LaneCycleErrorClass("delay_veh_s", over | kFlagBeyondRange |
                                              kFlagLongQueue | kFlagAtStorage),
       "oversaturated_at_storage");
+  // nearly_cleared splits the jams just past the range, and only those.
+  const unsigned near = over | kFlagNearlyCleared;
+  EXPECT_EQ(LaneCycleErrorClass("delay_veh_s", near | kFlagBeyondRange),
+            "oversaturated_beyond_range_nearly_cleared");
+  EXPECT_EQ(LaneCycleErrorClass("delay_veh_s", near), "oversaturated");
+  EXPECT_EQ(LaneCycleErrorClass("delay_veh_s",
+                                near | kFlagBeyondRange | kFlagLongQueue),
+            "oversaturated_long");
+  EXPECT_EQ(LaneCycleErrorClass("max_queue_m", near | kFlagBeyondRange),
+            "oversaturated");
   EXPECT_EQ(ParentErrorClass("oversaturated_long"), "oversaturated");
+  EXPECT_EQ(ParentErrorClass("oversaturated_beyond_range_nearly_cleared"),
+            "oversaturated_beyond_range");
+  EXPECT_EQ(ParentErrorClass("oversaturated_beyond_range"), "oversaturated");
   EXPECT_EQ(ParentErrorClass("beyond_range"), "beyond_range");
 }
 
@@ -182,10 +195,12 @@ TEST(PredictiveIntervalsTest, AFinerClassFallsBackToItsParent) {
            0.0,
            {-2, -1.6, -1.3, -0.7, 0, 0.7, 1.3, 1.6, 2},
            1000});
-  std::vector<LaneCycleEstimate> e(3);
+  std::vector<LaneCycleEstimate> e(4);
   e[0].flags = kFlagOversaturated | kFlagBeyondRange;  // not in cal: parent
   e[1].flags = kFlagOversaturated | kFlagBeyondRange | kFlagLongQueue;
   e[2].flags = kFlagBeyondRange;  // no such class, and no parent
+  // Two levels up: neither it nor its parent is in the calibration.
+  e[3].flags = kFlagOversaturated | kFlagBeyondRange | kFlagNearlyCleared;
   for (LaneCycleEstimate& x : e) x.delay_veh_s.mean = 500.0;
   std::vector<IntervalReward> none;
   AttachPredictiveIntervals(cal, &e, &none);
@@ -194,6 +209,17 @@ TEST(PredictiveIntervalsTest, AFinerClassFallsBackToItsParent) {
   ASSERT_TRUE(e[1].delay_predictive.valid);
   EXPECT_DOUBLE_EQ(e[1].delay_predictive.at(0.95), 500.0 + 1.6 * 100.0);
   EXPECT_FALSE(e[2].delay_predictive.valid);
+  ASSERT_TRUE(e[3].delay_predictive.valid);
+  EXPECT_DOUBLE_EQ(e[3].delay_predictive.at(0.95), 500.0 + 1.6 * 10.0);
+  // With the beyond-range class present, that is the nearer ancestor.
+  cal.Add({"delay_veh_s",
+           "oversaturated_beyond_range",
+           40.0,
+           0.0,
+           {-2, -1.6, -1.3, -0.7, 0, 0.7, 1.3, 1.6, 2},
+           1000});
+  AttachPredictiveIntervals(cal, &e, &none);
+  EXPECT_DOUBLE_EQ(e[3].delay_predictive.at(0.95), 500.0 + 1.6 * 40.0);
 }
 
 TEST(IntervalCalibrationTest, JsonRoundTripAndTheDefaultCoversEveryClass) {
@@ -201,8 +227,9 @@ TEST(IntervalCalibrationTest, JsonRoundTripAndTheDefaultCoversEveryClass) {
   for (const char* q : {"max_queue_m", "delay_veh_s"})
     for (const char* c : {"in_range", "beyond_range", "oversaturated"})
       EXPECT_TRUE(d.Predict(q, c, 50.0, 2.0).valid) << q << " " << c;
-  for (const char* c : {"oversaturated_beyond_range", "oversaturated_long",
-                        "oversaturated_at_storage"})
+  for (const char* c : {"oversaturated_beyond_range",
+                        "oversaturated_beyond_range_nearly_cleared",
+                        "oversaturated_long", "oversaturated_at_storage"})
     EXPECT_TRUE(d.HasClass("delay_veh_s", c)) << c;
   for (const char* c : {"in_range", "oversaturated"})
     EXPECT_TRUE(d.Predict("interval_delay_veh_s", c, 5000.0, 100.0).valid);

@@ -9,7 +9,10 @@ std::string LaneCycleErrorClass(const std::string& quantity, unsigned flags) {
     if (quantity != "delay_veh_s") return "oversaturated";
     if (flags & kFlagAtStorage) return "oversaturated_at_storage";
     if (flags & kFlagLongQueue) return "oversaturated_long";
-    if (flags & kFlagBeyondRange) return "oversaturated_beyond_range";
+    if (flags & kFlagBeyondRange)
+      return flags & kFlagNearlyCleared
+                 ? "oversaturated_beyond_range_nearly_cleared"
+                 : "oversaturated_beyond_range";
     return "oversaturated";
   }
   if (flags & kFlagBeyondRange) return "beyond_range";
@@ -17,19 +20,23 @@ std::string LaneCycleErrorClass(const std::string& quantity, unsigned flags) {
 }
 
 std::string ParentErrorClass(const std::string& c) {
+  if (c == "oversaturated_beyond_range_nearly_cleared")
+    return "oversaturated_beyond_range";
   return c.rfind("oversaturated_", 0) == 0 ? "oversaturated" : c;
 }
 
 namespace {
 
-// The class's quantiles, or its parent's where the calibration has not the
-// class itself.
+// The class's quantiles, or the nearest ancestor's that the calibration
+// has (one fitted before a split lacks the finer class).
 PredictiveQuantiles PredictInClass(const IntervalCalibration& cal,
                                    const std::string& quantity, unsigned flags,
                                    double point, double sd) {
-  const std::string c = LaneCycleErrorClass(quantity, flags);
-  return cal.Predict(
-      quantity, cal.HasClass(quantity, c) ? c : ParentErrorClass(c), point, sd);
+  std::string c = LaneCycleErrorClass(quantity, flags);
+  for (std::string parent = ParentErrorClass(c);
+       !cal.HasClass(quantity, c) && parent != c; parent = ParentErrorClass(c))
+    c = parent;
+  return cal.Predict(quantity, c, point, sd);
 }
 
 }  // namespace

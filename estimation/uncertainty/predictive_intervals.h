@@ -20,15 +20,17 @@ namespace d2tsc {
 // (in that precedence), and for the delay the oversaturated class split by
 // how long the estimate says the queue was: oversaturated_at_storage (flag
 // at_storage), oversaturated_long (long_queue: twice the range or more),
-// oversaturated_beyond_range, oversaturated. A jam's delay error grows with
-// what the counts did not see: one scale for all of them made the
-// intervals too wide for jams just past the range and too narrow at the
-// lane's end (ACCURACY.md, "Intervals"). The queue keeps the three classes:
+// oversaturated_beyond_range (split off: ..._nearly_cleared, the flag
+// nearly_cleared: most such cycles cleared in truth), oversaturated. A jam's
+// delay error grows with what the counts did not see: one scale for all of them
+// made the intervals too wide for jams just past the range and too narrow at
+// the lane's end (ACCURACY.md, "Intervals"). The queue keeps the three classes:
 // its lane-end truths are lower bounds, left out of its fit, so an
 // at-storage class would be fitted on the false alarms alone.
 std::string LaneCycleErrorClass(const std::string& quantity, unsigned flags);
 // The class a finer one falls back to in a calibration without it (one
-// fitted before the split): oversaturated for the oversaturated_* classes,
+// fitted before the split): oversaturated_beyond_range for its
+// nearly_cleared part, oversaturated for the other oversaturated_* classes,
 // else the class itself.
 std::string ParentErrorClass(const std::string& error_class);
 // oversaturated (any of its lane-cycles is) | in_range.
