@@ -107,7 +107,8 @@ const char* TinySolverStatusName(int status) {
 LaneCycleEstimate CeresPointEstimate(const LaneCycle& cycle, const Lane& lane,
                                      const CeresFitResult& fit,
                                      const LaneCycleFitOptions& o,
-                                     const DrawQuantityFn& quantities) {
+                                     const DrawQuantityFn& quantities,
+                                     bool carries_residual) {
   LaneCycleEstimate e;
   e.status = PrecheckLaneCycle(cycle, o);
   if (e.status != FitStatus::kOk) return e;
@@ -136,8 +137,8 @@ LaneCycleEstimate CeresPointEstimate(const LaneCycle& cycle, const Lane& lane,
   e.draws = 1;
   e.oversaturated_share = qd.oversaturated;
   e.beyond_range_share = qd.max_queue_m > lane.detection_range_m;
-  if (qd.oversaturated) e.flags |= kFlagOversaturated;
-  if (qd.max_queue_m > lane.detection_range_m) e.flags |= kFlagBeyondRange;
+  e.flags |= QueueFlags(lane, o, qd.oversaturated, qd.max_queue_m,
+                        carries_residual ? qd.end_residual_veh : NAN);
   if (cycle.count_gap) e.flags |= kFlagCountGap;
   if (cycle.flow_split_fallback) e.flags |= kFlagFlowFallback;
   return e;

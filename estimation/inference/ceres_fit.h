@@ -74,11 +74,13 @@ const char* TinySolverStatusName(int status);
 
 // The estimate of `--method ceres`: the optimum as a point (no posterior
 // spread: sd and quantiles are NaN, one delay "draw" for the rewards), with
-// queue and delay from `quantities` at the optimum.
+// queue and delay from `quantities` at the optimum; `carries_residual`:
+// the model's quantities include the queue left at the cycle's end.
 LaneCycleEstimate CeresPointEstimate(const LaneCycle& cycle, const Lane& lane,
                                      const CeresFitResult& fit,
                                      const LaneCycleFitOptions& options,
-                                     const DrawQuantityFn& quantities);
+                                     const DrawQuantityFn& quantities,
+                                     bool carries_residual);
 
 // Records the Ceres fit on an estimate; with MH draws, flags a disagreement
 // of more than one posterior sd in any component of theta.

@@ -115,5 +115,40 @@ TEST(CeresFitTest, SolverNamesParseAndBadNamesNameTheField) {
   }
 }
 
+// The point estimate carries the queue-length flags of the sampled one
+// (the interval calibration's classes rest on them): a jam at the link's
+// end, and one just past the range that nearly cleared.
+TEST(CeresFitTest, PointEstimatesCarryTheQueueFlags) {
+  Lane lane;
+  lane.detection_range_m = 100.0;
+  lane.storage_m = 300.0;
+  LaneCycle c;
+  c.red_s = 60;
+  c.green_s = 40;
+  c.flow_complete = true;
+  c.cycle_flow_veh = 10;
+  testing::SampleModelCounts(lane, {0.1, 0.5, 0}, &c);
+  CeresFitResult fit;
+  fit.usable = true;
+  fit.theta = {0.1, 0.5, 0.0};
+  const LaneCycleFitOptions o;
+  auto flags = [&](double queue_m, double residual_veh, bool carries) {
+    return CeresPointEstimate(
+               c, lane, fit, o,
+               [&](const Point3&) {
+                 return DrawQuantities{queue_m, 1000.0, residual_veh, 10.0,
+                                       true};
+               },
+               carries)
+        .flags;
+  };
+  EXPECT_EQ(flags(295.0, 20.0, true), kFlagOversaturated | kFlagBeyondRange |
+                                          kFlagLongQueue | kFlagAtStorage);
+  EXPECT_EQ(flags(150.0, 3.0, true),
+            kFlagOversaturated | kFlagBeyondRange | kFlagNearlyCleared);
+  // The paper's model carries no residual: its 0 is not a small one.
+  EXPECT_EQ(flags(150.0, 0.0, false), kFlagOversaturated | kFlagBeyondRange);
+}
+
 }  // namespace
 }  // namespace d2tsc

@@ -137,6 +137,21 @@ FitStatus PrecheckLaneCycle(const LaneCycle& c, const LaneCycleFitOptions& o) {
   return FitStatus::kOk;
 }
 
+unsigned QueueFlags(const Lane& lane, const LaneCycleFitOptions& o,
+                    bool oversaturated, double max_queue_m,
+                    double end_residual_veh) {
+  unsigned flags = 0;
+  if (oversaturated) flags |= kFlagOversaturated;
+  if (max_queue_m > lane.detection_range_m) flags |= kFlagBeyondRange;
+  if (max_queue_m >= 2.0 * lane.detection_range_m) flags |= kFlagLongQueue;
+  if (std::isfinite(lane.storage_m) &&
+      max_queue_m >= lane.storage_m - o.storage_margin_m)
+    flags |= kFlagAtStorage;
+  if (oversaturated && end_residual_veh < o.nearly_cleared_veh)
+    flags |= kFlagNearlyCleared;
+  return flags;
+}
+
 ChainOutput RunLaneCycleChain(const LaneCycle& cycle, const Lane& lane,
                               const GpFactor& factor,
                               const LaneCycleFitOptions& options,
@@ -204,16 +219,9 @@ void FinishEstimate(const LaneCycle& cycle, const Lane& lane,
   e->beyond_range_share =
       pool_size ? static_cast<double>(beyond) / pool_size : 0.0;
 
-  if (e->oversaturated_share > 0.5) e->flags |= kFlagOversaturated;
-  if (e->max_queue_m.q50 > lane.detection_range_m) e->flags |= kFlagBeyondRange;
-  if (e->max_queue_m.q50 >= 2.0 * lane.detection_range_m)
-    e->flags |= kFlagLongQueue;
-  if (std::isfinite(lane.storage_m) &&
-      e->max_queue_m.q50 >= lane.storage_m - o.storage_margin_m)
-    e->flags |= kFlagAtStorage;
-  if ((e->flags & kFlagOversaturated) && residual_known &&
-      e->end_residual_veh.q50 < o.nearly_cleared_veh)
-    e->flags |= kFlagNearlyCleared;
+  e->flags |=
+      QueueFlags(lane, o, e->oversaturated_share > 0.5, e->max_queue_m.q50,
+                 residual_known ? e->end_residual_veh.q50 : NAN);
   if (!(e->rhat_max <= o.rhat_threshold)) e->flags |= kFlagRhat;
   if (!(e->ess_min >= o.min_ess)) e->flags |= kFlagLowEss;
   if (cycle.count_gap) e->flags |= kFlagCountGap;

@@ -158,6 +158,15 @@ std::uint64_t ChainSeed(std::uint64_t run_seed, int lane, double start_s,
 FitStatus PrecheckLaneCycle(const LaneCycle& cycle,
                             const LaneCycleFitOptions& options);
 
+// The flags an estimate's queue length earns: oversaturated (given), and
+// from the median max queue beyond_range, long_queue and at_storage, and
+// nearly_cleared from the median end residual (NaN where the model carries
+// none). One rule for the sampled and the Ceres estimates, so that both
+// get the same interval calibration classes.
+unsigned QueueFlags(const Lane& lane, const LaneCycleFitOptions& options,
+                    bool oversaturated, double max_queue_m,
+                    double end_residual_veh);
+
 // With `center`, the chain starts near it (a Gaussian jitter of 5% of the
 // box width, from the chain's own stream) instead of uniformly in the box.
 ChainOutput RunLaneCycleChain(const LaneCycle& cycle, const Lane& lane,

@@ -227,6 +227,31 @@ TEST(LaneCycleFitTest, FlagsANearlyClearedJam) {
             std::string::npos);
 }
 
+// The queue-length flags, worked by hand on a lane with a 100-m range and
+// 300 m of storage (at_storage from 280 m at the 20-m margin).
+TEST(LaneCycleFitTest, QueueFlagsByHand) {
+  Lane lane;
+  lane.detection_range_m = 100.0;
+  lane.storage_m = 300.0;
+  const LaneCycleFitOptions o;  // nearly_cleared under 12 veh
+  EXPECT_EQ(QueueFlags(lane, o, false, 50.0, NAN), 0u);
+  EXPECT_EQ(QueueFlags(lane, o, false, 150.0, NAN), kFlagBeyondRange);
+  EXPECT_EQ(QueueFlags(lane, o, false, 200.0, NAN),
+            kFlagBeyondRange | kFlagLongQueue);
+  EXPECT_EQ(
+      QueueFlags(lane, o, true, 285.0, 30.0),
+      kFlagOversaturated | kFlagBeyondRange | kFlagLongQueue | kFlagAtStorage);
+  EXPECT_EQ(QueueFlags(lane, o, true, 150.0, 5.0),
+            kFlagOversaturated | kFlagBeyondRange | kFlagNearlyCleared);
+  // Not oversaturated, or no residual known: never nearly_cleared.
+  EXPECT_EQ(QueueFlags(lane, o, false, 150.0, 5.0), kFlagBeyondRange);
+  EXPECT_EQ(QueueFlags(lane, o, true, 150.0, NAN),
+            kFlagOversaturated | kFlagBeyondRange);
+  // No storage length: no at_storage, however long.
+  lane.storage_m = INFINITY;
+  EXPECT_FALSE(QueueFlags(lane, o, true, 5000.0, 30.0) & kFlagAtStorage);
+}
+
 // validate reads the flags back from lane_cycles.csv: every mask survives
 // the round trip, and a name the reader does not know is left out.
 TEST(LaneCycleFitTest, FlagNamesRoundTrip) {

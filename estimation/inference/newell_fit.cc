@@ -366,7 +366,8 @@ LaneCycleEstimate FitNewellLaneCycle(
                          target.MapPrior(), method.ceres_options);
   if (!method.mh) {
     LaneCycleEstimate e = CeresPointEstimate(
-        c, lane, map, options, [&](const Point3& x) { return realised(x); });
+        c, lane, map, options, [&](const Point3& x) { return realised(x); },
+        true);
     if (e.status == FitStatus::kOk) AttachCeresFit(map, &e);
     return e;
   }

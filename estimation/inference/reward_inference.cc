@@ -161,16 +161,17 @@ RewardInferenceResult InferRewards(
       const int i = begin + k;
       const Lane& lane = x.lanes[cycles[i].lane];
       LaneCycleEstimate& e = result.estimates[i];
-      e = run_mh
-              ? SummarizeLaneCycle(cycles[i], lane, outputs[k], o.fit)
-              : CeresPointEstimate(
-                    cycles[i], lane, optimum[k], o.fit, [&](const Point3& x) {
-                      const QueueDelay qd = ShockwaveQueueDelay(
-                          {x[0], x[1], x[2]}, cycles[i].red_s,
-                          cycles[i].cycle_s(), lane);
-                      return DrawQuantities{qd.max_queue_m, qd.delay_veh_s, 0.0,
-                                            0.0, qd.oversaturated};
-                    });
+      e = run_mh ? SummarizeLaneCycle(cycles[i], lane, outputs[k], o.fit)
+                 : CeresPointEstimate(
+                       cycles[i], lane, optimum[k], o.fit,
+                       [&](const Point3& x) {
+                         const QueueDelay qd = ShockwaveQueueDelay(
+                             {x[0], x[1], x[2]}, cycles[i].red_s,
+                             cycles[i].cycle_s(), lane);
+                         return DrawQuantities{qd.max_queue_m, qd.delay_veh_s,
+                                               0.0, 0.0, qd.oversaturated};
+                       },
+                       false);
       if (run_ceres && e.status == FitStatus::kOk)
         AttachCeresFit(optimum[k], &e);
     });
