@@ -122,12 +122,7 @@ TEST(CeresFitTest, PointEstimatesCarryTheQueueFlags) {
   Lane lane;
   lane.detection_range_m = 100.0;
   lane.storage_m = 300.0;
-  LaneCycle c;
-  c.red_s = 60;
-  c.green_s = 40;
-  c.flow_complete = true;
-  c.cycle_flow_veh = 10;
-  testing::SampleModelCounts(lane, {0.1, 0.5, 0}, &c);
+  const LaneCycle c = testing::ModelCycle(lane, 60, 40, 10, {0.1, 0.5, 0});
   CeresFitResult fit;
   fit.usable = true;
   fit.theta = {0.1, 0.5, 0.0};

@@ -160,12 +160,7 @@ TEST(LaneCycleFitTest, TooFewSamplesIsReportedNotFitted) {
 TEST(LaneCycleFitTest, FlagsOversaturationAndQueueBeyondRange) {
   // A long red with heavy arrivals and little discharge.
   const Lane lane;
-  LaneCycle c;
-  c.red_s = 110;
-  c.green_s = 30;
-  c.flow_complete = true;
-  c.cycle_flow_veh = 15;
-  testing::SampleModelCounts(lane, {0.45, 0.5, 18}, &c);
+  const LaneCycle c = testing::ModelCycle(lane, 110, 30, 15, {0.45, 0.5, 18});
   const GpFactor f(c.t_s, GpKernelOptions{});
   const LaneCycleEstimate e =
       FitLaneCycle(c, lane, f, LaneCycleFitOptions{}, 1);
@@ -191,12 +186,7 @@ TEST(LaneCycleFitTest, FlagsOversaturationAndQueueBeyondRange) {
 // is its third coordinate, spread evenly over [0, 10): the median is 5.
 TEST(LaneCycleFitTest, FlagsANearlyClearedJam) {
   const Lane lane;
-  LaneCycle c;
-  c.red_s = 60;
-  c.green_s = 40;
-  c.flow_complete = true;
-  c.cycle_flow_veh = 10;
-  testing::SampleModelCounts(lane, {0.1, 0.5, 0}, &c);
+  const LaneCycle c = testing::ModelCycle(lane, 60, 40, 10, {0.1, 0.5, 0});
   std::vector<ChainOutput> chains(4);
   for (int k = 0; k < 4; ++k)
     for (int i = 0; i < 500; ++i)

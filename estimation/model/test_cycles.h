@@ -22,6 +22,19 @@ inline void SampleModelCounts(const Lane& lane, const Theta& theta,
   }
 }
 
+// A complete lane-cycle of the given red, green and cycle flow, its counts
+// sampled as above.
+inline LaneCycle ModelCycle(const Lane& lane, double red_s, double green_s,
+                            double cycle_flow_veh, const Theta& theta) {
+  LaneCycle c;
+  c.red_s = red_s;
+  c.green_s = green_s;
+  c.flow_complete = true;
+  c.cycle_flow_veh = cycle_flow_veh;
+  SampleModelCounts(lane, theta, &c);
+  return c;
+}
+
 }  // namespace d2tsc::testing
 
 #endif  // D2TSC_ESTIMATION_MODEL_TEST_CYCLES_H_
