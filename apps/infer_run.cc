@@ -34,13 +34,13 @@ InferRunSummary RunInfer(const InferSettings& settings,
   const Intersection& x = d.intersection;
   const std::vector<LaneCycle>& cycles = d.cycles;
   const std::string& calibration_name = settings.interval_calibration;
-  // The default calibration was fitted on the Newell model's errors.
+  // The built-in calibrations were fitted on the Newell model's errors,
+  // sampled or Ceres'.
   const IntervalCalibration calibration =
-      calibration_name == "none" || (calibration_name == "default" &&
-                                     o.model != QueueModelKind::kNewell)
-          ? IntervalCalibration::None()
+      calibration_name == "none" ? IntervalCalibration::None()
       : calibration_name == "default"
-          ? IntervalCalibration::Default()
+          ? IntervalCalibration::DefaultFor(o.model == QueueModelKind::kNewell,
+                                            o.method != FitMethod::kCeres)
           : IntervalCalibration::ReadJson(calibration_name);
   RewardInferenceResult r = InferRewards(x, cycles, o, progress);
   AttachPredictiveIntervals(calibration, &r.estimates, &r.rewards);

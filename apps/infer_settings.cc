@@ -14,7 +14,8 @@ po::options_description InferSettings::OutputOptions() {
       po::value(&interval_calibration)->default_value("default"),
       "predictive intervals with the model's error (the *_p05 ... *_p95 "
       "columns): default (fitted on the simulated training days of "
-      "ACCURACY.md, Newell model), none, or a JSON file from d2tsc validate "
+      "ACCURACY.md, Newell model, one for the sampled estimates and one for "
+      "--method ceres), none, or a JSON file from d2tsc validate "
       "--fit-intervals")(
       "allow-empty", po::bool_switch(&allow_empty),
       "write the outputs even when no lane-cycle could be fitted (by "

@@ -46,6 +46,7 @@ add_library(d2tsc_estimation
   engineering/performance_measures.cc
   uncertainty/calibration_fit.cc
   uncertainty/interval_calibration.cc
+  uncertainty/interval_calibration_ceres_default.cc
   uncertainty/interval_calibration_default.cc
   uncertainty/predictive_intervals.cc
   validation/synthetic_data.cc

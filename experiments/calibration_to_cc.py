@@ -6,22 +6,26 @@ built-in default predicts what the JSON does.
 
 Usage: experiments/calibration_to_cc.py interval_calibration.json > \
          estimation/uncertainty/interval_calibration_default.cc
+       experiments/calibration_to_cc.py --ceres interval_calibration.json > \
+         estimation/uncertainty/interval_calibration_ceres_default.cc
+(--ceres: the calibration of the Ceres point estimates, `infer --method
+ceres` on the same days, IntervalCalibration::DefaultCeres.)
 """
 import json
 import sys
 
 HEADER = """\
-// The default interval calibration: fitted by
+// The default interval calibration{what}: fitted by
 //   d2tsc validate ... --fit-intervals FILE
 // on the training days of ACCURACY.md (experiments/accuracy.sh: seed 1,
 // days 1-6, balance/webster/fixed at demand 0.8-1.3), default model and
-// options. Never fitted on a test day. Written by
+// options{how}. Never fitted on a test day. Written by
 // experiments/calibration_to_cc.py from that FILE.
 #include "estimation/uncertainty/interval_calibration.h"
 
-namespace d2tsc {
+namespace d2tsc {{
 
-IntervalCalibration IntervalCalibration::Default() {
+IntervalCalibration IntervalCalibration::{name}() {{
   // quantity, class, floor, slope, z at kPredictiveLevels, training rows.
   IntervalCalibration c;
 """
@@ -33,10 +37,13 @@ FOOTER = """\
 """
 
 
-def main(path):
+def main(path, ceres):
     with open(path) as f:
         cal = json.load(f)
-    out = [HEADER]
+    out = [HEADER.format(
+        what=" of the Ceres point estimates" if ceres else "",
+        how=", --method ceres" if ceres else "",
+        name="DefaultCeres" if ceres else "Default")]
     for c in cal["classes"]:
         if len(c["z"]) != 9:
             sys.exit(f"{path}: class {c['class']}: {len(c['z'])} quantiles, expected 9")
@@ -49,6 +56,10 @@ def main(path):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
+    args = sys.argv[1:]
+    ceres = args[:1] == ["--ceres"]
+    if ceres:
+        args = args[1:]
+    if len(args) != 1:
         sys.exit(__doc__)
-    main(sys.argv[1])
+    main(args[0], ceres)

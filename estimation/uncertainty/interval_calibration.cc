@@ -52,6 +52,12 @@ void IntervalCalibrationOptions::Validate() const {
   if (min_rows < 10) throw OptionError("min_rows", "must be at least 10");
 }
 
+IntervalCalibration IntervalCalibration::DefaultFor(bool newell_model,
+                                                    bool sampled) {
+  if (!newell_model) return None();
+  return sampled ? Default() : DefaultCeres();
+}
+
 PredictiveQuantiles IntervalCalibration::Predict(const std::string& quantity,
                                                  const std::string& class_name,
                                                  double point, double sd,

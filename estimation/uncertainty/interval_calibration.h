@@ -68,6 +68,14 @@ class IntervalCalibration {
   // Fitted by `d2tsc validate --fit-intervals` on the training days of
   // ACCURACY.md (seed 1, days 1-6), default model.
   static IntervalCalibration Default();
+  // The same days' Ceres point estimates (`infer --method ceres`): their
+  // errors are not the posterior's, and Default() on them covers 69% of
+  // the test days' max queues at 90% (ACCURACY.md).
+  static IntervalCalibration DefaultCeres();
+  // The built-in one for an estimate: Default() for the Newell model's
+  // sampled estimates, DefaultCeres() for its Ceres point estimates, none
+  // for the paper's model (not fitted).
+  static IntervalCalibration DefaultFor(bool newell_model, bool sampled);
   // None: predictive quantiles are not written.
   static IntervalCalibration None() { return IntervalCalibration(); }
   // interval_calibration.json as WriteJson writes it; throws InputError.

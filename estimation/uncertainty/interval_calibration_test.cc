@@ -222,6 +222,36 @@ TEST(PredictiveIntervalsTest, AFinerClassFallsBackToItsParent) {
   EXPECT_DOUBLE_EQ(e[3].delay_predictive.at(0.95), 500.0 + 1.6 * 40.0);
 }
 
+// The Ceres default is its own fit, with every class the flags can give
+// (the point estimates carry the queue-length flags too), and DefaultFor
+// picks by model and method.
+TEST(IntervalCalibrationTest, TheCeresPointEstimatesHaveTheirOwnDefault) {
+  const IntervalCalibration d = IntervalCalibration::Default();
+  const IntervalCalibration c = IntervalCalibration::DefaultCeres();
+  for (const char* q : {"max_queue_m", "delay_veh_s"})
+    for (const char* k : {"in_range", "beyond_range", "oversaturated"})
+      EXPECT_TRUE(c.HasClass(q, k)) << q << " " << k;
+  for (const char* k : {"in_range", "oversaturated"})
+    EXPECT_TRUE(c.HasClass("interval_delay_veh_s", k)) << k;
+  // A point estimate has no posterior sd: its interval is the model error.
+  const PredictiveQuantiles pc = c.Predict("max_queue_m", "in_range", 50, 0);
+  const PredictiveQuantiles pd = d.Predict("max_queue_m", "in_range", 50, 0);
+  ASSERT_TRUE(pc.valid && pd.valid);
+  EXPECT_NE(pc.at(0.95) - pc.at(0.05), pd.at(0.95) - pd.at(0.05));
+  auto same = [](const IntervalCalibration& a, const IntervalCalibration& b) {
+    if (a.classes().size() != b.classes().size()) return false;
+    for (size_t i = 0; i < a.classes().size(); ++i)
+      if (a.classes()[i].name != b.classes()[i].name ||
+          a.classes()[i].floor != b.classes()[i].floor)
+        return false;
+    return true;
+  };
+  EXPECT_TRUE(same(IntervalCalibration::DefaultFor(true, true), d));
+  EXPECT_TRUE(same(IntervalCalibration::DefaultFor(true, false), c));
+  EXPECT_TRUE(IntervalCalibration::DefaultFor(false, true).empty());
+  EXPECT_TRUE(IntervalCalibration::DefaultFor(false, false).empty());
+}
+
 TEST(IntervalCalibrationTest, JsonRoundTripAndTheDefaultCoversEveryClass) {
   const IntervalCalibration d = IntervalCalibration::Default();
   for (const char* q : {"max_queue_m", "delay_veh_s"})
