@@ -106,6 +106,13 @@ std::vector<po::options_description> InferSettings::FitOptions() {
       "cross between a narrow cleared spike and the carried queue")(
       "r0-stretch-knee", DefaultedValue(&options.priors.r0_stretch_knee_veh),
       "newell model: r_0 below which --r0-stretch widens, veh")(
+      "shear-to-departures",
+      DefaultedValue(&options.priors.shear_to_departures),
+      "newell model: on cycles whose MAP clears, the chains move along v_n + "
+      "r_0 / T_c (the departures' rate) instead of v_n")(
+      "shear-min-flow-sds", DefaultedValue(&options.priors.shear_min_flow_sds),
+      "newell model: --shear-to-departures only where the cycle flow is at "
+      "least this many of its sds (--flow-sd, --flow-sd-share)")(
       "flow-sd", DefaultedValue(&options.priors.flow_sd_veh),
       "newell model: spread of the model's departures around the split "
       "cycle flow, veh (with --flow-sd-share)")(

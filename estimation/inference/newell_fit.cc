@@ -67,6 +67,8 @@ void NewellOptions::Validate() const {
   if (!(residual_zero_scale_veh > 0))
     throw OptionError("residual_zero_scale_veh", "must be positive");
   R0Stretch(r0_stretch_slope, r0_stretch_knee_veh);  // throws naming them
+  if (!(shear_min_flow_sds >= 0))
+    throw OptionError("shear_min_flow_sds", "must be non-negative");
   if (!(halt_time_s >= 0))
     throw OptionError("halt_time_s", "must be non-negative");
   if (!(default_storage_m > 0))
@@ -382,10 +384,21 @@ LaneCycleEstimate FitNewellLaneCycle(
   std::vector<std::uint64_t> seeds(options.sampler.chains);
   for (int ch = 0; ch < options.sampler.chains; ++ch)
     seeds[ch] = ChainSeed(run_seed, c.lane, c.start_s, ch);
-  // The copula chains move in the stretched coordinate of r_0
-  // (r0_stretch.h); what they return is mapped back for the summaries.
-  const R0Stretch stretch(priors.r0_stretch_slope, priors.r0_stretch_knee_veh);
-  const StretchedDensity stretched(target, stretch);
+  // The copula chains move in the stretched coordinate of r_0, sheared
+  // along the departures where the cycle clears (r0_stretch.h); what they
+  // return is mapped back for the summaries.
+  double shear = 0.0;
+  if (priors.shear_to_departures && copula) {
+    const NewellModel at_map(newell_lane, geometry,
+                             {map.theta.v_n, map.theta.v_s, map.theta.xi0});
+    const NewellMapPrior mp = target.MapPrior();
+    if (!at_map.QueueDelay().oversaturated &&
+        mp.flow_veh >= priors.shear_min_flow_sds * mp.flow_sd_veh)
+      shear = 1.0 / c.cycle_s();
+  }
+  const R0Stretch stretch(priors.r0_stretch_slope, priors.r0_stretch_knee_veh,
+                          shear);
+  const StretchedDensity stretched(target, stretch, box.lower[0], box.upper[0]);
   const LogDensity& chain_target =
       stretch.identity() ? static_cast<const LogDensity&>(target) : stretched;
   const Box chain_box = stretch.ToChains(box);

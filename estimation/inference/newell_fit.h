@@ -86,6 +86,17 @@ struct NewellOptions {
   // itself).
   double r0_stretch_slope = 0.25;
   double r0_stretch_knee_veh = 0.25;
+  // On a cycle whose Ceres MAP clears, the copula chains move along v_n +
+  // r_0 / T_c (the rate of its departures D(T_c) = v_n T_c + r_0, which the
+  // split flow pins) instead of v_n: a queue left by the previous cycle
+  // (r_0's carried mode beside its cleared spike) then comes with fewer
+  // arrivals at the same v_n + r_0 / T_c, so the proposals cross between
+  // the two on a line, not a diagonal. Only where the cycle flow is at
+  // least shear_min_flow_sds of its sd: with a vehicle or two the
+  // departures pin nothing and v_n sits at its bound of 0 (BENCHMARKS.md,
+  // "Chains along the departures").
+  bool shear_to_departures = true;
+  double shear_min_flow_sds = 2.0;
   // Backward pass: log-sd of the smoothed v_n prior, and the share of a
   // cycle's arrivals taken as their sd where the fit has no posterior sd
   // (the Ceres point estimate).
