@@ -152,6 +152,48 @@ TEST(NewellFitTest, ChainsRunOnWhereDiagnosticsFail) {
   EXPECT_GE(with, 0.975);
 }
 
+// The chains' shear along the departures (NewellOptions::shear_to_departures)
+// changes their path, not the posterior: on a lane of model cycles, most of
+// which clear with about ten vehicles, the posterior means with and without
+// it agree to their Monte Carlo error, and the draws differ where it
+// applied.
+TEST(NewellFitTest, TheShearAlongTheDeparturesKeepsThePosterior) {
+  const testing::NewellLaneDay day;
+  const std::vector<const GpFactor*> factors(day.cycles.size(),
+                                             day.factor.get());
+  auto fit = [&](bool shear) {
+    NewellOptions priors;
+    priors.shear_to_departures = shear;
+    std::vector<LaneCycleEstimate> e(day.cycles.size());
+    FitNewellLane(day.cycles, day.ids, day.lane, factors, LaneCycleFitOptions{},
+                  priors, NewellFitMethod{}, 3, &e);
+    return e;
+  };
+  const std::vector<LaneCycleEstimate> off = fit(false), on = fit(true);
+  int differ = 0;
+  for (size_t c = 0; c < off.size(); ++c) {
+    ASSERT_EQ(off[c].status, FitStatus::kOk);
+    ASSERT_EQ(on[c].status, FitStatus::kOk);
+    differ += on[c].v_n.mean != off[c].v_n.mean;
+    auto near = [&](const PosteriorSummary& a, const PosteriorSummary& b,
+                    const char* what) {
+      // Two means, each within sd / sqrt(ESS) of the posterior's: their
+      // difference within 4.5 x sd x sqrt(2 / ESS), ESS at least 400 where
+      // the diagnostics passed (and 100 counted where they did not).
+      const double ess =
+          std::max(100.0, std::min(on[c].ess_min, off[c].ess_min));
+      EXPECT_NEAR(a.mean, b.mean,
+                  4.5 * std::max(a.sd, b.sd) * std::sqrt(2.0 / ess) + 1e-9)
+          << what << " cycle " << c;
+    };
+    near(on[c].v_n, off[c].v_n, "v_n");
+    near(on[c].xi0, off[c].xi0, "r_0");
+    near(on[c].delay_veh_s, off[c].delay_veh_s, "delay");
+    near(on[c].max_queue_m, off[c].max_queue_m, "max queue");
+  }
+  EXPECT_GE(differ, 20);  // the shear ran on the cycles that clear
+}
+
 TEST(NewellOptionsTest, NameTheBadField) {
   NewellOptions o;
   o.demand_saturated_share = 1.5;
