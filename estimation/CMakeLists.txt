@@ -38,7 +38,10 @@ add_library(d2tsc_estimation
   inference/r0_stretch.cc
   inference/newell_ceres_fit.cc
   inference/newell_density_batch.cc
+  inference/newell_cycle_density.cc
   inference/newell_fit.cc
+  inference/newell_options.cc
+  inference/newell_quantities.cc
   inference/newell_quantities_batch.cc
   inference/process_memory.cc
   inference/reward_inference.cc
