@@ -72,6 +72,26 @@ class SpikeAndMode : public LogDensity {
   }
 };
 
+// Four copula chains of 4 000 iterations in the chains' coordinate of `s`
+// on the box [0, 1]^2 x [0, 10] veh, from a Laplace approximation at
+// (v_n, 0.5, 0) with sds (v_n_sd, 0.1, 1) in theta, mapped back to theta.
+std::vector<ChainOutput> ChainsMappedBack(const StretchedDensity& y,
+                                          const R0Stretch& s, double v_n,
+                                          double v_n_sd, std::uint64_t seed) {
+  Box box;
+  box.upper = Point3(1.0, 1.0, 10.0);
+  LaplaceProposal start;
+  start.mean = Point3(v_n, 0.5, 0.0);
+  start.covariance =
+      Point3(v_n_sd, 0.1, 1.0).array().square().matrix().asDiagonal();
+  SamplerOptions o;
+  o.iterations = 4000;
+  std::vector<std::uint64_t> seeds;
+  for (int c = 0; c < 4; ++c) seeds.push_back(StreamSeed({5, seed, 1u * c}));
+  return s.ToTheta(
+      RunCopulaChains(y, s.ToChains(box), o, s.ToChains(start), seeds));
+}
+
 TEST(R0StretchTest, StretchedDensityIsTheSamePosterior) {
   const SpikeAndMode theta;
   const R0Stretch s(0.25, 0.25);
@@ -87,18 +107,7 @@ TEST(R0StretchTest, StretchedDensityIsTheSamePosterior) {
   EXPECT_DOUBLE_EQ(y(Point3(0.1, 0.5, 0.5)),
                    theta(Point3(0.1, 0.5, 0.125)) + std::log(0.25));
   // Copula chains in y, mapped back, draw theta's distribution.
-  Box box;
-  box.upper = Point3(1.0, 1.0, 10.0);
-  LaplaceProposal start;
-  start.mean = Point3(0.5, 0.5, 0.0);
-  start.covariance =
-      Point3(0.1, 0.1, 1.0).array().square().matrix().asDiagonal();
-  SamplerOptions o;
-  o.iterations = 4000;
-  std::vector<std::uint64_t> seeds;
-  for (int c = 0; c < 4; ++c) seeds.push_back(StreamSeed({5, 7, 1u * c}));
-  const std::vector<ChainOutput> chains = s.ToTheta(
-      RunCopulaChains(y, s.ToChains(box), o, s.ToChains(start), seeds));
+  const std::vector<ChainOutput> chains = ChainsMappedBack(y, s, 0.5, 0.1, 7);
   double sum = 0.0, spike = 0.0;
   int n = 0;
   for (const ChainOutput& c : chains)
@@ -179,18 +188,7 @@ TEST(R0StretchTest, ShearedDensityIsTheSamePosteriorInsideTheBox) {
     EXPECT_EQ(batch[i], y(Point3(y0[i], y1[i], y2[i]))) << i;
   // Copula chains in the sheared coordinate, mapped back, draw theta's
   // distribution.
-  Box box;
-  box.upper = Point3(1.0, 1.0, 10.0);
-  LaplaceProposal start;
-  start.mean = Point3(0.6, 0.5, 0.0);
-  start.covariance =
-      Point3(0.02, 0.1, 1.0).array().square().matrix().asDiagonal();
-  SamplerOptions o;
-  o.iterations = 4000;
-  std::vector<std::uint64_t> seeds;
-  for (int c = 0; c < 4; ++c) seeds.push_back(StreamSeed({5, 9, 1u * c}));
-  const std::vector<ChainOutput> chains = s.ToTheta(
-      RunCopulaChains(y, s.ToChains(box), o, s.ToChains(start), seeds));
+  const std::vector<ChainOutput> chains = ChainsMappedBack(y, s, 0.6, 0.02, 9);
   double r0 = 0.0, v_n = 0.0, spike = 0.0;
   int n = 0;
   for (const ChainOutput& c : chains)
