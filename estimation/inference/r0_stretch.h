@@ -1,10 +1,10 @@
 // R0Stretch: the coordinates in which the chains move: along the Newell
-// model's r_0 (theta[2]), stretched, and optionally v_n sheared by r_0. The
-// prior of a cycle after a cleared queue has a half-normal spike at r_0 = 0 a
-// few hundredths of a vehicle wide beside a carried mode vehicles wide, and
-// chains in r_0 itself need more than the default budget to cross between them
-// (NewellSbcTest at a 0.05 veh spike). In y the stretch widens [0, knee) by 1 /
-// slope:
+// model's r_0 (theta[2]), stretched, and optionally v_n sheared by r_0.
+// The prior of a cycle after a cleared queue has a half-normal spike at
+// r_0 = 0 a few hundredths of a vehicle wide beside a carried mode vehicles
+// wide, and chains in r_0 itself need more than the default budget to cross
+// between them (NewellSbcTest at a 0.05 veh spike). In y the stretch widens
+// [0, knee) by 1 / slope:
 //   r_0 = slope y                     for y <  knee / slope,
 //   r_0 = knee + (y - knee / slope)   above,
 // so the spike is as wide to the proposals as a spike 1 / slope times
