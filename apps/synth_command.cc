@@ -29,6 +29,9 @@ int SynthCommand(const std::vector<std::string>& args) {
       "multiplies every lane's arrival rate")(
       "model", po::value(&model)->default_value("newell"),
       "newell (the default estimator's model) or paper (the paper's)")(
+      "poisson-arrivals", po::bool_switch(&o.poisson_arrivals),
+      "each cycle's arrivals a Poisson count around its rate, as the "
+      "estimator's prior has them (default: a rate with a 15% spread)")(
       "gp-h0", DoubleValue(&o.noise.h0, 0.5),
       "variance of the smooth part of the count noise, veh^2")(
       "gp-eta", DoubleValue(&o.noise.eta, 1.0),

@@ -207,6 +207,9 @@ SyntheticDaySummary WriteSyntheticDay(const Intersection& x,
       Theta th;
       th.v_n = o.demand_scale * BaseRate(lane) * DemandProfile(mid) *
                std::exp(0.15 * normal(rng));
+      if (o.poisson_arrivals)
+        th.v_n = std::poisson_distribution<int>(th.v_n * c.cycle_s())(rng) /
+                 c.cycle_s();
       th.v_s = std::max(th.v_n + 0.05, sat_rate[l] + 0.01 * normal(rng));
       const double Tg = c.green_s, Tr = c.red_s;
       // The model's counts, cumulative departures and queue and delay.

@@ -33,7 +33,11 @@ struct SyntheticDayOptions {
   // paper's model.
   bool newell = false;
   double halt_time_s = 3.0;  // Newell: the truth's halt time
-  void Validate() const;     // throws OptionError naming the field
+  // Each cycle's arrivals a Poisson count N around its rate (v_n = N / T_c),
+  // as the estimator's prior has them (a real lane's arrivals are counts),
+  // instead of a rate with a 15% spread alone.
+  bool poisson_arrivals = false;
+  void Validate() const;  // throws OptionError naming the field
 };
 
 struct SyntheticDaySummary {
