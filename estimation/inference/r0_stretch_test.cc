@@ -70,6 +70,9 @@ class SpikeAndMode : public LogDensity {
         std::exp(-0.5 * (r - 4) * (r - 4)) / std::sqrt(2 * M_PI);
     return std::log(0.5 * spike + 0.5 * mode);
   }
+  static double MeanR0() {
+    return 0.5 * 0.05 * std::sqrt(2 / M_PI) + 0.5 * 4.0;
+  }
 };
 
 // Four copula chains of 4 000 iterations in the chains' coordinate of `s`
@@ -116,7 +119,7 @@ TEST(R0StretchTest, StretchedDensityIsTheSamePosterior) {
       spike += x[2] < 1.0;
       ++n;
     }
-  const double mean = 0.5 * 0.05 * std::sqrt(2 / M_PI) + 0.5 * 4.0;
+  const double mean = SpikeAndMode::MeanR0();
   // Monte Carlo error of the mean: sd about 2 veh over a few hundred
   // effective draws.
   EXPECT_NEAR(sum / n, mean, 0.25);
@@ -199,7 +202,7 @@ TEST(R0StretchTest, ShearedDensityIsTheSamePosteriorInsideTheBox) {
       spike += x[2] < 1.0;
       ++n;
     }
-  const double mean_r0 = 0.5 * 0.05 * std::sqrt(2 / M_PI) + 0.5 * 4.0;
+  const double mean_r0 = SpikeAndMode::MeanR0();
   EXPECT_NEAR(r0 / n, mean_r0, 0.25);
   EXPECT_NEAR(spike / n, 0.5, 0.06);
   // v_n's mean follows r_0's along the ridge (its Monte Carlo error is
