@@ -3,12 +3,12 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <boost/random/normal_distribution.hpp>
-#include <boost/random/uniform_01.hpp>
 #include <cmath>
 
 #include "estimation/inference/copula_proposal_batch.h"
 #include "estimation/inference/mcmc_diagnostics.h"
 #include "estimation/inference/radix_order.h"
+#include "estimation/inference/unit_uniform.h"
 #include "estimation/io/input_error.h"
 
 namespace d2tsc {
@@ -178,9 +178,8 @@ Point3 CopulaProposal::Draw(std::mt19937_64& rng) const {
 
 Point3 CopulaProposal::Draw(std::mt19937_64& rng, double* log_density) const {
   boost::random::normal_distribution<double> normal(0.0, 1.0);
-  boost::random::uniform_01<double> unit;
   // Named, so that the numbers are drawn in this order.
-  const double pick = unit(rng);
+  const double pick = UnitUniform(rng);
   const double a = normal(rng), b = normal(rng), c = normal(rng);
   return DrawFrom(pick, Eigen::Vector3d(a, b, c), log_density);
 }

@@ -4,13 +4,13 @@
 #include <algorithm>
 #include <boost/random/exponential_distribution.hpp>
 #include <boost/random/normal_distribution.hpp>
-#include <boost/random/uniform_01.hpp>
 #include <cmath>
 #include <optional>
 #include <random>
 
 #include "estimation/inference/copula_proposal.h"
 #include "estimation/inference/seed_sequence.h"
+#include "estimation/inference/unit_uniform.h"
 
 namespace d2tsc {
 namespace {
@@ -39,7 +39,6 @@ constexpr int kDrawAhead = 128;
 void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
               int iterations, std::mt19937_64& rng, Point3* x,
               ChainOutput* out) {
-  boost::random::uniform_01<double> unit;
   boost::random::normal_distribution<double> normal(0.0, 1.0);
   boost::random::exponential_distribution<double> exponential(1.0);
   const Point3 width = box.upper - box.lower;
@@ -57,11 +56,11 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
     const int block = std::min(kDrawAhead, iterations - first);
     int drawn = 0;
     for (int i = 0; i < block; ++i) {
-      const double pick = unit(rng);
+      const double pick = UnitUniform(rng);
       if (pick < k.independence) {
         // The copula's numbers, in Draw's order; mapped below, together.
         kind[i] = kIndependent;
-        c_pick[drawn] = unit(rng);
+        c_pick[drawn] = UnitUniform(rng);
         c0[drawn] = normal(rng);
         c1[drawn] = normal(rng);
         c2[drawn] = normal(rng);
@@ -69,7 +68,8 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
       } else if (pick < k.independence + k.global) {
         // Named draws: a constructor's arguments have no order.
         kind[i] = kGlobal;
-        const double a = unit(rng), b = unit(rng), c = unit(rng);
+        const double a = UnitUniform(rng), b = UnitUniform(rng),
+                     c = UnitUniform(rng);
         y[i] = box.lower + width.cwiseProduct(Point3(a, b, c));
       } else {
         kind[i] = kWalk;

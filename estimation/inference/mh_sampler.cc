@@ -3,10 +3,10 @@
 #include <Eigen/Cholesky>
 #include <array>
 #include <boost/random/normal_distribution.hpp>
-#include <boost/random/uniform_01.hpp>
 #include <cmath>
 #include <random>
 
+#include "estimation/inference/unit_uniform.h"
 #include "estimation/io/input_error.h"
 
 namespace d2tsc {
@@ -91,12 +91,12 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
   std::mt19937_64 rng(seed);
   // Boost's ziggurat normal is several times faster than libstdc++'s polar
   // method, and its output is fixed by the engine alone.
-  boost::random::uniform_01<double> unit;
   boost::random::normal_distribution<double> normal(0.0, 1.0);
   const Point3 width = box.upper - box.lower;
   auto uniform_point = [&] {
     Point3 p;
-    for (int d = 0; d < 3; ++d) p[d] = box.lower[d] + width[d] * unit(rng);
+    for (int d = 0; d < 3; ++d)
+      p[d] = box.lower[d] + width[d] * UnitUniform(rng);
     return p;
   };
 
@@ -125,7 +125,7 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
       const Point3 y = uniform_point();
       const double ly = CountedLogDensity(target, y, &out.nonfinite);
       ++out.proposals;
-      if (std::log(unit(rng)) < ly - lp) {
+      if (std::log(UnitUniform(rng)) < ly - lp) {
         x = y;
         lp = ly;
         ++out.accepted;
@@ -199,7 +199,7 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
     // reflected Gaussian random walk, sometimes a uniform draw over the box,
     // which lets the chain cross flat or multi-modal posteriors; after
     // warm-up also the independence proposal, with its Hastings correction.
-    const double pick = unit(rng);
+    const double pick = UnitUniform(rng);
     const bool independent = have_ind && pick < o.independence_probability;
     const bool global =
         !independent && pick < (have_ind ? o.independence_probability : 0.0) +
@@ -223,7 +223,8 @@ ChainOutput RunChain(const LogDensity& target, const Box& box,
     const double ly =
         inside ? CountedLogDensity(target, y, &out.nonfinite) : -INFINITY;
     const double log_alpha = ly - lp + (independent ? lq_x - lq_y : 0.0);
-    const bool accept = log_alpha >= 0 || std::log(unit(rng)) < log_alpha;
+    const bool accept =
+        log_alpha >= 0 || std::log(UnitUniform(rng)) < log_alpha;
     if (accept) {
       x = y;
       lp = ly;
@@ -280,7 +281,6 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
                             const LaplaceProposal& laplace,
                             std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  boost::random::uniform_01<double> unit;
   boost::random::normal_distribution<double> normal(0.0, 1.0);
   const Point3 width = box.upper - box.lower;
   ChainOutput out;
@@ -360,7 +360,8 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
   for (int tries = 0; !std::isfinite(lp) && tries < 1000; ++tries) {
     x = tries < 500 ? draw_proposal()
                     : Point3(box.lower + width.cwiseProduct(Point3(
-                                             unit(rng), unit(rng), unit(rng))));
+                                             UnitUniform(rng), UnitUniform(rng),
+                                             UnitUniform(rng))));
     if (inside(x)) lp = CountedLogDensity(target, x, &dummy);
   }
   if (!std::isfinite(lp)) {
@@ -372,7 +373,7 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
       static_cast<int>(o.iterations * o.laplace_burn_in_fraction);
   out.draws.reserve(o.iterations - burn_in);
   for (int i = 0; i < o.iterations; ++i) {
-    const double pick = unit(rng);
+    const double pick = UnitUniform(rng);
     const bool independent = pick < o.laplace_independence_probability;
     const bool global =
         !independent && pick < o.laplace_independence_probability +
@@ -382,7 +383,8 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
       y = draw_proposal();
     } else if (global) {
       y = box.lower +
-          width.cwiseProduct(Point3(unit(rng), unit(rng), unit(rng)));
+          width.cwiseProduct(
+              Point3(UnitUniform(rng), UnitUniform(rng), UnitUniform(rng)));
     } else {
       y = x + walk * Point3(normal(rng), normal(rng), normal(rng));
       for (int d = 0; d < 3; ++d)
@@ -392,7 +394,8 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
         inside(y) ? CountedLogDensity(target, y, &out.nonfinite) : -INFINITY;
     const double lq_y = independent ? log_q(y) : 0.0;
     const double log_alpha = ly - lp + (independent ? lq_x - lq_y : 0.0);
-    const bool accept = log_alpha >= 0 || std::log(unit(rng)) < log_alpha;
+    const bool accept =
+        log_alpha >= 0 || std::log(UnitUniform(rng)) < log_alpha;
     if (accept) {
       x = y;
       lp = ly;
