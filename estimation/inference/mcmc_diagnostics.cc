@@ -419,17 +419,30 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
   RadixOrder(run_value, runs.runs(), &order, &w.radix);
   std::vector<int>& split_order = w.split_order;
   std::vector<size_t>&all_cum = w.all_cum, &split_cum = w.split_cum;
-  split_order.clear();
-  all_cum.clear();
-  split_cum.clear();
-  for (size_t k_all = 0, k_split = 0; int r : order) {
-    all_cum.push_back(k_all);
-    k_all += runs.length[r];
-    if (runs.split_start[r] >= 0) {
-      split_order.push_back(r);
-      split_cum.push_back(k_split);
-      k_split += runs.length[r];
+  {
+    // Sized once and written through pointers: push_back on the thread's
+    // vectors re-reads their ends every step.
+    const size_t n_runs = order.size();
+    split_order.resize(n_runs);
+    all_cum.resize(n_runs);
+    split_cum.resize(n_runs);
+    const int *length = runs.length.data(), *start = runs.split_start.data();
+    int* so = split_order.data();
+    size_t *ac = all_cum.data(), *sc = split_cum.data();
+    size_t k_all = 0, k_split = 0, kept = 0;
+    for (size_t i = 0; i < n_runs; ++i) {
+      const int r = order[i], len = length[r];
+      ac[i] = k_all;
+      k_all += len;
+      // Written always, kept only for split runs: no branch to mispredict.
+      const bool in_split = start[r] >= 0;
+      so[kept] = r;
+      sc[kept] = k_split;
+      kept += in_split;
+      k_split += in_split ? len : 0;
     }
+    split_order.resize(kept);
+    split_cum.resize(kept);
   }
   // Interpolated quantile of the sorted draws, from the cumulative counts.
   auto quantile = [&](const std::vector<int>& sorted,
@@ -522,10 +535,12 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
   {
     size_t lo = 0, hi = mid, out = 0;
     while (lo < mid && hi < n_split) {
-      const bool below = gap[lo] <= gap[hi];
-      folded[out++] = below ? split_order[mid - 1 - lo] : split_order[hi];
+      // GCC makes a branch of the select unless it is arithmetic.
+      const size_t below = gap[lo] <= gap[hi];
+      const size_t pick = hi + below * (mid - 1 - lo - hi);
+      folded[out++] = split_order[pick];
       lo += below;
-      hi += !below;
+      hi += 1 - below;
     }
     for (; lo < mid; ++lo) folded[out++] = split_order[mid - 1 - lo];
     for (; hi < n_split; ++hi) folded[out++] = split_order[hi];
