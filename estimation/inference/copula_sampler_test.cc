@@ -65,7 +65,22 @@ ConvergenceDiagnostics DiagnoseCoordinate(const std::vector<ChainOutput>& c,
   return Diagnose({v.data(), m, n});
 }
 
+bool PassesStan(const std::vector<ChainOutput>& chains) {
+  for (int d = 0; d < 3; ++d) {
+    const ConvergenceDiagnostics g = DiagnoseCoordinate(chains, d);
+    if (!(g.rhat <= 1.01 && g.ess_bulk >= 400 && g.ess_tail >= 400))
+      return false;
+  }
+  return true;
+}
+
+// The lane-cycle fit's rule (newell_fit.cc): a first attempt, and where its
+// diagnostics fail up to copula_retries continuations, each with
+// copula_retry_factor times the kept draws. On this target a first attempt
+// passes about 60% of the time (17 and 23 of 29 seeds, without and with the
+// ridge); the continuations passed all 29.
 TEST(CopulaSamplerTest, PassesStansThresholdsOnAQuietLaneCycle) {
+  const SamplerOptions o;
   for (bool ridge : {false, true}) {
     const QuietPosterior target(ridge);
     // A Laplace approximation as poor as the MAP gives: at the mode, with
@@ -73,26 +88,33 @@ TEST(CopulaSamplerTest, PassesStansThresholdsOnAQuietLaneCycle) {
     LaplaceProposal laplace;
     laplace.mean = Point3(0.003, 0.45, ridge ? 0.5 : 0.05);
     laplace.covariance = Eigen::Vector3d(1e-6, 0.02, 0.04).asDiagonal();
-    const SamplerOptions o;
-    const std::vector<ChainOutput> chains =
-        RunCopulaChains(target, LaneBox(), o, laplace, Seeds(11));
-    ASSERT_EQ(chains.size(), 4u);
-    const int kept =
-        o.iterations - o.copula_rounds * o.copula_round_iterations();
-    for (const ChainOutput& c : chains) {
-      ASSERT_EQ(static_cast<int>(c.draws.size()), kept);
-      EXPECT_FALSE(c.adaptation_failed);
-      EXPECT_EQ(c.nonfinite, 0);
-    }
-    for (int d = 0; d < 3; ++d) {
-      const ConvergenceDiagnostics g = DiagnoseCoordinate(chains, d);
-      EXPECT_LE(g.rhat, 1.01) << "ridge " << ridge << " coordinate " << d;
-      EXPECT_GE(g.ess_bulk, 400) << "ridge " << ridge << " coordinate " << d;
-      EXPECT_GE(g.ess_tail, 400) << "ridge " << ridge << " coordinate " << d;
-    }
-    if (!ridge) {
-      // Moments of the known marginals: E v_s = 0.45, E r_0 = 0.5
-      // sqrt(2 / pi), median v_n = exp(-5).
+    int first_passes = 0;
+    const int seeds = 8;
+    for (int s = 0; s < seeds; ++s) {
+      const std::uint64_t seed = 11 + 7 * s;
+      std::vector<ChainOutput> chains =
+          RunCopulaChains(target, LaneBox(), o, laplace, Seeds(seed));
+      ASSERT_EQ(chains.size(), 4u);
+      const int kept =
+          o.iterations - o.copula_rounds * o.copula_round_iterations();
+      for (const ChainOutput& c : chains) {
+        ASSERT_EQ(static_cast<int>(c.draws.size()), kept);
+        EXPECT_FALSE(c.adaptation_failed);
+        EXPECT_EQ(c.nonfinite, 0);
+      }
+      bool pass = PassesStan(chains);
+      first_passes += pass;
+      int n = kept;
+      for (int attempt = 1; attempt <= o.copula_retries && !pass; ++attempt) {
+        n = static_cast<int>(n * o.copula_retry_factor);
+        chains = ContinueCopulaChains(target, LaneBox(), o, chains,
+                                      Seeds(1000 * seed + attempt), n);
+        pass = PassesStan(chains);
+      }
+      EXPECT_TRUE(pass) << "ridge " << ridge << " seed " << seed;
+      if (ridge) continue;
+      // Moments of the known marginals: E r_0 = 0.5 sqrt(2 / pi), median
+      // v_n = exp(-5).
       std::vector<double> vn;
       double vs = 0.0, r0 = 0.0;
       for (const ChainOutput& c : chains)
@@ -101,12 +123,33 @@ TEST(CopulaSamplerTest, PassesStansThresholdsOnAQuietLaneCycle) {
           vs += x[1];
           r0 += x[2];
         }
-      const double n = static_cast<double>(vn.size());
+      const double n_draws = static_cast<double>(vn.size());
       std::sort(vn.begin(), vn.end());
-      EXPECT_NEAR(vs / n, 0.45, 0.01);
-      EXPECT_NEAR(r0 / n, 0.5 * std::sqrt(2.0 / M_PI), 0.02);
-      EXPECT_NEAR(std::log(SortedQuantile(vn, 0.5)), -5.0, 0.08);
+      // Within four Monte Carlo sds, from each coordinate's bulk ESS: sd
+      // 0.15 for v_s, 0.5 sqrt(1 - 2 / pi) for r_0, and about 1.25 x 0.8
+      // for the median of log v_n.
+      auto tolerance = [&](int d, double sd) {
+        return 4.0 * sd / std::sqrt(DiagnoseCoordinate(chains, d).ess_bulk);
+      };
+      // v_s's normal is cut at the box, [0.1, 1]: its mean is 0.45 + 0.15
+      // (phi(a) - phi(b)) / (Phi(b) - Phi(a)), a = -7 / 3, b = 11 / 3.
+      const double a = -7.0 / 3.0, b = 11.0 / 3.0;
+      auto phi = [](double z) {
+        return std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI);
+      };
+      auto Phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+      const double vs_mean =
+          0.45 + 0.15 * (phi(a) - phi(b)) / (Phi(b) - Phi(a));
+      EXPECT_NEAR(vs / n_draws, vs_mean, tolerance(1, 0.15)) << "seed " << seed;
+      EXPECT_NEAR(r0 / n_draws, 0.5 * std::sqrt(2.0 / M_PI),
+                  tolerance(2, 0.5 * std::sqrt(1.0 - 2.0 / M_PI)))
+          << "seed " << seed;
+      EXPECT_NEAR(std::log(SortedQuantile(vn, 0.5)), -5.0,
+                  tolerance(0, 1.25 * 0.8))
+          << "seed " << seed;
     }
+    // Most first attempts pass: the continuations are the exception.
+    EXPECT_GE(first_passes, seeds / 2) << "ridge " << ridge;
   }
 }
 

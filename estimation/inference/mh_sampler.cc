@@ -1,7 +1,9 @@
 #include "estimation/inference/mh_sampler.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <array>
+#include <boost/random/exponential_distribution.hpp>
 #include <boost/random/normal_distribution.hpp>
 #include <cmath>
 #include <random>
@@ -372,39 +374,83 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
   const int burn_in =
       static_cast<int>(o.iterations * o.laplace_burn_in_fraction);
   out.draws.reserve(o.iterations - burn_in);
-  for (int i = 0; i < o.iterations; ++i) {
-    const double pick = UnitUniform(rng);
-    const bool independent = pick < o.laplace_independence_probability;
-    const bool global =
-        !independent && pick < o.laplace_independence_probability +
-                                   o.global_proposal_probability;
-    Point3 y;
-    if (independent) {
-      y = draw_proposal();
-    } else if (global) {
-      y = box.lower +
-          width.cwiseProduct(
-              Point3(UnitUniform(rng), UnitUniform(rng), UnitUniform(rng)));
-    } else {
-      y = x + walk * Point3(normal(rng), normal(rng), normal(rng));
-      for (int d = 0; d < 3; ++d)
-        y[d] = Reflect(y[d], box.lower[d], box.upper[d]);
+  // As the copula sampler's rounds: the random numbers of a block of
+  // iterations are drawn first, in iteration order (the pick, the
+  // proposal's numbers, the acceptance's exponential), and the proposals
+  // that do not depend on the state (independence, global) are evaluated
+  // together in SIMD lanes; only the walk steps wait for the state.
+  constexpr int kAhead = 128;
+  enum Kind : unsigned char { kIndependent, kGlobal, kWalk };
+  Kind kind[kAhead];
+  Point3 y[kAhead];  // the proposal, or a walk's normal step
+  double ly[kAhead], lq[kAhead], e[kAhead];
+  double b0[kAhead], b1[kAhead], b2[kAhead], bl[kAhead];
+  int at[kAhead];
+  boost::random::exponential_distribution<double> exponential(1.0);
+  for (int first = 0; first < o.iterations; first += kAhead) {
+    const int block = std::min(kAhead, o.iterations - first);
+    for (int i = 0; i < block; ++i) {
+      const double pick = UnitUniform(rng);
+      if (pick < o.laplace_independence_probability) {
+        kind[i] = kIndependent;
+        y[i] = draw_proposal();
+      } else if (pick < o.laplace_independence_probability +
+                            o.global_proposal_probability) {
+        kind[i] = kGlobal;
+        const double a = UnitUniform(rng), b = UnitUniform(rng),
+                     c = UnitUniform(rng);
+        y[i] = box.lower + width.cwiseProduct(Point3(a, b, c));
+      } else {
+        kind[i] = kWalk;
+        const double a = normal(rng), b = normal(rng), c = normal(rng);
+        y[i] = Point3(a, b, c);
+      }
+      // log U of a uniform U is minus a unit exponential.
+      e[i] = exponential(rng);
     }
-    const double ly =
-        inside(y) ? CountedLogDensity(target, y, &out.nonfinite) : -INFINITY;
-    const double lq_y = independent ? log_q(y) : 0.0;
-    const double log_alpha = ly - lp + (independent ? lq_x - lq_y : 0.0);
-    const bool accept =
-        log_alpha >= 0 || std::log(UnitUniform(rng)) < log_alpha;
-    if (accept) {
-      x = y;
-      lp = ly;
-      lq_x = independent ? lq_y : log_q(x);
+    int batched = 0;
+    for (int i = 0; i < block; ++i) {
+      ly[i] = -INFINITY;
+      if (kind[i] == kWalk || !inside(y[i])) continue;
+      b0[batched] = y[i][0];
+      b1[batched] = y[i][1];
+      b2[batched] = y[i][2];
+      at[batched++] = i;
     }
-    if (i < burn_in) continue;
-    ++out.proposals;
-    out.accepted += accept;
-    out.draws.push_back(x);
+    target.EvaluateBatch(b0, b1, b2, batched, bl);
+    for (int j = 0; j < batched; ++j) {
+      double v = bl[j];
+      if (std::isnan(v)) {
+        ++out.nonfinite;
+        v = -INFINITY;
+      }
+      ly[at[j]] = v;
+    }
+    for (int i = 0; i < block; ++i)
+      if (kind[i] == kIndependent && std::isfinite(ly[i])) lq[i] = log_q(y[i]);
+    for (int i = 0; i < block; ++i) {
+      const bool independent = kind[i] == kIndependent;
+      if (kind[i] == kWalk) {
+        Point3 step = x + walk * y[i];
+        for (int d = 0; d < 3; ++d)
+          step[d] = Reflect(step[d], box.lower[d], box.upper[d]);
+        y[i] = step;
+        ly[i] = CountedLogDensity(target, step, &out.nonfinite);
+      }
+      const bool finite = std::isfinite(ly[i]);
+      double log_alpha = ly[i] - lp;
+      if (independent && finite) log_alpha += lq_x - lq[i];
+      const bool accept = finite && -e[i] < log_alpha;
+      if (accept) {
+        x = y[i];
+        lp = ly[i];
+        lq_x = independent ? lq[i] : log_q(x);
+      }
+      if (first + i < burn_in) continue;
+      ++out.proposals;
+      out.accepted += accept;
+      out.draws.push_back(x);
+    }
   }
   return out;
 }
