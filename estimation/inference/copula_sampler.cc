@@ -5,6 +5,7 @@
 #include <boost/random/exponential_distribution.hpp>
 #include <boost/random/normal_distribution.hpp>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <random>
 
@@ -25,105 +26,169 @@ struct Kernel {
 // Iterations whose random numbers are drawn ahead together.
 constexpr int kDrawAhead = 128;
 
-// Runs `iterations` steps from `x`, appending every state to out->draws
-// (and counting the proposals). Leaves the chain's state in x. Every
-// proposal lies in the box by construction (the copula's, a reflected step,
-// a uniform draw), so none is rejected for leaving it.
-//
-// The random numbers of kDrawAhead iterations are drawn first, in
-// iteration order (the pick, the proposal's numbers, the acceptance's
-// exponential). The copula's and the uniform proposals do not depend on the
-// chain's state, so their densities are then evaluated together
-// (LogDensity::EvaluateBatch, in SIMD lanes); only the random-walk steps
-// wait for the state they start from.
-void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
-              int iterations, std::mt19937_64& rng, Point3* x,
-              ChainOutput* out) {
-  boost::random::normal_distribution<double> normal(0.0, 1.0);
-  boost::random::exponential_distribution<double> exponential(1.0);
-  const Point3 width = box.upper - box.lower;
+// One chain's block of iterations: its random numbers, drawn ahead, and
+// where it stands.
+struct ChainBlock {
   enum Kind : unsigned char { kIndependent, kGlobal, kWalk };
   Kind kind[kDrawAhead];
   Point3 y[kDrawAhead];  // the proposal, or a walk's normal step
   double lq[kDrawAhead], ly[kDrawAhead], e[kDrawAhead];
-  double b0[kDrawAhead], b1[kDrawAhead], b2[kDrawAhead], bl[kDrawAhead];
-  int at[kDrawAhead], c_at[kDrawAhead];
+  Point3 x;                 // the state
+  double lp = 0.0;          // its log density
+  double lq_x = 0.0;        // and the copula's
+  int next = 0;             // the next iteration of the block
+  bool walk_ready = false;  // ly[next] of a walk step is evaluated
+};
+
+// Runs `iterations` steps of every chain c from (*x)[c], appending every
+// state to (*out)[c].draws (and counting the proposals). Leaves each
+// chain's state in (*x)[c]. Every proposal lies in the box by construction
+// (the copula's, a reflected step, a uniform draw), so none is rejected for
+// leaving it.
+//
+// The random numbers of kDrawAhead iterations of a chain are drawn first,
+// from its own stream, in iteration order (the pick, the proposal's
+// numbers, the acceptance's exponential). The copula's and the uniform
+// proposals do not depend on the chain's state, so the block's of every
+// chain are evaluated together (LogDensity::EvaluateBatch, in SIMD lanes).
+// A random-walk step waits for the state it starts from: the chains run in
+// step until each waits on one (or ends its block), and the waiting steps
+// are evaluated together too. Each chain's result depends on its stream
+// alone, not on the other chains.
+void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
+              int iterations, std::vector<std::mt19937_64>* rng,
+              std::vector<Point3>* x, std::vector<ChainOutput>* out) {
+  using Kind = ChainBlock::Kind;
+  const int m = static_cast<int>(x->size());
+  boost::random::normal_distribution<double> normal(0.0, 1.0);
+  boost::random::exponential_distribution<double> exponential(1.0);
+  const Point3 width = box.upper - box.lower;
+  // Kept per thread: a round is a few hundred iterations.
+  thread_local std::vector<ChainBlock> blocks;
+  thread_local std::vector<double> b0, b1, b2, bl;
+  thread_local std::vector<int> at;
+  blocks.resize(m);
+  const size_t batch = static_cast<size_t>(m) * kDrawAhead;
+  b0.resize(batch);
+  b1.resize(batch);
+  b2.resize(batch);
+  bl.resize(batch);
+  at.resize(batch);
   double c_pick[kDrawAhead], c0[kDrawAhead], c1[kDrawAhead], c2[kDrawAhead];
-  double lp = CountedLogDensity(target, *x, &out->nonfinite);
-  double lq_x = k.copula->LogDensity(*x);
-  out->draws.reserve(out->draws.size() + iterations);  // no growth in the loop
+  double d0[kDrawAhead], d1[kDrawAhead], d2[kDrawAhead], dl[kDrawAhead];
+  int c_at[kDrawAhead];
+  for (int c = 0; c < m; ++c) {
+    ChainBlock& s = blocks[c];
+    s.x = (*x)[c];
+    s.lp = CountedLogDensity(target, s.x, &(*out)[c].nonfinite);
+    s.lq_x = k.copula->LogDensity(s.x);
+    // No growth in the loop.
+    (*out)[c].draws.reserve((*out)[c].draws.size() + iterations);
+  }
+  // A NaN density is counted and rejected.
+  auto counted = [&](double v, int c) {
+    if (!std::isnan(v)) return v;
+    ++(*out)[c].nonfinite;
+    return -std::numeric_limits<double>::infinity();
+  };
   for (int first = 0; first < iterations; first += kDrawAhead) {
     const int block = std::min(kDrawAhead, iterations - first);
-    int drawn = 0;
-    for (int i = 0; i < block; ++i) {
-      const double pick = UnitUniform(rng);
-      if (pick < k.independence) {
-        // The copula's numbers, in Draw's order; mapped below, together.
-        kind[i] = kIndependent;
-        c_pick[drawn] = UnitUniform(rng);
-        c0[drawn] = normal(rng);
-        c1[drawn] = normal(rng);
-        c2[drawn] = normal(rng);
-        c_at[drawn++] = i;
-      } else if (pick < k.independence + k.global) {
-        // Named draws: a constructor's arguments have no order.
-        kind[i] = kGlobal;
-        const double a = UnitUniform(rng), b = UnitUniform(rng),
-                     c = UnitUniform(rng);
-        y[i] = box.lower + width.cwiseProduct(Point3(a, b, c));
-      } else {
-        kind[i] = kWalk;
-        const double a = normal(rng), b = normal(rng), c = normal(rng);
-        y[i] = Point3(a, b, c);
-      }
-      // log U of a uniform U is minus a unit exponential: Boost's ziggurat
-      // draws one without a log.
-      e[i] = exponential(rng);
-    }
-    k.copula->DrawBatch(c_pick, c0, c1, c2, drawn, b0, b1, b2, bl);
-    for (int j = 0; j < drawn; ++j) {
-      y[c_at[j]] = Point3(b0[j], b1[j], b2[j]);
-      lq[c_at[j]] = bl[j];
-    }
     int batched = 0;
-    for (int i = 0; i < block; ++i) {
-      if (kind[i] == kWalk) continue;
-      b0[batched] = y[i][0];
-      b1[batched] = y[i][1];
-      b2[batched] = y[i][2];
-      at[batched++] = i;
+    for (int c = 0; c < m; ++c) {
+      ChainBlock& s = blocks[c];
+      std::mt19937_64& g = (*rng)[c];
+      int drawn = 0;
+      for (int i = 0; i < block; ++i) {
+        const double pick = UnitUniform(g);
+        if (pick < k.independence) {
+          // The copula's numbers, in Draw's order; mapped below, together.
+          s.kind[i] = ChainBlock::kIndependent;
+          c_pick[drawn] = UnitUniform(g);
+          c0[drawn] = normal(g);
+          c1[drawn] = normal(g);
+          c2[drawn] = normal(g);
+          c_at[drawn++] = i;
+        } else if (pick < k.independence + k.global) {
+          // Named draws: a constructor's arguments have no order.
+          s.kind[i] = ChainBlock::kGlobal;
+          const double a = UnitUniform(g), b = UnitUniform(g),
+                       cc = UnitUniform(g);
+          s.y[i] = box.lower + width.cwiseProduct(Point3(a, b, cc));
+        } else {
+          s.kind[i] = ChainBlock::kWalk;
+          const double a = normal(g), b = normal(g), cc = normal(g);
+          s.y[i] = Point3(a, b, cc);
+        }
+        // log U of a uniform U is minus a unit exponential: Boost's
+        // ziggurat draws one without a log.
+        s.e[i] = exponential(g);
+      }
+      k.copula->DrawBatch(c_pick, c0, c1, c2, drawn, d0, d1, d2, dl);
+      for (int j = 0; j < drawn; ++j) {
+        s.y[c_at[j]] = Point3(d0[j], d1[j], d2[j]);
+        s.lq[c_at[j]] = dl[j];
+      }
+      for (int i = 0; i < block; ++i) {
+        if (s.kind[i] == ChainBlock::kWalk) continue;
+        b0[batched] = s.y[i][0];
+        b1[batched] = s.y[i][1];
+        b2[batched] = s.y[i][2];
+        at[batched++] = c * kDrawAhead + i;
+      }
+      s.next = 0;
+      s.walk_ready = false;
     }
-    target.EvaluateBatch(b0, b1, b2, batched, bl);
+    target.EvaluateBatch(b0.data(), b1.data(), b2.data(), batched, bl.data());
     for (int j = 0; j < batched; ++j) {
-      double v = bl[j];
-      if (std::isnan(v)) {
-        ++out->nonfinite;
-        v = -INFINITY;
-      }
-      ly[at[j]] = v;
+      const int c = at[j] / kDrawAhead;
+      blocks[c].ly[at[j] % kDrawAhead] = counted(bl[j], c);
     }
-    for (int i = 0; i < block; ++i) {
-      const bool independent = kind[i] == kIndependent;
-      if (kind[i] == kWalk) {
-        Point3 step = *x + k.walk * y[i];
-        for (int d = 0; d < 3; ++d)
-          step[d] = Reflect(step[d], box.lower[d], box.upper[d]);
-        y[i] = step;
-        ly[i] = CountedLogDensity(target, step, &out->nonfinite);
+    for (;;) {
+      // Each chain on to its next unevaluated walk step.
+      int waiting = 0;
+      for (int c = 0; c < m; ++c) {
+        ChainBlock& s = blocks[c];
+        ChainOutput& o = (*out)[c];
+        for (; s.next < block; ++s.next) {
+          const int i = s.next;
+          const Kind kind = s.kind[i];
+          if (kind == ChainBlock::kWalk && !s.walk_ready) {
+            Point3 step = s.x + k.walk * s.y[i];
+            for (int d = 0; d < 3; ++d)
+              step[d] = Reflect(step[d], box.lower[d], box.upper[d]);
+            s.y[i] = step;
+            b0[waiting] = step[0];
+            b1[waiting] = step[1];
+            b2[waiting] = step[2];
+            at[waiting++] = c;
+            break;
+          }
+          s.walk_ready = false;
+          const bool independent = kind == ChainBlock::kIndependent;
+          double log_alpha = s.ly[i] - s.lp;
+          if (independent && std::isfinite(s.ly[i]))
+            log_alpha += s.lq_x - s.lq[i];
+          const bool accept = std::isfinite(s.ly[i]) && -s.e[i] < log_alpha;
+          if (accept) {
+            s.x = s.y[i];
+            s.lp = s.ly[i];
+            s.lq_x = independent ? s.lq[i] : k.copula->LogDensity(s.y[i]);
+          }
+          ++o.proposals;
+          o.accepted += accept;
+          o.draws.push_back(s.x);
+        }
       }
-      double log_alpha = ly[i] - lp;
-      if (independent && std::isfinite(ly[i])) log_alpha += lq_x - lq[i];
-      const bool accept = std::isfinite(ly[i]) && -e[i] < log_alpha;
-      if (accept) {
-        *x = y[i];
-        lp = ly[i];
-        lq_x = independent ? lq[i] : k.copula->LogDensity(y[i]);
+      if (waiting == 0) break;
+      target.EvaluateBatch(b0.data(), b1.data(), b2.data(), waiting, bl.data());
+      for (int j = 0; j < waiting; ++j) {
+        ChainBlock& s = blocks[at[j]];
+        s.ly[s.next] = counted(bl[j], at[j]);
+        s.walk_ready = true;
       }
-      ++out->proposals;
-      out->accepted += accept;
-      out->draws.push_back(*x);
     }
   }
+  for (int c = 0; c < m; ++c) (*x)[c] = blocks[c].x;
 }
 
 Eigen::Matrix3d WalkFactor(const std::vector<Point3>& pool, const Box& box) {
@@ -168,16 +233,15 @@ bool RunCopulaRounds(const LogDensity& target, const Box& box,
     // What came before the first copula round mixes more slowly: from then
     // on the pool holds the copula rounds' draws alone, all of them.
     if (round == 0) pool->clear();
+    if (last) {
+      RunRound(target, box, k, kept, rng, state, out);
+      continue;
+    }
+    std::vector<ChainOutput> warm(m);
+    RunRound(target, box, k, per_round, rng, state, &warm);
     for (int c = 0; c < m; ++c) {
-      if (last) {
-        (*out)[c].draws.reserve(kept);
-        RunRound(target, box, k, kept, (*rng)[c], &(*state)[c], &(*out)[c]);
-        continue;
-      }
-      ChainOutput warm;
-      RunRound(target, box, k, per_round, (*rng)[c], &(*state)[c], &warm);
-      (*out)[c].nonfinite += warm.nonfinite;
-      pool->insert(pool->end(), warm.draws.begin(), warm.draws.end());
+      (*out)[c].nonfinite += warm[c].nonfinite;
+      pool->insert(pool->end(), warm[c].draws.begin(), warm[c].draws.end());
     }
   }
   return true;
