@@ -264,7 +264,9 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
   DrawRuns::Find(
       m, n,
       [&](int c, int i) {
-        return chains[c].draws[i] == chains[c].draws[i - 1];
+        // All three compared, without a branch between them.
+        const Point3 &a = chains[c].draws[i], &b = chains[c].draws[i - 1];
+        return (a[0] == b[0]) & (a[1] == b[1]) & (a[2] == b[2]);
       },
       &runs);
   const int R = runs.runs();

@@ -7,6 +7,7 @@
 #ifndef D2TSC_ESTIMATION_INFERENCE_MCMC_DIAGNOSTICS_H_
 #define D2TSC_ESTIMATION_INFERENCE_MCMC_DIAGNOSTICS_H_
 
+#include <cstddef>
 #include <type_traits>
 #include <vector>
 
@@ -100,30 +101,40 @@ void DrawRuns::Find(int chains, int per_chain, Repeats repeats, DrawRuns* out) {
   DrawRuns& r = *out;
   r.chains = chains;
   r.per_chain = per_chain;
-  r.first.clear();
-  r.length.clear();
-  r.split_start.clear();
   const int n = per_chain, half = n / 2;
-  for (int c = 0; c < chains; ++c)
-    for (int i = 0; i < n; ++i) {
+  const int all = chains * n;
+  // Without a branch per draw (an MH chain's repeats are coin flips): each
+  // draw writes its index to the next run's slot, which only a run's first
+  // draw then claims.
+  r.first.resize(static_cast<std::size_t>(all) + 1);
+  int* first = r.first.data();
+  int runs = 0;
+  for (int c = 0; c < chains; ++c) {
+    first[runs++] = c * n;  // a chain's first draw starts a run
+    for (int i = 1; i < n; ++i) {
       const int k = c * n + i;
-      const bool boundary = i == 0 || i == half || i == n - half;
-      bool repeat = false;
+      bool repeat;
       if constexpr (std::is_invocable_v<Repeats, int, int>)
-        repeat = !boundary && repeats(c, i);
+        repeat = repeats(c, i);
       else
-        repeat = !boundary && repeats(k);
-      if (repeat) {
-        ++r.length.back();
-        continue;
-      }
-      r.first.push_back(k);
-      r.length.push_back(1);
-      r.split_start.push_back(i < half ? 2 * c * half + i
-                              : i >= n - half
-                                  ? (2 * c + 1) * half + i - half - (n % 2)
-                                  : -1);
+        repeat = repeats(k);
+      const bool boundary = (i == half) | (i == n - half);
+      first[runs] = k;
+      runs += !repeat | boundary;
     }
+  }
+  r.first.resize(runs);
+  r.length.resize(runs);
+  r.split_start.resize(runs);
+  for (int q = 0, c = 0; q < runs; ++q) {
+    const int k = first[q];
+    r.length[q] = (q + 1 < runs ? first[q + 1] : all) - k;
+    while (k >= (c + 1) * n) ++c;  // runs ascend: no division per run
+    const int i = k - c * n;
+    r.split_start[q] = i < half        ? 2 * c * half + i
+                       : i >= n - half ? (2 * c + 1) * half + i - half - (n % 2)
+                                       : -1;
+  }
 }
 
 }  // namespace d2tsc
