@@ -37,11 +37,19 @@ std::optional<CopulaProposal> CopulaProposal::Fit(
   const int knots = o.knots;
   q.knots_ = knots;
   q.dz_ = 2.0 * o.outer_score / (knots - 1);
-  std::vector<double> v(m);
+  // Each coordinate's draws in increasing order, with the permutation: the
+  // knots are quantiles of them, and their scores are found below in one
+  // walk up the knots.
   thread_local RadixWorkspace radix;
+  thread_local std::vector<double> raw, sorted;
+  thread_local std::vector<int> order[3];
+  raw.resize(m);
+  sorted.resize(3 * static_cast<size_t>(m));
   for (int d = 0; d < 3; ++d) {
-    for (int i = 0; i < m; ++i) v[i] = draws[i][d];
-    RadixSort(&v, &radix);
+    for (int i = 0; i < m; ++i) raw[i] = draws[i][d];
+    RadixOrder(raw.data(), m, &order[d], &radix);
+    double* v = sorted.data() + static_cast<size_t>(d) * m;
+    for (int k = 0; k < m; ++k) v[k] = raw[order[d][k]];
     const double range = v[m - 1] - v[0];
     const double width = box.upper[d] - box.lower[d];
     if (!(range > 1e-9 * width)) return std::nullopt;
@@ -56,7 +64,11 @@ std::optional<CopulaProposal> CopulaProposal::Fit(
     for (int k = 0; k < knots; ++k) {
       const double z = q.z0_ + k * q.dz_;
       const double p = 0.5 * std::erfc(-z / std::sqrt(2.0));
-      const double x = SortedQuantile(v, p);
+      // SortedQuantile's rule.
+      const double h = (m - 1) * p;
+      const int lo = static_cast<int>(std::floor(h));
+      const int hi = std::min(lo + 1, m - 1);
+      const double x = v[lo] + (h - lo) * (v[hi] - v[lo]);
       g.x[k] = k == 0 ? std::max(x, g.lower + margin)
                       : std::max(x, g.x[k - 1] + min_gap);
     }
@@ -83,12 +95,28 @@ std::optional<CopulaProposal> CopulaProposal::Fit(
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   std::vector<Eigen::Vector3d> z(m);
-  double unused = 0.0;
-  for (int i = 0; i < m; ++i) {
-    for (int d = 0; d < 3; ++d)
-      z[i][d] = q.Score(d, q.Inside(d, draws[i][d]), &unused);
-    mean += z[i];
+  for (int d = 0; d < 3; ++d) {
+    // Score's map at increasing values: the segment only moves up.
+    const Marginal& g = q.marginals_[d];
+    const double* v = sorted.data() + static_cast<size_t>(d) * m;
+    const double z_top = q.z0_ + (knots - 1) * q.dz_;
+    int seg = 0;
+    for (int k = 0; k < m; ++k) {
+      const double x = q.Inside(d, v[k]);
+      double score;
+      if (x <= g.x[0]) {
+        score = q.z0_ + g.rate_low * (std::log(x - g.lower) - g.log_gap_low);
+      } else if (x >= g.x[knots - 1]) {
+        score = z_top - g.rate_high * (std::log(g.upper - x) - g.log_gap_high);
+      } else {
+        while (seg + 1 < knots - 1 && x >= g.x[seg + 1]) ++seg;
+        score =
+            q.z0_ + (seg + (x - g.x[seg]) / (g.x[seg + 1] - g.x[seg])) * q.dz_;
+      }
+      z[order[d][k]][d] = score;
+    }
   }
+  for (int i = 0; i < m; ++i) mean += z[i];
   mean /= m;
   for (int i = 0; i < m; ++i) cov += (z[i] - mean) * (z[i] - mean).transpose();
   cov /= m - 1;
