@@ -5,6 +5,7 @@
 #include <boost/math/distributions/normal.hpp>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 
@@ -522,28 +523,47 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
                        [&](int r, double v) { return run_value[r] < v; }) -
       split_order.begin();
   // The merge is branch-free (a select and two increments per step): which
-  // side comes next is a coin flip the branch predictor kept missing.
-  const size_t n_split = split_order.size();
+  // side comes next is a coin flip the branch predictor kept missing. Each
+  // step waits on the last, so two merges run at once, one up from the
+  // smallest gaps and one down from the largest, each filling its half.
+  // Ties go below-first up and above-first down: one total order, so the
+  // halves meet exactly.
+  const size_t n_split = split_order.size(), n_above = n_split - mid;
   std::vector<int>& folded = w.folded;
   folded.resize(n_split);
+  // Gaps of each side in increasing order, between sentinels: gb[1 + k]
+  // the k-th below the median walking down, ga[1 + k] the k-th above.
   std::vector<double>& gap = w.gap;
-  gap.resize(n_split);
-  for (size_t k = 0; k < mid; ++k)  // below the median, walking down
-    gap[k] = med - run_value[split_order[mid - 1 - k]];
-  for (size_t k = mid; k < n_split; ++k)
-    gap[k] = run_value[split_order[k]] - med;
+  gap.resize(n_split + 4);
+  double* gb = gap.data();
+  double* ga = gb + mid + 2;
+  const double inf = std::numeric_limits<double>::infinity();
+  gb[0] = ga[0] = -inf;
+  gb[mid + 1] = ga[n_above + 1] = inf;
+  for (size_t k = 0; k < mid; ++k)
+    gb[1 + k] = med - run_value[split_order[mid - 1 - k]];
+  for (size_t k = 0; k < n_above; ++k)
+    ga[1 + k] = run_value[split_order[mid + k]] - med;
   {
-    size_t lo = 0, hi = mid, out = 0;
-    while (lo < mid && hi < n_split) {
-      // GCC makes a branch of the select unless it is arithmetic.
-      const size_t below = gap[lo] <= gap[hi];
-      const size_t pick = hi + below * (mid - 1 - lo - hi);
-      folded[out++] = split_order[pick];
-      lo += below;
-      hi += 1 - below;
+    // Up: i, j the next of each side; the below side's k-th is
+    // split_order[mid - k], the above side's split_order[mid + k - 1].
+    size_t i = 1, j = 1, up = 0;
+    // Down: the last unmerged of each side.
+    size_t i2 = mid, j2 = n_above, down = n_split;
+    auto step_up = [&] {
+      const size_t below = gb[i] <= ga[j];
+      folded[up++] = split_order[mid + j - 1 - below * (j - 1 + i)];
+      i += below;
+      j += 1 - below;
+    };
+    for (size_t t = 0; t < n_split / 2; ++t) {
+      step_up();
+      const size_t above = ga[j2] >= gb[i2];
+      folded[--down] = split_order[mid - i2 + above * (i2 + j2 - 1)];
+      j2 -= above;
+      i2 -= 1 - above;
     }
-    for (; lo < mid; ++lo) folded[out++] = split_order[mid - 1 - lo];
-    for (; hi < n_split; ++hi) folded[out++] = split_order[hi];
+    if (n_split % 2) step_up();
   }
   score(
       folded, [&](int r) { return std::abs(run_value[r] - med); }, zf);

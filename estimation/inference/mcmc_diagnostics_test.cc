@@ -111,6 +111,24 @@ TEST(McmcDiagnosticsTest, SummarizeDrawsMatchesSeparateFunctions) {
   }
 }
 
+// Folded values that tie across the median in large groups (draws of -2 ..
+// 2): the folded order is merged from both ends, and a tie group that
+// spans the middle must be split between the two merges exactly once.
+TEST(McmcDiagnosticsTest, FoldedTiesAcrossTheMedianMatchTheDraws) {
+  for (int n : {200, 201, 9}) {
+    std::mt19937_64 rng(40 + n);
+    std::vector<double> x(4 * static_cast<size_t>(n));
+    for (size_t k = 0; k < x.size(); ++k)
+      x[k] = (k % n != 0 && rng() % 2 == 0)
+                 ? x[k - 1]
+                 : static_cast<double>(static_cast<int>(rng() % 5) - 2);
+    const QuantitySummary s = SummarizeDraws({x.data(), 4, n});
+    const ConvergenceDiagnostics d = Diagnose({x.data(), 4, n});
+    EXPECT_NEAR(s.diagnostics.rhat, d.rhat, 1e-12 * d.rhat) << n;
+    EXPECT_NEAR(s.diagnostics.ess_bulk, d.ess_bulk, 1e-12 * d.ess_bulk) << n;
+  }
+}
+
 // The run path counts the tail indicators' lag products in 64-bit words:
 // slow chains (autocorrelation past lag 200) and split lengths that are not
 // whole words check the shifts across word boundaries against the draws.
