@@ -99,6 +99,7 @@ d2tsc_add_test(estimation_test
   validation/synthetic_data_test.cc
   inference/radix_order_test.cc
   inference/unit_uniform_test.cc
+  inference/sample_covariance_test.cc
   inference/copula_sampler_test.cc
   inference/newell_sbc_test.cc
   inference/newell_fit_test.cc

@@ -8,6 +8,7 @@
 #include "estimation/inference/copula_proposal_batch.h"
 #include "estimation/inference/mcmc_diagnostics.h"
 #include "estimation/inference/radix_order.h"
+#include "estimation/inference/sample_covariance.h"
 #include "estimation/inference/unit_uniform.h"
 #include "estimation/io/input_error.h"
 
@@ -116,10 +117,7 @@ std::optional<CopulaProposal> CopulaProposal::Fit(
       z[order[d][k]][d] = score;
     }
   }
-  for (int i = 0; i < m; ++i) mean += z[i];
-  mean /= m;
-  for (int i = 0; i < m; ++i) cov += (z[i] - mean) * (z[i] - mean).transpose();
-  cov /= m - 1;
+  SampleCovariance(z.data(), m, &mean, &cov);
   // The marginals are standard normal by construction: keep the
   // correlations only, with a ridge against near-degenerate pilots.
   const Eigen::Vector3d sd = cov.diagonal().cwiseSqrt();

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "estimation/inference/copula_proposal.h"
+#include "estimation/inference/sample_covariance.h"
 #include "estimation/inference/seed_sequence.h"
 #include "estimation/inference/unit_uniform.h"
 
@@ -193,12 +194,9 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
 
 Eigen::Matrix3d WalkFactor(const std::vector<Point3>& pool, const Box& box) {
   const Point3 width = box.upper - box.lower;
-  Point3 mean = Point3::Zero();
-  for (const Point3& p : pool) mean += p;
-  mean /= static_cast<double>(pool.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const Point3& p : pool) cov += (p - mean) * (p - mean).transpose();
-  cov /= static_cast<double>(pool.size() - 1);
+  Eigen::Vector3d mean;
+  Eigen::Matrix3d cov;
+  SampleCovariance(pool.data(), static_cast<int>(pool.size()), &mean, &cov);
   for (int d = 0; d < 3; ++d) cov(d, d) += 1e-8 * width[d] * width[d];
   Eigen::LLT<Eigen::Matrix3d> llt(cov);
   if (llt.info() != Eigen::Success)
