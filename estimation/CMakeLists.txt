@@ -34,6 +34,7 @@ add_library(d2tsc_estimation
   inference/mh_sampler.cc
   inference/copula_proposal.cc
   inference/copula_proposal_batch.cc
+  inference/normal_block.cc
   inference/copula_sampler.cc
   inference/r0_stretch.cc
   inference/newell_ceres_fit.cc
@@ -100,6 +101,7 @@ d2tsc_add_test(estimation_test
   inference/radix_order_test.cc
   inference/unit_uniform_test.cc
   inference/sample_covariance_test.cc
+  inference/normal_block_test.cc
   inference/copula_sampler_test.cc
   inference/newell_sbc_test.cc
   inference/newell_fit_test.cc

@@ -3,13 +3,13 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <boost/random/exponential_distribution.hpp>
-#include <boost/random/normal_distribution.hpp>
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <random>
 
 #include "estimation/inference/copula_proposal.h"
+#include "estimation/inference/normal_block.h"
 #include "estimation/inference/sample_covariance.h"
 #include "estimation/inference/seed_sequence.h"
 #include "estimation/inference/unit_uniform.h"
@@ -39,6 +39,7 @@ struct ChainBlock {
   double lq_x = 0.0;        // and the copula's
   int next = 0;             // the next iteration of the block
   bool walk_ready = false;  // ly[next] of a walk step is evaluated
+  NormalBlock normal;       // the chain's normal draws, from its stream
 };
 
 // Runs `iterations` steps of every chain c from (*x)[c], appending every
@@ -61,7 +62,6 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
               std::vector<Point3>* x, std::vector<ChainOutput>* out) {
   using Kind = ChainBlock::Kind;
   const int m = static_cast<int>(x->size());
-  boost::random::normal_distribution<double> normal(0.0, 1.0);
   boost::random::exponential_distribution<double> exponential(1.0);
   const Point3 width = box.upper - box.lower;
   // Kept per thread: a round is a few hundred iterations.
@@ -80,6 +80,7 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
   int c_at[kDrawAhead];
   for (int c = 0; c < m; ++c) {
     ChainBlock& s = blocks[c];
+    s.normal = NormalBlock();  // nothing left from another round
     s.x = (*x)[c];
     s.lp = CountedLogDensity(target, s.x, &(*out)[c].nonfinite);
     s.lq_x = k.copula->LogDensity(s.x);
@@ -98,6 +99,7 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
     for (int c = 0; c < m; ++c) {
       ChainBlock& s = blocks[c];
       std::mt19937_64& g = (*rng)[c];
+      NormalBlock& normal = s.normal;
       int drawn = 0;
       for (int i = 0; i < block; ++i) {
         const double pick = UnitUniform(g);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "estimation/inference/normal_block.h"
 #include "estimation/inference/unit_uniform.h"
 #include "estimation/io/input_error.h"
 
@@ -283,7 +284,7 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
                             const LaplaceProposal& laplace,
                             std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  boost::random::normal_distribution<double> normal(0.0, 1.0);
+  NormalBlock normal;
   const Point3 width = box.upper - box.lower;
   ChainOutput out;
   // The independence proposal: a Gaussian with inflation^2 times the
