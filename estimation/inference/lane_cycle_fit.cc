@@ -307,7 +307,8 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
   e.max_queue_m = SummarizeRuns(runs, quantity(4), false).posterior;
   if (carries_residual) {
     e.end_residual_veh = SummarizeRuns(runs, quantity(5), false).posterior;
-    e.departures_veh = SummarizeRuns(runs, quantity(6), false).posterior;
+    // Only its mean is carried to the next cycle: no sort for quantiles.
+    e.departures_veh = SummarizeRunMoments(runs, quantity(6));
   }
   e.cleared_share = static_cast<double>(cleared) / (static_cast<double>(m) * n);
   e.draws = m * n;

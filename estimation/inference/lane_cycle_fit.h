@@ -105,7 +105,9 @@ struct LaneCycleEstimate {
   // Newell model: the residual queue left at the cycle's end (the next
   // cycle's r_0), and the share of draws in which the queue cleared.
   PosteriorSummary end_residual_veh;
-  PosteriorSummary departures_veh;  // D(T_c), the model's cycle flow
+  // D(T_c), the model's cycle flow: its mean and sd (the sampled fits
+  // leave its quantiles NaN; the next cycle takes the mean alone).
+  PosteriorSummary departures_veh;
   double cleared_share = 1.0;
   unsigned flags = 0;
   // Predictive quantiles with the model's error (estimation/uncertainty),

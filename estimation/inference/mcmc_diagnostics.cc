@@ -405,6 +405,32 @@ QuantitySummary SummarizeDraws(const ChainDraws& d) {
   return SummarizeRuns(runs, value.data());
 }
 
+PosteriorSummary SummarizeRunMoments(const DrawRuns& runs,
+                                     const double* run_value) {
+  PosteriorSummary p;
+  p.q05 = p.q25 = p.q50 = p.q75 = p.q95 = NAN;
+  const size_t all = static_cast<size_t>(runs.per_chain) * runs.chains;
+  // Over the runs in run order, four partial sums each (one running sum
+  // waits on its adds' latency).
+  const int* length = runs.length.data();
+  const int n_runs = runs.runs();
+  auto weighted_sum = [&](auto term) {
+    double s[4] = {0.0, 0.0, 0.0, 0.0};
+    int r = 0;
+    for (; r + 4 <= n_runs; r += 4)
+      for (int q = 0; q < 4; ++q) s[q] += length[r + q] * term(r + q);
+    for (; r < n_runs; ++r) s[0] += length[r] * term(r);
+    return (s[0] + s[1]) + (s[2] + s[3]);
+  };
+  p.mean = weighted_sum([&](int r) { return run_value[r]; }) / all;
+  const double ss = weighted_sum([&](int r) {
+    const double d = run_value[r] - p.mean;
+    return d * d;
+  });
+  p.sd = all > 1 ? std::sqrt(ss / (all - 1)) : 0.0;
+  return p;
+}
+
 QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
                               bool diagnose) {
   QuantitySummary out;
@@ -460,24 +486,9 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
     return a + (h - lo) * (at(hi) - a);
   };
   PosteriorSummary& p = out.posterior;
-  // Moments over the runs in run order, four partial sums each (one
-  // running sum waits on its adds' latency).
-  const int* length = runs.length.data();
-  const int n_runs = runs.runs();
-  auto weighted_sum = [&](auto term) {
-    double s[4] = {0.0, 0.0, 0.0, 0.0};
-    int r = 0;
-    for (; r + 4 <= n_runs; r += 4)
-      for (int q = 0; q < 4; ++q) s[q] += length[r + q] * term(r + q);
-    for (; r < n_runs; ++r) s[0] += length[r] * term(r);
-    return (s[0] + s[1]) + (s[2] + s[3]);
-  };
-  p.mean = weighted_sum([&](int r) { return run_value[r]; }) / all;
-  const double ss = weighted_sum([&](int r) {
-    const double d = run_value[r] - p.mean;
-    return d * d;
-  });
-  p.sd = all > 1 ? std::sqrt(ss / (all - 1)) : 0.0;
+  const PosteriorSummary moments = SummarizeRunMoments(runs, run_value);
+  p.mean = moments.mean;
+  p.sd = moments.sd;
   p.q05 = quantile(order, all_cum, all, 0.05);
   p.q25 = quantile(order, all_cum, all, 0.25);
   p.q50 = quantile(order, all_cum, all, 0.5);

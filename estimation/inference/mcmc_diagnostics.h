@@ -85,6 +85,10 @@ struct DrawRuns {
 // `diagnose` only the posterior summary is computed.
 QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
                               bool diagnose = true);
+// The mean and sd of SummarizeRuns alone, without its sort; the quantiles
+// are NaN. For a quantity only its moments are taken of.
+PosteriorSummary SummarizeRunMoments(const DrawRuns& runs,
+                                     const double* run_value);
 // SummarizeRuns of draws whose runs are found from the values themselves.
 QuantitySummary SummarizeDraws(const ChainDraws& draws);
 

@@ -108,6 +108,12 @@ TEST(McmcDiagnosticsTest, SummarizeDrawsMatchesSeparateFunctions) {
     EXPECT_DOUBLE_EQ(q.q75, p.q75);
     EXPECT_DOUBLE_EQ(q.q95, p.q95);
     EXPECT_NEAR(q.mean, p.mean, 1e-12);
+    // The moments alone: the same mean and sd, no quantiles.
+    const PosteriorSummary m = SummarizeRunMoments(runs, value.data());
+    EXPECT_EQ(m.mean, q.mean);
+    EXPECT_EQ(m.sd, q.sd);
+    EXPECT_NEAR(m.sd, p.sd, 1e-12);
+    EXPECT_TRUE(std::isnan(m.q05) && std::isnan(m.q50) && std::isnan(m.q95));
   }
 }
 
