@@ -65,11 +65,7 @@ std::optional<CopulaProposal> CopulaProposal::Fit(
     for (int k = 0; k < knots; ++k) {
       const double z = q.z0_ + k * q.dz_;
       const double p = 0.5 * std::erfc(-z / std::sqrt(2.0));
-      // SortedQuantile's rule.
-      const double h = (m - 1) * p;
-      const int lo = static_cast<int>(std::floor(h));
-      const int hi = std::min(lo + 1, m - 1);
-      const double x = v[lo] + (h - lo) * (v[hi] - v[lo]);
+      const double x = SortedQuantile(v, m, p);
       g.x[k] = k == 0 ? std::max(x, g.lower + margin)
                       : std::max(x, g.x[k - 1] + min_gap);
     }

@@ -614,11 +614,15 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
   return out;
 }
 
-double SortedQuantile(const std::vector<double>& sorted, double p) {
-  const double h = (sorted.size() - 1) * p;
+double SortedQuantile(const double* sorted, size_t n, double p) {
+  const double h = (n - 1) * p;
   const size_t lo = static_cast<size_t>(std::floor(h));
-  const size_t hi = std::min(lo + 1, sorted.size() - 1);
+  const size_t hi = std::min(lo + 1, n - 1);
   return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
+}
+
+double SortedQuantile(const std::vector<double>& sorted, double p) {
+  return SortedQuantile(sorted.data(), sorted.size(), p);
 }
 
 PosteriorSummary Summarize(std::vector<double>& v) {

@@ -95,6 +95,8 @@ QuantitySummary SummarizeDraws(const ChainDraws& draws);
 // The p-quantile of sorted, non-empty values, by linear interpolation
 // between order statistics (the rule every summary here uses).
 double SortedQuantile(const std::vector<double>& sorted, double p);
+// The same of sorted[0, n), n > 0.
+double SortedQuantile(const double* sorted, std::size_t n, double p);
 
 // Mean, sd and 5/25/50/75/95% quantiles (linear interpolation between order
 // statistics) of a set of values. `values` is reordered.
