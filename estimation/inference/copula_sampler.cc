@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <boost/random/exponential_distribution.hpp>
 #include <cmath>
-#include <limits>
 #include <optional>
 #include <random>
 
@@ -87,12 +86,6 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
     // No growth in the loop.
     (*out)[c].draws.reserve((*out)[c].draws.size() + iterations);
   }
-  // A NaN density is counted and rejected.
-  auto counted = [&](double v, int c) {
-    if (!std::isnan(v)) return v;
-    ++(*out)[c].nonfinite;
-    return -std::numeric_limits<double>::infinity();
-  };
   for (int first = 0; first < iterations; first += kDrawAhead) {
     const int block = std::min(kDrawAhead, iterations - first);
     int batched = 0;
@@ -144,7 +137,8 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
     target.EvaluateBatch(b0.data(), b1.data(), b2.data(), batched, bl.data());
     for (int j = 0; j < batched; ++j) {
       const int c = at[j] / kDrawAhead;
-      blocks[c].ly[at[j] % kDrawAhead] = counted(bl[j], c);
+      blocks[c].ly[at[j] % kDrawAhead] =
+          CountedValue(bl[j], &(*out)[c].nonfinite);
     }
     for (;;) {
       // Each chain on to its next unevaluated walk step.
@@ -186,7 +180,7 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
       target.EvaluateBatch(b0.data(), b1.data(), b2.data(), waiting, bl.data());
       for (int j = 0; j < waiting; ++j) {
         ChainBlock& s = blocks[at[j]];
-        s.ly[s.next] = counted(bl[j], at[j]);
+        s.ly[s.next] = CountedValue(bl[j], &(*out)[at[j]].nonfinite);
         s.walk_ready = true;
       }
     }

@@ -21,12 +21,7 @@ void LogDensity::EvaluateBatch(const double* x0, const double* x1,
 
 double CountedLogDensity(const LogDensity& target, const Point3& x,
                          int* nonfinite) {
-  const double v = target(x);
-  if (std::isnan(v)) {
-    ++*nonfinite;
-    return -INFINITY;
-  }
-  return v;
+  return CountedValue(target(x), nonfinite);
 }
 
 double Reflect(double y, double lo, double hi) {
@@ -419,14 +414,8 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
       at[batched++] = i;
     }
     target.EvaluateBatch(b0, b1, b2, batched, bl);
-    for (int j = 0; j < batched; ++j) {
-      double v = bl[j];
-      if (std::isnan(v)) {
-        ++out.nonfinite;
-        v = -INFINITY;
-      }
-      ly[at[j]] = v;
-    }
+    for (int j = 0; j < batched; ++j)
+      ly[at[j]] = CountedValue(bl[j], &out.nonfinite);
     for (int i = 0; i < block; ++i)
       if (kind[i] == kIndependent && std::isfinite(ly[i])) lq[i] = log_q(y[i]);
     for (int i = 0; i < block; ++i) {

@@ -17,7 +17,9 @@
 #define D2TSC_ESTIMATION_INFERENCE_MH_SAMPLER_H_
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "estimation/inference/copula_proposal_options.h"
@@ -126,6 +128,12 @@ struct ChainOutput {
 // (a numerical failure, rejected like a point outside the support).
 double CountedLogDensity(const LogDensity& target, const Point3& x,
                          int* nonfinite);
+// The same rule for a log density already evaluated (a batch's).
+inline double CountedValue(double log_density, int* nonfinite) {
+  if (!std::isnan(log_density)) return log_density;
+  ++*nonfinite;
+  return -std::numeric_limits<double>::infinity();
+}
 
 // y folded into [lo, hi] by repeated reflection at the bounds: a random
 // walk step reflected this way stays symmetric, so needs no Hastings
