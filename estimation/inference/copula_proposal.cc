@@ -236,20 +236,19 @@ void CopulaProposal::DrawBatch(const double* pick, const double* n0,
     CopulaBatchView::Marginal& v = view.marginal[d];
     v.x = g.x.data();
     v.log_slope = g.log_slope.data();
-    v.slope_low = g.slope_low;
-    v.slope_high = g.slope_high;
     v.lower = g.lower;
     v.upper = g.upper;
     v.log_gap_low = g.log_gap_low;
     v.log_gap_high = g.log_gap_high;
-    v.rate_low = g.rate_low;
-    v.rate_high = g.rate_high;
+    v.inv_rate_low = 1.0 / g.rate_low;
+    v.inv_rate_high = 1.0 / g.rate_high;
     v.log_rate_low = g.log_rate_low;
     v.log_rate_high = g.log_rate_high;
     v.margin = 1e-12 * (g.upper - g.lower);  // as Inside()
   }
   view.z0 = z0_;
   view.dz = dz_;
+  view.inv_dz = 1.0 / dz_;
   view.knots = knots_;
   for (int c = 0; c < 2; ++c) {
     for (int i = 0; i < 3; ++i)

@@ -37,29 +37,24 @@ HWY_INLINE Vec Value(const CopulaBatchView& q, int dim, Vec z, Vec* log_slope,
   const CopulaBatchView::Marginal& g = q.marginal[dim];
   const int top = q.knots - 1;
   const Vec from_z0 = hn::Sub(z, hn::Set(d, q.z0));
-  const Vec u = hn::Div(from_z0, hn::Set(d, q.dz));
-  // Low tail: lower + gap exp((z - z0) slope / gap).
-  const double gap_low = g.x[0] - g.lower;
-  const Vec low =
-      hn::MulAdd(hn::Set(d, gap_low),
-                 hn::Exp(d, hn::Div(hn::Mul(from_z0, hn::Set(d, g.slope_low)),
-                                    hn::Set(d, gap_low))),
-                 hn::Set(d, g.lower));
-  const Vec low_slope = hn::Sub(hn::Set(d, g.log_rate_low - g.log_gap_low),
-                                hn::Div(from_z0, hn::Set(d, g.rate_low)));
-  // High tail: upper - gap exp(-(u - top) dz slope / gap).
-  const double gap_high = g.upper - g.x[top];
-  const Vec beyond = hn::Sub(u, hn::Set(d, top));
-  const Vec high = hn::NegMulAdd(
-      hn::Set(d, gap_high),
-      hn::Exp(d, hn::Div(hn::Mul(hn::Mul(hn::Neg(beyond), hn::Set(d, q.dz)),
-                                 hn::Set(d, g.slope_high)),
-                         hn::Set(d, gap_high))),
-      hn::Set(d, g.upper));
+  const Vec u = hn::Mul(from_z0, hn::Set(d, q.inv_dz));
+  // Low tail: lower + gap exp((z - z0) / rate), its log slope
+  // log(rate / gap) - (z - z0) / rate (gap / rate is the tail's slope).
+  const Vec t_low = hn::Mul(from_z0, hn::Set(d, g.inv_rate_low));
+  const Vec low = hn::MulAdd(hn::Set(d, g.x[0] - g.lower), hn::Exp(d, t_low),
+                             hn::Set(d, g.lower));
+  const Vec low_slope =
+      hn::Sub(hn::Set(d, g.log_rate_low - g.log_gap_low), t_low);
+  // High tail: upper - gap exp(-(z - z_top) / rate), its log slope
+  // log(rate / gap) + (z - z_top) / rate.
   const double z_top = q.z0 + top * q.dz;
+  const Vec t_high =
+      hn::Mul(hn::Sub(z, hn::Set(d, z_top)), hn::Set(d, g.inv_rate_high));
+  const Vec high =
+      hn::NegMulAdd(hn::Set(d, g.upper - g.x[top]), hn::Exp(d, hn::Neg(t_high)),
+                    hn::Set(d, g.upper));
   const Vec high_slope =
-      hn::Add(hn::Set(d, g.log_rate_high - g.log_gap_high),
-              hn::Div(hn::Sub(z, hn::Set(d, z_top)), hn::Set(d, g.rate_high)));
+      hn::Add(hn::Set(d, g.log_rate_high - g.log_gap_high), t_high);
   // Inside: the segment's linear map, its knots gathered.
   const Vec seg =
       hn::Min(hn::Floor(hn::Max(u, hn::Zero(d))), hn::Set(d, top - 1));

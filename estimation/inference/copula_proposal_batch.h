@@ -16,13 +16,15 @@ struct CopulaBatchView {
   struct Marginal {
     const double* x = nullptr;          // the knots' values
     const double* log_slope = nullptr;  // log dz/dx per segment
-    double slope_low = 1, slope_high = 1, lower = 0, upper = 1;
+    double lower = 0, upper = 1;
     double log_gap_low = 0, log_gap_high = 0;
-    double rate_low = 1, rate_high = 1, log_rate_low = 0, log_rate_high = 0;
+    // The tails' rates as reciprocals: a product per lane, not a division.
+    double inv_rate_low = 1, inv_rate_high = 1;
+    double log_rate_low = 0, log_rate_high = 0;
     double margin = 0;  // Inside()'s distance from the bounds
   };
   Marginal marginal[3];
-  double z0 = -2.5, dz = 0.25;
+  double z0 = -2.5, dz = 0.25, inv_dz = 4;
   int knots = 21;
   // The main and the wide component: lower Cholesky factors and their
   // inverses (row-major 3x3), log normalisers.
