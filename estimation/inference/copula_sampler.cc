@@ -81,7 +81,7 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
     ChainBlock& s = blocks[c];
     s.normal = NormalBlock();  // nothing left from another round
     s.x = (*x)[c];
-    s.lp = CountedLogDensity(target, s.x, &(*out)[c].nonfinite);
+    s.lp = CountedBatchDensity(target, s.x, &(*out)[c].nonfinite);
     s.lq_x = k.copula->LogDensity(s.x);
     // No growth in the loop.
     (*out)[c].draws.reserve((*out)[c].draws.size() + iterations);

@@ -24,6 +24,13 @@ double CountedLogDensity(const LogDensity& target, const Point3& x,
   return CountedValue(target(x), nonfinite);
 }
 
+double CountedBatchDensity(const LogDensity& target, const Point3& x,
+                           int* nonfinite) {
+  double out;
+  target.EvaluateBatch(&x[0], &x[1], &x[2], 1, &out);
+  return CountedValue(out, nonfinite);
+}
+
 double Reflect(double y, double lo, double hi) {
   if (y >= lo && y <= hi) return y;
   const double w = hi - lo;
@@ -360,7 +367,7 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
                     : Point3(box.lower + width.cwiseProduct(Point3(
                                              UnitUniform(rng), UnitUniform(rng),
                                              UnitUniform(rng))));
-    if (inside(x)) lp = CountedLogDensity(target, x, &dummy);
+    if (inside(x)) lp = CountedBatchDensity(target, x, &dummy);
   }
   if (!std::isfinite(lp)) {
     out.init_failed = true;
@@ -425,7 +432,7 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
         for (int d = 0; d < 3; ++d)
           step[d] = Reflect(step[d], box.lower[d], box.upper[d]);
         y[i] = step;
-        ly[i] = CountedLogDensity(target, step, &out.nonfinite);
+        ly[i] = CountedBatchDensity(target, step, &out.nonfinite);
       }
       const bool finite = std::isfinite(ly[i]);
       double log_alpha = ly[i] - lp;

@@ -134,6 +134,11 @@ inline double CountedValue(double log_density, int* nonfinite) {
   ++*nonfinite;
   return -std::numeric_limits<double>::infinity();
 }
+// The same of target.EvaluateBatch at one point. The samplers that batch
+// their proposals evaluate every other state this way too, so that a chain
+// sees one arithmetic (a batch may round differently from operator()).
+double CountedBatchDensity(const LogDensity& target, const Point3& x,
+                           int* nonfinite);
 
 // y folded into [lo, hi] by repeated reflection at the bounds: a random
 // walk step reflected this way stays symmetric, so needs no Hastings

@@ -85,9 +85,11 @@ void NewellCycleDensity::PrepareBatch() {
   NewellDensityConstants& k = batch_;
   k.curves = CurveGeometryOf(lane_, cycle_);
   k.n = factor_.size();
-  k.t = samples_.t.data();
-  k.y = samples_.y.data();
-  k.whiten = factor_.whitening().data();
+  t_f32_.assign(samples_.t.begin(), samples_.t.begin() + k.n);
+  y_f32_.assign(samples_.y.begin(), samples_.y.begin() + k.n);
+  k.t = t_f32_.data();
+  k.y = y_f32_.data();
+  k.whiten = factor_.whitening_f32().data();
   k.log_normaliser = factor_.log_normaliser();
   k.flow_veh = flow_veh_;
   k.flow_sd_veh = flow_sd_veh_;

@@ -76,6 +76,7 @@ class NewellCycleDensity : public LogDensity {
   void PrepareBatch();
   PriorTerms prior_;
   PaddedSamples samples_;
+  std::vector<float> t_f32_, y_f32_;  // the batch's copies of the samples
   NewellDensityConstants batch_;
 };
 

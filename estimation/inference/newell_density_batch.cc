@@ -16,7 +16,6 @@
 // After highway.h: they are compiled once per target too.
 #include <hwy/contrib/math/math-inl.h>
 
-#include "estimation/inference/lane_batches-inl.h"
 #include "estimation/inference/newell_lanes-inl.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -24,18 +23,21 @@ namespace d2tsc {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-using D = hn::ScalableTag<double>;
+// Single precision: twice the lanes of a double vector. The log density
+// is a sum of a few hundred terms of order one, so its rounding (about
+// 1e-5 of its scale) is far below what moves an acceptance.
+using D = hn::ScalableTag<float>;
 using Vec = hn::Vec<D>;
 
 constexpr double kLogSqrt2Pi = 0.91893853320467274178;
 // Samples per lane-cycle the stack scratch holds; longer cycles are split
 // by the caller's scalar path (NewellCycleDensity::EvaluateBatch).
 constexpr int kMaxSamples = kNewellBatchMaxSamples;
-constexpr int kMaxLanes = 8;
+constexpr int kMaxLanes = HWY_MAX_BYTES / sizeof(float);
 
 // log(exp a + exp b + exp c) with the largest term's exp taken as exactly
 // 1; -infinity terms (absent components) add nothing. Exp is 0 below
-// -1000, so a -infinity difference needs no special case.
+// -104, so a -infinity difference needs no special case.
 HWY_INLINE Vec LogSumExp3(D d, Vec a, Vec b, Vec c) {
   const Vec top = hn::Max(hn::Max(a, b), c);
   const Vec lo = hn::Min(hn::Min(a, b), c);
@@ -55,16 +57,19 @@ HWY_INLINE Vec LogSumExp2(D d, Vec a, Vec b) {
 
 // log_c - (x - mean)^2 inv_2var.
 HWY_INLINE Vec Gauss(D d, double log_c, double mean, double inv_2var, Vec x) {
-  const Vec z = hn::Sub(x, hn::Set(d, mean));
-  return hn::NegMulAdd(hn::Mul(z, z), hn::Set(d, inv_2var), hn::Set(d, log_c));
+  const Vec z = hn::Sub(x, hn::Set(d, static_cast<float>(mean)));
+  return hn::NegMulAdd(hn::Mul(z, z), hn::Set(d, static_cast<float>(inv_2var)),
+                       hn::Set(d, static_cast<float>(log_c)));
 }
+
+HWY_INLINE Vec Set(D d, double x) { return hn::Set(d, static_cast<float>(x)); }
 
 // One vector of thetas.
 HWY_INLINE Vec Chunk(const NewellDensityConstants& k, Vec v, Vec s, Vec r0,
-                     double* HWY_RESTRICT res) {
+                     float* HWY_RESTRICT res) {
   const D d;
   const size_t lanes = hn::Lanes(d);
-  const Vec zero = hn::Zero(d), one = hn::Set(d, 1.0);
+  const Vec zero = hn::Zero(d), one = hn::Set(d, 1.0f);
   const newell_lanes::Curves<D> model(k.curves, v, s, r0);
   for (int i = 0; i < k.n; ++i)
     hn::Store(hn::Sub(hn::Set(d, k.y[i]), model.Count(k.t[i])), d,
@@ -73,13 +78,13 @@ HWY_INLINE Vec Chunk(const NewellDensityConstants& k, Vec v, Vec s, Vec r0,
   // the FMA latency; each row sums its columns in order.
   Vec sq0 = zero, sq1 = zero, sq2 = zero, sq3 = zero;
   const int n = k.n;
-  const double* w = k.whiten;
+  const float* w = k.whiten;
   int row = 0;
   for (; row + 4 <= n; row += 4) {
     Vec a0 = zero, a1 = zero, a2 = zero, a3 = zero;
     for (int j = 0; j <= row; ++j) {
       const Vec r = hn::Load(d, res + j * lanes);
-      const double* col = w + static_cast<size_t>(j) * n + row;
+      const float* col = w + static_cast<size_t>(j) * n + row;
       a0 = hn::MulAdd(hn::Set(d, col[0]), r, a0);
       a1 = hn::MulAdd(hn::Set(d, col[1]), r, a1);
       a2 = hn::MulAdd(hn::Set(d, col[2]), r, a2);
@@ -87,7 +92,7 @@ HWY_INLINE Vec Chunk(const NewellDensityConstants& k, Vec v, Vec s, Vec r0,
     }
     for (int j = row + 1; j < row + 4; ++j) {
       const Vec r = hn::Load(d, res + j * lanes);
-      const double* col = w + static_cast<size_t>(j) * n + row;
+      const float* col = w + static_cast<size_t>(j) * n + row;
       if (j <= row + 1) a1 = hn::MulAdd(hn::Set(d, col[1]), r, a1);
       if (j <= row + 2) a2 = hn::MulAdd(hn::Set(d, col[2]), r, a2);
       a3 = hn::MulAdd(hn::Set(d, col[3]), r, a3);
@@ -105,17 +110,17 @@ HWY_INLINE Vec Chunk(const NewellDensityConstants& k, Vec v, Vec s, Vec r0,
     sq0 = hn::MulAdd(a, a, sq0);
   }
   const Vec sq = hn::Add(hn::Add(sq0, sq1), hn::Add(sq2, sq3));
-  Vec lp = hn::NegMulAdd(hn::Set(d, 0.5), sq, hn::Set(d, k.log_normaliser));
+  Vec lp = hn::NegMulAdd(hn::Set(d, 0.5f), sq, Set(d, k.log_normaliser));
   // The cycle's departures around the split flow.
   Vec vg, cycle_dep;
   hn::Mask<D> clears;
   model.Discharge(&vg, &clears, &cycle_dep);
-  const Vec z = hn::Div(hn::Sub(cycle_dep, hn::Set(d, k.flow_veh)),
-                        hn::Set(d, k.flow_sd_veh));
-  lp = hn::Add(lp, hn::NegMulAdd(hn::Set(d, 0.5), hn::Mul(z, z),
-                                 hn::Set(d, -k.flow_log_sd - kLogSqrt2Pi)));
+  const Vec z =
+      hn::Div(hn::Sub(cycle_dep, Set(d, k.flow_veh)), Set(d, k.flow_sd_veh));
+  lp = hn::Add(lp, hn::NegMulAdd(hn::Set(d, 0.5f), hn::Mul(z, z),
+                                 Set(d, -k.flow_log_sd - kLogSqrt2Pi)));
   // Priors. At v_n = 0 only the arrivals' uniform floor is left.
-  const Vec uniform = hn::Set(d, k.arrival_uniform);
+  const Vec uniform = Set(d, k.arrival_uniform);
   const auto positive = hn::Gt(v, zero);
   const Vec lx = hn::Log(d, hn::IfThenElse(positive, v, one));
   const Vec arrival = hn::Sub(
@@ -127,7 +132,7 @@ HWY_INLINE Vec Chunk(const NewellDensityConstants& k, Vec v, Vec s, Vec r0,
   const Vec lr = LogSumExp3(
       d, Gauss(d, k.spike_log_c, k.spike_mean, k.spike_inv_2var, r0),
       Gauss(d, k.residual_log_c, k.residual_mean, k.residual_inv_2var, r0),
-      hn::Set(d, k.residual_uniform));
+      Set(d, k.residual_uniform));
   return hn::Add(lp, hn::Add(hn::Add(lv, ls), lr));
 }
 
@@ -136,12 +141,29 @@ void NewellLogDensityBatchImpl(const NewellDensityConstants& k,
                                const double* HWY_RESTRICT v_s,
                                const double* HWY_RESTRICT r0, int count,
                                double* HWY_RESTRICT out) {
-  HWY_ALIGN double res[kMaxSamples * kMaxLanes];
-  const double* in[3] = {v_n, v_s, r0};
-  double* to[1] = {out};
-  lane_batches::ForEachVector<3, 1>(
-      D(), count, in, to,
-      [&](const Vec* x, Vec* y) { y[0] = Chunk(k, x[0], x[1], x[2], res); });
+  const D d;
+  const int lanes = static_cast<int>(hn::Lanes(d));
+  HWY_ALIGN float res[kMaxSamples * kMaxLanes];
+  // Thetas converted a piece at a time; the last vector's empty lanes
+  // repeat its first theta, and only real lanes are written back.
+  constexpr int kPiece = 256;
+  HWY_ALIGN float x0[kPiece], x1[kPiece], x2[kPiece], y[kPiece];
+  for (int first = 0; first < count; first += kPiece) {
+    const int len = std::min(kPiece, count - first);
+    const int padded = (len + lanes - 1) / lanes * lanes;
+    const int last = first + (len - 1) / lanes * lanes;
+    for (int i = 0; i < padded; ++i) {
+      const int from = i < len ? first + i : last;
+      x0[i] = static_cast<float>(v_n[from]);
+      x1[i] = static_cast<float>(v_s[from]);
+      x2[i] = static_cast<float>(r0[from]);
+    }
+    for (int i = 0; i < padded; i += lanes)
+      hn::Store(Chunk(k, hn::Load(d, x0 + i), hn::Load(d, x1 + i),
+                      hn::Load(d, x2 + i), res),
+                d, y + i);
+    for (int i = 0; i < len; ++i) out[first + i] = y[i];
+  }
 }
 
 }  // namespace HWY_NAMESPACE

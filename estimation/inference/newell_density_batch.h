@@ -10,8 +10,10 @@
 // libm's scalar calls, which were a fifth of a lane-cycle's fit) run with
 // no branch and no horizontal sum. Compiled for every Highway target and
 // dispatched at run time like gp_kernels.h; AVX2 and AVX-512 give the same
-// bits, lane by lane. Against the scalar NewellCycleDensity the values
-// agree to rounding (newell_density_batch_test.cc states the tolerance).
+// bits, lane by lane. It computes in single precision, twice the lanes of
+// double: against the scalar NewellCycleDensity (double) the values agree
+// to about 1e-6 of their scale (newell_density_batch_test.cc states the
+// tolerance), far below what moves an acceptance.
 #ifndef D2TSC_ESTIMATION_INFERENCE_NEWELL_DENSITY_BATCH_H_
 #define D2TSC_ESTIMATION_INFERENCE_NEWELL_DENSITY_BATCH_H_
 
@@ -27,10 +29,12 @@ struct NewellDensityConstants {
   NewellCurveGeometry curves;
   // The counts: n samples at times t, counts y; the lower-triangular
   // L^{-1} column-major with leading dimension n.
+  // The batch computes in single precision (twice the lanes): its copies
+  // of the sample times, the counts and L^{-1}.
   int n = 0;
-  const double* t = nullptr;
-  const double* y = nullptr;
-  const double* whiten = nullptr;
+  const float* t = nullptr;
+  const float* y = nullptr;
+  const float* whiten = nullptr;
   double log_normaliser = 0;
   // The departures' Gaussian around the split cycle flow.
   double flow_veh = 0, flow_sd_veh = 1, flow_log_sd = 0;

@@ -81,9 +81,10 @@ TEST(NewellDensityBatchTest, MatchesTheScalarDensityOnEveryTarget) {
         target.EvaluateBatch(v.data(), s.data(), r.data(), count, got.data());
         for (int i = 0; i < count; ++i) {
           ASSERT_TRUE(std::isfinite(want[i])) << i;
-          // Highway's log and exp are within 4 ulp of libm's, and the sums
-          // run in another order: 1e-12 of the terms' scale.
-          EXPECT_NEAR(got[i], want[i], 1e-12 * std::max(1.0, std::abs(want[i])))
+          // The batch computes in single precision (2^-24 = 6e-8 of each
+          // term, a few hundred terms; 4.7e-7 of the scale measured here):
+          // 2e-6 of the scale bounds it with room.
+          EXPECT_NEAR(got[i], want[i], 2e-6 * std::max(1.0, std::abs(want[i])))
               << gp_kernels::TargetName(t) << " cycle " << k << " theta " << i
               << " (" << v[i] << ", " << s[i] << ", " << r[i] << ")";
           ++compared;
@@ -122,7 +123,9 @@ TEST(NewellDensityBatchTest, AMisfitLowersTheDensityAsTheScalarOneDoes) {
   before.EvaluateBatch(&v, &s, &r, 1, &a);
   after.EvaluateBatch(&v, &s, &r, 1, &b);
   EXPECT_LT(b, a - 1.0);
-  EXPECT_NEAR(a - b, before(Point3(v, s, r)) - after(Point3(v, s, r)), 1e-10);
+  // To the batch's single precision (2e-6 of the densities' scale).
+  const double want = before(Point3(v, s, r)) - after(Point3(v, s, r));
+  EXPECT_NEAR(a - b, want, 2e-6 * std::max(std::abs(a), std::abs(b)));
 }
 
 }  // namespace

@@ -27,11 +27,14 @@ NewellQuantities::NewellQuantities(const NewellLane& lane,
   dt_.resize(n);
   for (int i = 0; i < n; ++i)
     dt_[i] = (i + 1 < n ? t_[i + 1] : cycle_.cycle_s()) - t_[i];
+  t_f32_.assign(t_.data(), t_.data() + n);
+  y_f32_.assign(y_.data(), y_.data() + n);
+  dt_f32_.assign(dt_.data(), dt_.data() + n);
   k.n = n;
-  k.t = t_.data();
-  k.y = y_.data();
-  k.dt = dt_.data();
-  k.smoother = factor_->smoother().data();
+  k.t = t_f32_.data();
+  k.y = y_f32_.data();
+  k.dt = dt_f32_.data();
+  k.smoother = factor_->smoother_f32().data();
   k.stride = factor_->padded_size();
 }
 

@@ -5,6 +5,7 @@
 #define D2TSC_ESTIMATION_INFERENCE_NEWELL_QUANTITIES_H_
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "estimation/cycles/lane_cycle.h"
 #include "estimation/inference/lane_cycle_fit.h"
@@ -38,6 +39,7 @@ class NewellQuantities {
   const GpFactor* factor_;
   NewellQuantityConstants batch_;
   Eigen::VectorXd t_, y_, dt_;
+  std::vector<float> t_f32_, y_f32_, dt_f32_;  // the batch's copies
   mutable Eigen::VectorXd r_, g_, term_;  // g_: padded to the factor's blocks
 };
 

@@ -5,9 +5,10 @@
 // clear, do the waves meet in the cycle) become selects, and the smoother's
 // rows S r run for a whole vector of residuals per row, as far as the
 // latest-clearing lane needs. Dispatched at run time like gp_kernels.h;
-// AVX2 and AVX-512 give the same bits, lane by lane. Against the scalar
-// NewellQuantities the values agree to rounding
-// (newell_quantities_batch_test.cc).
+// AVX2 and AVX-512 give the same bits, lane by lane. It computes in single
+// precision (twice the lanes of double): against the scalar
+// NewellQuantities the values agree to about 1e-6 of their scale
+// (newell_quantities_batch_test.cc states the tolerance).
 #ifndef D2TSC_ESTIMATION_INFERENCE_NEWELL_QUANTITIES_BATCH_H_
 #define D2TSC_ESTIMATION_INFERENCE_NEWELL_QUANTITIES_BATCH_H_
 
@@ -23,11 +24,12 @@ struct NewellQuantityConstants {
   // The counts, for the realised-arrival correction (n = 0: none): sample
   // times, counts, the stretch each stands for, and the column-major
   // smoother S with `stride` rows.
+  // In single precision, as the batch computes.
   int n = 0;
-  const double* t = nullptr;
-  const double* y = nullptr;
-  const double* dt = nullptr;
-  const double* smoother = nullptr;
+  const float* t = nullptr;
+  const float* y = nullptr;
+  const float* dt = nullptr;
+  const float* smoother = nullptr;
   int stride = 0;
 };
 

@@ -35,6 +35,7 @@ GpFactor::GpFactor(const std::vector<double>& t, const GpKernelOptions& o) {
   whiten_ = Eigen::MatrixXd::Identity(n, n);
   llt.matrixL().solveInPlace(whiten_);
   whiten_.triangularView<Eigen::StrictlyUpper>().setZero();
+  whiten_f32_.assign(whiten_.data(), whiten_.data() + whiten_.size());
   double log_det_half = 0.0;
   for (int i = 0; i < n; ++i) log_det_half += std::log(chol_(i, i));
   log_normaliser_ = -log_det_half - 0.5 * n * std::log(2.0 * std::numbers::pi);
@@ -48,6 +49,7 @@ GpFactor::GpFactor(const std::vector<double>& t, const GpKernelOptions& o) {
   smoother_ = Eigen::MatrixXd::Zero(padded_, n);
   smoother_.topRows(n) = Eigen::MatrixXd::Identity(n, n) -
                          o.eta * o.eta * (whiten_.transpose() * whiten_);
+  smoother_f32_.assign(smoother_.data(), smoother_.data() + smoother_.size());
   double* out = whiten_blocks_.data();
   for (int bi = 0; bi < blocks; ++bi)
     for (int bj = 0; bj <= bi; ++bj)
@@ -72,8 +74,8 @@ double GpFactor::LogDensity(const double* residual) const {
 
 void GpFactor::SmoothPrefix(const double* residual, int rows,
                             double* out) const {
-  gp_kernels::SmoothPrefix(smoother_.data(), padded_, size(), residual,
-                           rows, out);
+  gp_kernels::SmoothPrefix(smoother_.data(), padded_, size(), residual, rows,
+                           out);
 }
 
 const GpFactor& GpFactorCache::Get(const std::vector<double>& t) {

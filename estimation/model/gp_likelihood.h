@@ -55,6 +55,9 @@ class GpFactor {
   void Whiten(const double* residual, double* out) const;
   double log_normaliser() const { return log_normaliser_; }
   const Eigen::MatrixXd& whitening() const { return whiten_; }
+  // L^{-1} in single precision, column-major: the batch density's copy
+  // (inference/newell_density_batch.h), twice the SIMD lanes of the double.
+  const std::vector<float>& whitening_f32() const { return whiten_f32_; }
   // The Cholesky factor L of K (for drawing correlated noise).
   const Eigen::MatrixXd& cholesky() const { return chol_; }
   // S = I - eta^2 K^{-1}: the posterior mean of the smooth (correlated)
@@ -66,11 +69,15 @@ class GpFactor {
   void SmoothPrefix(const double* residual, int rows, double* out) const;
   // S itself, size() columns, its rows zero-padded to padded_size().
   const Eigen::MatrixXd& smoother() const { return smoother_; }
+  // S in single precision, laid out as smoother() (the batch quantities').
+  const std::vector<float>& smoother_f32() const { return smoother_f32_; }
 
  private:
   Eigen::MatrixXd chol_;
-  Eigen::MatrixXd whiten_;    // L^{-1}, lower triangular
+  Eigen::MatrixXd whiten_;  // L^{-1}, lower triangular
+  std::vector<float> whiten_f32_;
   Eigen::MatrixXd smoother_;  // S, zero rows up to padded_
+  std::vector<float> smoother_f32_;
   // Blocks (I, J), J <= I, of the zero-padded L^{-1}, row block after row
   // block, each 8x8 column-major; 64-byte aligned.
   Eigen::VectorXd whiten_blocks_;
