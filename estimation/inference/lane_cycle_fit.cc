@@ -248,7 +248,7 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
                                   const std::vector<ChainOutput>& chains,
                                   const LaneCycleFitOptions& o,
                                   const DrawQuantityBatchFn& quantities,
-                                  bool carries_residual) {
+                                  bool carries_residual, bool provisional) {
   LaneCycleEstimate e;
   if (!StartEstimate(cycle, chains, o, &e)) return e;
   // The summarised draws are the diagnosed draws. A rejected proposal
@@ -282,12 +282,34 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
     const int k = runs.first[r];
     while (k >= (c + 1) * n) ++c;  // runs ascend: no division per run
     distinct[r] = chains[c].draws[k - c * n];
+    for (int d = 0; d < 3; ++d) quantity(d)[r] = distinct[r][d];
+  }
+  PosteriorSummary* theta_summary[3] = {&e.v_n, &e.v_s, &e.xi0};
+  bool theta_fails = false;
+  for (int q = 0; q < 3; ++q) {
+    const QuantitySummary qs = SummarizeRuns(runs, quantity(q));
+    e.diagnostics[q] = qs.diagnostics;
+    *theta_summary[q] = qs.posterior;
+    const ConvergenceDiagnostics& g = qs.diagnostics;
+    theta_fails = theta_fails || !(g.rhat <= o.rhat_threshold) ||
+                  !(g.ess_bulk >= o.min_ess) || !(g.ess_tail >= o.min_ess);
+  }
+  if (provisional && theta_fails) {
+    // What FinishEstimate would flag, from theta alone: the delay's own
+    // diagnostics could only add to it.
+    for (int q = 0; q < 3; ++q) {
+      const ConvergenceDiagnostics& g = e.diagnostics[q];
+      if (!(g.rhat <= o.rhat_threshold)) e.flags |= kFlagRhat;
+      if (!(g.ess_bulk >= o.min_ess) || !(g.ess_tail >= o.min_ess))
+        e.flags |= kFlagLowEss;
+    }
+    e.draws = m * n;
+    e.provisional = true;
+    return e;
   }
   quantities(distinct.data(), R, derived.data());
   for (int r = 0; r < R; ++r) {
-    const Point3& x = distinct[r];
     const DrawQuantities& qd = derived[r];
-    for (int d = 0; d < 3; ++d) quantity(d)[r] = x[d];
     quantity(3)[r] = qd.delay_veh_s;
     quantity(4)[r] = qd.max_queue_m;
     quantity(5)[r] = qd.end_residual_veh;
@@ -298,11 +320,10 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
     cleared += !qd.oversaturated * runs.length[r];
     beyond += (qd.max_queue_m > lane.detection_range_m) * runs.length[r];
   }
-  PosteriorSummary* theta_summary[3] = {&e.v_n, &e.v_s, &e.xi0};
-  for (int q = 0; q < 4; ++q) {
-    const QuantitySummary qs = SummarizeRuns(runs, quantity(q));
-    e.diagnostics[q] = qs.diagnostics;
-    *(q < 3 ? theta_summary[q] : &e.delay_veh_s) = qs.posterior;
+  {
+    const QuantitySummary qs = SummarizeRuns(runs, quantity(3));
+    e.diagnostics[3] = qs.diagnostics;
+    e.delay_veh_s = qs.posterior;
   }
   e.max_queue_m = SummarizeRuns(runs, quantity(4), false).posterior;
   if (carries_residual) {

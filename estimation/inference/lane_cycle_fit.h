@@ -98,6 +98,9 @@ struct LaneCycleEstimate {
   // Times the chains were run: 1, or more where the diagnostics failed and
   // the chains ran on (SamplerOptions::copula_retries).
   int sampler_attempts = 1;
+  // Only theta's failed diagnostics are filled in (SummarizeChains'
+  // `provisional`): an attempt the chains run on from.
+  bool provisional = false;
   long nonfinite = 0;
   double oversaturated_share = 0.0;
   double beyond_range_share = 0.0;
@@ -206,11 +209,16 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
                                   const DrawQuantityFn& quantities,
                                   bool carries_residual);
 // The same, the quantities of all distinct draws computed in one batch.
+// `provisional`: a caller that will run the chains on when the diagnostics
+// fail needs only to know that they do. If theta's own diagnostics (v_n,
+// v_s, r_0) fail, the estimate returned carries their flags and nothing
+// else is computed (`e.provisional` set); otherwise it is the full one.
 LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
                                   const std::vector<ChainOutput>& chains,
                                   const LaneCycleFitOptions& options,
                                   const DrawQuantityBatchFn& quantities,
-                                  bool carries_residual);
+                                  bool carries_residual,
+                                  bool provisional = false);
 
 // Precheck, all chains in turn, and summary.
 LaneCycleEstimate FitLaneCycle(const LaneCycle& cycle, const Lane& lane,

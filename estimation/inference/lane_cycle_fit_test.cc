@@ -217,6 +217,64 @@ TEST(LaneCycleFitTest, FlagsANearlyClearedJam) {
             std::string::npos);
 }
 
+// A summary that the chains will run on from stops once theta's own
+// diagnostics fail, without the queue model; where they pass it is the full
+// summary. Either way its R-hat and ESS flags are the full summary's, so
+// the decision to run on, and the result, do not change.
+TEST(LaneCycleFitTest, AProvisionalSummaryStopsWhereThetaFails) {
+  const Lane lane;
+  const LaneCycle c = testing::ModelCycle(lane, 60, 40, 10, {0.1, 0.5, 0});
+  auto chains_of = [](double shift) {
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> normal;
+    std::vector<ChainOutput> chains(4);
+    for (int k = 0; k < 4; ++k)
+      for (int i = 0; i < 1000; ++i)
+        chains[k].draws.push_back({0.1 + 0.01 * normal(rng) + (k ? 0 : shift),
+                                   0.5 + 0.02 * normal(rng),
+                                   2.0 + 0.5 * normal(rng)});
+    return chains;
+  };
+  int model_calls = 0;
+  const DrawQuantityBatchFn quantities = [&](const Point3* x, int count,
+                                             DrawQuantities* out) {
+    ++model_calls;
+    for (int i = 0; i < count; ++i) {
+      out[i] = DrawQuantities{};
+      out[i].delay_veh_s = 100.0 * x[i][0] + x[i][2];
+      out[i].max_queue_m = 10.0 * x[i][2];
+    }
+  };
+  const LaneCycleFitOptions o;
+  const unsigned diagnosed = kFlagRhat | kFlagLowEss;
+  // Chain 0 off by three posterior sds in v_n: R-hat fails.
+  const std::vector<ChainOutput> stuck = chains_of(0.03);
+  const LaneCycleEstimate full =
+      SummarizeChains(c, lane, stuck, o, quantities, true, false);
+  EXPECT_EQ(model_calls, 1);
+  ASSERT_TRUE(full.flags & kFlagRhat);
+  EXPECT_FALSE(full.provisional);
+  model_calls = 0;
+  const LaneCycleEstimate stop =
+      SummarizeChains(c, lane, stuck, o, quantities, true, true);
+  EXPECT_EQ(model_calls, 0);
+  EXPECT_TRUE(stop.provisional);
+  EXPECT_EQ(stop.flags & diagnosed, full.flags & diagnosed);
+  EXPECT_EQ(stop.v_n.mean, full.v_n.mean);
+  // Mixed chains: the provisional summary is the full one.
+  const std::vector<ChainOutput> mixed = chains_of(0.0);
+  const LaneCycleEstimate a =
+      SummarizeChains(c, lane, mixed, o, quantities, true, false);
+  const LaneCycleEstimate b =
+      SummarizeChains(c, lane, mixed, o, quantities, true, true);
+  EXPECT_FALSE(a.flags & diagnosed);
+  EXPECT_FALSE(b.provisional);
+  EXPECT_EQ(b.flags, a.flags);
+  EXPECT_EQ(b.delay_veh_s.mean, a.delay_veh_s.mean);
+  EXPECT_EQ(b.max_queue_m.q95, a.max_queue_m.q95);
+  EXPECT_EQ(b.diagnostics[3].ess_bulk, a.diagnostics[3].ess_bulk);
+}
+
 // The queue-length flags, worked by hand on a lane with a 100-m range and
 // 300 m of storage (at_storage from 280 m at the 20-m margin).
 TEST(LaneCycleFitTest, QueueFlagsByHand) {

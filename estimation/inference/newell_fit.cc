@@ -98,11 +98,14 @@ LaneCycleEstimate FitNewellLaneCycle(
       (*chains)[ch] = RunChain(target, box, options.sampler, seed, &init);
     }
   }
-  LaneCycleEstimate e =
-      SummarizeChains(c, lane, *chains, options, quantities, true);
   // Diagnostics that fail send the chains on, with a proposal fitted to
   // all their draws so far, for copula_retry_factor times as many kept
-  // draws; what is kept and diagnosed is the last attempt's alone.
+  // draws; what is kept and diagnosed is the last attempt's alone. An
+  // attempt that will be run on from is summarised only as far as its
+  // failure shows (provisional).
+  const int retries = copula ? options.sampler.copula_retries : 0;
+  LaneCycleEstimate e =
+      SummarizeChains(c, lane, *chains, options, quantities, true, retries > 0);
   if (copula) {
     int kept = static_cast<int>((*chains)[0].draws.size());
     for (int attempt = 1;
@@ -118,7 +121,8 @@ LaneCycleEstimate FitNewellLaneCycle(
           ContinueCopulaChains(chain_target, chain_box, options.sampler,
                                chain_draws, attempt_seeds, kept);
       to_theta();
-      e = SummarizeChains(c, lane, *chains, options, quantities, true);
+      e = SummarizeChains(c, lane, *chains, options, quantities, true,
+                          attempt < retries);
       e.sampler_attempts = 1 + attempt;
     }
     for (const ChainOutput& ch : *chains)
