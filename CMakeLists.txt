@@ -14,6 +14,15 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   add_compile_options(-Wno-restrict)
 endif()
 
+# A link-time-optimised build with GCC 12 fits no copula proposal: every
+# lane-cycle falls back to Laplace chains (flag proposal_fallback) and the
+# diagnostics fail on a third of them (seen at 0c0491b and after, cause not
+# found). Refused until it is understood.
+if(CMAKE_INTERPROCEDURAL_OPTIMIZATION)
+  message(FATAL_ERROR "CMAKE_INTERPROCEDURAL_OPTIMIZATION (LTO) is not "
+          "supported: with GCC 12 the sampler's copula proposal is never fitted")
+endif()
+
 option(D2TSC_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 # AddressSanitizer and UndefinedBehaviorSanitizer on everything (a separate
 # build directory: ./setup.sh makes build-asan/ and the test command runs its
