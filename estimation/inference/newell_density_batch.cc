@@ -16,6 +16,7 @@
 // After highway.h: they are compiled once per target too.
 #include <hwy/contrib/math/math-inl.h>
 
+#include "estimation/inference/lane_batches-inl.h"
 #include "estimation/inference/newell_lanes-inl.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -141,29 +142,12 @@ void NewellLogDensityBatchImpl(const NewellDensityConstants& k,
                                const double* HWY_RESTRICT v_s,
                                const double* HWY_RESTRICT r0, int count,
                                double* HWY_RESTRICT out) {
-  const D d;
-  const int lanes = static_cast<int>(hn::Lanes(d));
   HWY_ALIGN float res[kMaxSamples * kMaxLanes];
-  // Thetas converted a piece at a time; the last vector's empty lanes
-  // repeat its first theta, and only real lanes are written back.
-  constexpr int kPiece = 256;
-  HWY_ALIGN float x0[kPiece], x1[kPiece], x2[kPiece], y[kPiece];
-  for (int first = 0; first < count; first += kPiece) {
-    const int len = std::min(kPiece, count - first);
-    const int padded = (len + lanes - 1) / lanes * lanes;
-    const int last = first + (len - 1) / lanes * lanes;
-    for (int i = 0; i < padded; ++i) {
-      const int from = i < len ? first + i : last;
-      x0[i] = static_cast<float>(v_n[from]);
-      x1[i] = static_cast<float>(v_s[from]);
-      x2[i] = static_cast<float>(r0[from]);
-    }
-    for (int i = 0; i < padded; i += lanes)
-      hn::Store(Chunk(k, hn::Load(d, x0 + i), hn::Load(d, x1 + i),
-                      hn::Load(d, x2 + i), res),
-                d, y + i);
-    for (int i = 0; i < len; ++i) out[first + i] = y[i];
-  }
+  const double* in[3] = {v_n, v_s, r0};
+  double* to[1] = {out};
+  lane_batches::ForEachFloatVector<3, 1>(
+      D(), count, in, to,
+      [&](const Vec* x, Vec* y) { y[0] = Chunk(k, x[0], x[1], x[2], res); });
 }
 
 }  // namespace HWY_NAMESPACE

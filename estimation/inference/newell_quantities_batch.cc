@@ -14,6 +14,7 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 // After highway.h: it is compiled once per target too.
+#include "estimation/inference/lane_batches-inl.h"
 #include "estimation/inference/newell_lanes-inl.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -138,37 +139,19 @@ void NewellQuantitiesBatchImpl(
     double* HWY_RESTRICT max_queue_m, double* HWY_RESTRICT delay_veh_s,
     double* HWY_RESTRICT end_residual_veh, double* HWY_RESTRICT departures_veh,
     double* HWY_RESTRICT oversaturated) {
-  const D d;
-  const int lanes = static_cast<int>(hn::Lanes(d));
   HWY_ALIGN float res[kNewellQuantitiesMaxSamples * kMaxLanes];
-  // Thetas converted a piece at a time; the last vector's empty lanes
-  // repeat its first theta, and only real lanes are written back.
-  constexpr int kPiece = 256;
-  HWY_ALIGN float x[3][kPiece], y[5][kPiece];
+  const double* in[3] = {v_n, v_s, r0};
   double* to[5] = {max_queue_m, delay_veh_s, end_residual_veh, departures_veh,
                    oversaturated};
-  for (int first = 0; first < count; first += kPiece) {
-    const int len = std::min(kPiece, count - first);
-    const int padded = (len + lanes - 1) / lanes * lanes;
-    const int last = first + (len - 1) / lanes * lanes;
-    for (int i = 0; i < padded; ++i) {
-      const int from = i < len ? first + i : last;
-      x[0][i] = static_cast<float>(v_n[from]);
-      x[1][i] = static_cast<float>(v_s[from]);
-      x[2][i] = static_cast<float>(r0[from]);
-    }
-    for (int i = 0; i < padded; i += lanes) {
-      const Out o = Chunk(k, hn::Load(d, x[0] + i), hn::Load(d, x[1] + i),
-                          hn::Load(d, x[2] + i), res);
-      hn::Store(o.queue, d, y[0] + i);
-      hn::Store(o.delay, d, y[1] + i);
-      hn::Store(o.residual, d, y[2] + i);
-      hn::Store(o.departures, d, y[3] + i);
-      hn::Store(o.over, d, y[4] + i);
-    }
-    for (int b = 0; b < 5; ++b)
-      for (int i = 0; i < len; ++i) to[b][first + i] = y[b][i];
-  }
+  lane_batches::ForEachFloatVector<3, 5>(
+      D(), count, in, to, [&](const Vec* x, Vec* y) {
+        const Out o = Chunk(k, x[0], x[1], x[2], res);
+        y[0] = o.queue;
+        y[1] = o.delay;
+        y[2] = o.residual;
+        y[3] = o.departures;
+        y[4] = o.over;
+      });
 }
 
 }  // namespace HWY_NAMESPACE
