@@ -193,6 +193,17 @@ bool StartEstimate(const LaneCycle& cycle,
   return true;
 }
 
+// The R-hat and ESS flags one quantity's diagnostics earn; NaN fails, as
+// in FinishEstimate.
+unsigned ConvergenceFlags(const ConvergenceDiagnostics& g,
+                          const LaneCycleFitOptions& o) {
+  unsigned flags = 0;
+  if (!(g.rhat <= o.rhat_threshold)) flags |= kFlagRhat;
+  if (!(g.ess_bulk >= o.min_ess) || !(g.ess_tail >= o.min_ess))
+    flags |= kFlagLowEss;
+  return flags;
+}
+
 // Convergence summary, thinned reward draws, shares and flags, once the
 // posterior summaries are in place.
 void FinishEstimate(const LaneCycle& cycle, const Lane& lane,
@@ -285,24 +296,17 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
     for (int d = 0; d < 3; ++d) quantity(d)[r] = distinct[r][d];
   }
   PosteriorSummary* theta_summary[3] = {&e.v_n, &e.v_s, &e.xi0};
-  bool theta_fails = false;
+  unsigned theta_flags = 0;
   for (int q = 0; q < 3; ++q) {
     const QuantitySummary qs = SummarizeRuns(runs, quantity(q));
     e.diagnostics[q] = qs.diagnostics;
     *theta_summary[q] = qs.posterior;
-    const ConvergenceDiagnostics& g = qs.diagnostics;
-    theta_fails = theta_fails || !(g.rhat <= o.rhat_threshold) ||
-                  !(g.ess_bulk >= o.min_ess) || !(g.ess_tail >= o.min_ess);
+    theta_flags |= ConvergenceFlags(qs.diagnostics, o);
   }
-  if (provisional && theta_fails) {
+  if (provisional && theta_flags) {
     // What FinishEstimate would flag, from theta alone: the delay's own
     // diagnostics could only add to it.
-    for (int q = 0; q < 3; ++q) {
-      const ConvergenceDiagnostics& g = e.diagnostics[q];
-      if (!(g.rhat <= o.rhat_threshold)) e.flags |= kFlagRhat;
-      if (!(g.ess_bulk >= o.min_ess) || !(g.ess_tail >= o.min_ess))
-        e.flags |= kFlagLowEss;
-    }
+    e.flags |= theta_flags;
     e.draws = m * n;
     e.provisional = true;
     return e;
