@@ -18,9 +18,10 @@ endif()
 # lane-cycle falls back to Laplace chains (flag proposal_fallback) and the
 # diagnostics fail on a third of them (seen at 0c0491b and after, cause not
 # found). Refused until it is understood.
-if(CMAKE_INTERPROCEDURAL_OPTIMIZATION)
-  message(FATAL_ERROR "CMAKE_INTERPROCEDURAL_OPTIMIZATION (LTO) is not "
-          "supported: with GCC 12 the sampler's copula proposal is never fitted")
+if(CMAKE_INTERPROCEDURAL_OPTIMIZATION OR CMAKE_CXX_FLAGS MATCHES "-flto")
+  message(FATAL_ERROR "LTO (CMAKE_INTERPROCEDURAL_OPTIMIZATION or -flto) is "
+          "not supported: with GCC 12 the sampler's copula proposal is never "
+          "fitted")
 endif()
 
 option(D2TSC_BUILD_TESTS "Build the unit and end-to-end tests" ON)
