@@ -14,15 +14,10 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   add_compile_options(-Wno-restrict)
 endif()
 
-# A link-time-optimised build with GCC 12 fits no copula proposal: every
-# lane-cycle falls back to Laplace chains (flag proposal_fallback) and the
-# diagnostics fail on a third of them (seen at 0c0491b and after, cause not
-# found). Refused until it is understood.
-if(CMAKE_INTERPROCEDURAL_OPTIMIZATION OR CMAKE_CXX_FLAGS MATCHES "-flto")
-  message(FATAL_ERROR "LTO (CMAKE_INTERPROCEDURAL_OPTIMIZATION or -flto) is "
-          "not supported: with GCC 12 the sampler's copula proposal is never "
-          "fitted")
-endif()
+# A link-time-optimised build (CMAKE_INTERPROCEDURAL_OPTIMIZATION) passes
+# every test, but is no faster (BENCHMARKS.md). With GCC 12 it once fitted
+# no copula proposal: Eigen's comma initialiser in SampleCovariance came out
+# with every entry after the first 0 (sample_covariance.h).
 
 option(D2TSC_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 # AddressSanitizer and UndefinedBehaviorSanitizer on everything (a separate

@@ -44,7 +44,12 @@ void SampleCovariance(const Point* x, int n, Eigen::Vector3d* mean,
   for (int k = 0; k < 6; ++k)
     e[k] = ((c[0][k] + c[1][k]) + (c[2][k] + c[3][k])) / (n - 1);
   *mean = Eigen::Vector3d(m[0], m[1], m[2]);
-  *cov << e[0], e[1], e[2], e[1], e[3], e[4], e[2], e[4], e[5];
+  // Entry by entry, not by Eigen's comma initialiser: GCC 12 with LTO
+  // compiled that, inlined into CopulaProposal::Fit, to a covariance whose
+  // entries after the first were 0 (no copula was ever fitted).
+  constexpr int kEntry[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) (*cov)(a, b) = e[kEntry[a][b]];
 }
 
 }  // namespace d2tsc
