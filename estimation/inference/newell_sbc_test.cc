@@ -160,7 +160,8 @@ class RankTally {
   // Chi-square against uniform, 9 degrees of freedom: 27.9 is its 99.9%
   // point (a fixed seed: this either passes or fails, always). The central
   // 90% credible interval covers the truth between `low` and `high` of the
-  // time (binomial sd of the share at 200 replications: 2.1 points).
+  // time (binomial sd of the share: 2.1 points at 200 replications, 0.95 at
+  // 1 000).
   void Check(double low, double high) const {
     const char* names[3] = {"v_n", "v_s", "r_0"};
     for (int d = 0; d < 3; ++d) {
@@ -189,14 +190,19 @@ class RankTally {
 
 // The copula sampler's first attempt, from the Laplace approximation at
 // the MAP, at the default budget.
+// 1 000 replications (0.4 s): at 200, the band of 0.85-0.95 was 2.4
+// binomial sd either side, and any change of the random numbers failed it
+// about once in twenty (v_s read 0.845 at one seed; 0.893, 0.903, 0.894 at
+// three others with 1 000).
 TEST(NewellSbcTest, RanksOfTheTruthAreUniform) {
   const SbcCase k;
+  constexpr int kReplications = 1000;
   const Point3 centre = 0.5 * (k.box.lower + k.box.upper);
   const SamplerOptions sampler;
   RankTally tally;
   std::mt19937_64 rng(2024);
   std::normal_distribution<double> normal;
-  for (int rep = 0; rep < SbcCase::kReplications; ++rep) {
+  for (int rep = 0; rep < kReplications; ++rep) {
     LaneCycle c;
     const Point3 truth = k.Draw(rng, normal, &c);
     const NewellCycleDensity target(c, k.lane, *k.factor, k.priors, k.box,
@@ -228,7 +234,7 @@ TEST(NewellSbcTest, RanksOfTheTruthAreUniform) {
                          stretched, stretch.ToChains(k.box), sampler,
                          stretch.ToChains(laplace), seeds)));
   }
-  tally.Check(0.85, 0.95);
+  tally.Check(0.87, 0.93);
 }
 
 // The fit as FitNewellLane runs it, reruns included: what the user gets.
