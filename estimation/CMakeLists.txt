@@ -53,6 +53,7 @@ add_library(d2tsc_estimation
   uncertainty/interval_calibration_ceres_default.cc
   uncertainty/interval_calibration_default.cc
   uncertainty/predictive_intervals.cc
+  validation/clustered_share.cc
   validation/synthetic_data.cc
   validation/validation.cc
   report/audit_report.cc
@@ -97,6 +98,7 @@ d2tsc_add_test(estimation_test
   inference/mh_sampler_test.cc
   inference/copula_proposal_test.cc
   inference/r0_stretch_test.cc
+  validation/clustered_share_test.cc
   validation/synthetic_data_test.cc
   inference/radix_order_test.cc
   inference/unit_uniform_test.cc

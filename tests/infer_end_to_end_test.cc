@@ -241,6 +241,15 @@ TEST(InferNewell, ThePosteriorCoversAModelGeneratedDay) {
     EXPECT_LE(c90, 0.96);
     EXPECT_GE(c50, 0.36);
     EXPECT_LE(c50, 0.64);
+    // The standard error of the reported 90% coverage (column 11), its rows
+    // in clusters (columns 27, 28): the day's 16 lanes for lane-cycles, its
+    // 24 hours for 5-min totals. Correlated rows err together: not far
+    // under the binomial error over the rows, and at most a few points.
+    const double cover90 = std::stod(m[11]), se = std::stod(m[27]);
+    const int n = std::stoi(m[4]);
+    EXPECT_EQ(std::stoi(m[28]), m[2] == "interval_delay_veh_s" ? 24 : 16);
+    EXPECT_GE(se, 0.5 * std::sqrt(cover90 * (1 - cover90) / n));
+    EXPECT_LT(se, 0.05);
   }
   EXPECT_EQ(checked, 4);
 }

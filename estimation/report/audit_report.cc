@@ -139,16 +139,27 @@ void VerdictSection(std::ostream& o, const ValidationResult& r,
          "days. The lane verdicts below use the estimates' own "
          "diagnostics.</li>";
   // A 90% coverage against issue 12's band.
-  auto judge = [&](double c90) {
+  // Its standard error (rows in clusters: a lane's day, an hour of a day)
+  // says whether a miss of the band could be chance.
+  auto judge = [&](const ErrorMetrics& e) {
+    const double c90 = e.cover90, se = e.cover90_se;
     if (std::isnan(c90)) {
       o << "No intervals.";
       return;
     }
-    o << "90% intervals cover " << HtmlNumber(100 * c90) << "% of the truths: "
-      << (c90 >= 0.85 && c90 <= 0.95 ? "calibrated"
-          : c90 < 0.85               ? "<b>too narrow</b>, do not rely on them"
-                                     : "too wide (conservative)")
-      << ".";
+    o << "90% intervals cover " << HtmlNumber(100 * c90) << "% of the truths";
+    if (!std::isnan(se))
+      o << " (&plusmn; " << HtmlNumber(100 * se) << " points over "
+        << e.clusters << " clusters)";
+    const bool inside = c90 >= 0.85 && c90 <= 0.95;
+    o << ": "
+      << (inside       ? "calibrated"
+          : c90 < 0.85 ? "<b>too narrow</b>, do not rely on them"
+                       : "too wide (conservative)");
+    const double miss = c90 < 0.85 ? 0.85 - c90 : c90 - 0.95;
+    if (!inside && !std::isnan(se) && miss < 2.0 * se)
+      o << ", though within twice its standard error of the 85-95% band";
+    o << ".";
   };
   const char* names[] = {"max_queue_m", "delay_veh_s", "interval_delay_veh_s"};
   const char* titles[] = {"Max queue per lane-cycle", "Delay per lane-cycle",
@@ -162,7 +173,7 @@ void VerdictSection(std::ostream& o, const ValidationResult& r,
       << HtmlNumber(100 * (n ? n->m.mape : NAN)) << "% &mdash; "
       << (n && m->m.mape < n->m.mape ? "beats it" : "<b>does not beat it</b>")
       << ". ";
-    judge(m->m.cover90);
+    judge(m->m);
     o << "</li>";
   }
   // The intervals holding a jam, apart: few of them, so the pooled row
@@ -172,7 +183,7 @@ void VerdictSection(std::ostream& o, const ValidationResult& r,
       m && m->m.n > 0) {
     o << "<li><b>5-min totals of intervals holding a jam</b> (" << m->m.n
       << " intervals): ";
-    judge(m->m.cover90);
+    judge(m->m);
     o << "</li>";
   }
   // Regimes where the model does not beat the naive estimator.

@@ -99,6 +99,27 @@ TEST(AuditReportTest, TheVerdictJudgesJammedIntervalsApart) {
                       "<b>too narrow</b>"),
             std::string::npos)
       << html.substr(0, 3000);
+  // With standard errors: 84% +- 2 points is under the band by less than
+  // two of them, 80% +- 2 by more.
+  r.metrics[0].m.cover90 = 0.84;
+  r.metrics[0].m.cover90_se = 0.02;
+  r.metrics[0].m.clusters = 24;
+  r.metrics[1].m.cover90 = 0.80;
+  r.metrics[1].m.cover90_se = 0.02;
+  r.metrics[1].m.clusters = 24;
+  WriteAuditReport(dir + "/report_se.html", r, dir, o);
+  const std::string se_html = testing::ReadFileText(dir + "/report_se.html");
+  EXPECT_NE(se_html.find("90% intervals cover 84.0% of the truths (&plusmn; "
+                         "2.0 points over 24 clusters): <b>too narrow</b>, do "
+                         "not rely on them, though within twice its standard "
+                         "error of the 85-95% band."),
+            std::string::npos)
+      << se_html.substr(0, 3000);
+  EXPECT_NE(se_html.find("90% intervals cover 80.0% of the truths (&plusmn; "
+                         "2.0 points over 24 clusters): <b>too narrow</b>, do "
+                         "not rely on them."),
+            std::string::npos)
+      << se_html.substr(0, 3000);
   // No jammed row, no line.
   r.metrics.erase(r.metrics.begin() + 1);
   WriteAuditReport(dir + "/report2.html", r, dir, o);

@@ -16,6 +16,7 @@
 #include "estimation/io/input_error.h"
 #include "estimation/io/intersection.h"
 #include "estimation/io/output_file.h"
+#include "estimation/validation/clustered_share.h"
 
 namespace d2tsc {
 
@@ -42,7 +43,16 @@ std::string Key(const std::string& lane, double start_s) {
 struct Pair {
   double est, truth, lo50, hi50, lo90, hi90;
   PredictiveQuantiles pred;
+  // Rows whose errors go together (ClusteredShare): a lane on a day for
+  // lane-cycles, an hour of a day for 5-min intervals.
+  long cluster = 0;
 };
+
+// An hour of a day's intervals.
+long HourCluster(int day, double start_s) {
+  return static_cast<long>(day) * 1000000L +
+         static_cast<long>(std::floor(start_s / 3600.0));
+}
 
 // The predictive CDF at `t`, interpolated between the quantiles; a truth
 // tied with several (queues clamped at 0) gets the middle of their levels.
@@ -71,6 +81,7 @@ ErrorMetrics Measure(const std::vector<Pair>& v, double mape_min,
   if (v.empty()) {
     m.mae = m.bias = m.r2 = m.mape = m.cover50 = m.cover80 = m.cover90 =
         m.cover95 = m.posterior_cover50 = m.posterior_cover90 = NAN;
+    m.cover50_se = m.cover90_se = NAN;
     return m;
   }
   double mean_t = 0.0;
@@ -80,6 +91,7 @@ ErrorMetrics Measure(const std::vector<Pair>& v, double mape_min,
   bool predictive = intervals;
   int pc[4] = {0, 0, 0, 0};  // 50, 80, 90, 95
   std::vector<double> pit(10, 0.0);
+  ClusteredShare post50, post90, pred50, pred90;
   for (const Pair& p : v) {
     const double e = p.est - p.truth;
     m.mae += std::abs(e) / v.size();
@@ -94,14 +106,21 @@ ErrorMetrics Measure(const std::vector<Pair>& v, double mape_min,
     if (std::isnan(p.lo90) || std::isnan(p.hi90)) intervals = false;
     c50 += p.lo50 <= p.truth && p.truth <= p.hi50;
     c90 += p.lo90 <= p.truth && p.truth <= p.hi90;
+    post50.Add(p.cluster, p.lo50 <= p.truth && p.truth <= p.hi50);
+    post90.Add(p.cluster, p.lo90 <= p.truth && p.truth <= p.hi90);
     if (!p.pred.valid) {
       predictive = false;
       continue;
     }
     const std::array<double, 4> central = {0.5, 0.8, 0.9, 0.95};
-    for (int k = 0; k < 4; ++k)
-      pc[k] += p.pred.at((1 - central[k]) / 2) <= p.truth &&
-               p.truth <= p.pred.at((1 + central[k]) / 2);
+    bool inside[4];
+    for (int k = 0; k < 4; ++k) {
+      inside[k] = p.pred.at((1 - central[k]) / 2) <= p.truth &&
+                  p.truth <= p.pred.at((1 + central[k]) / 2);
+      pc[k] += inside[k];
+    }
+    pred50.Add(p.cluster, inside[0]);
+    pred90.Add(p.cluster, inside[2]);
     const double f = PredictiveCdf(p.pred, p.truth);
     pit[std::min(9, static_cast<int>(f * 10))] += 1.0 / v.size();
   }
@@ -116,11 +135,16 @@ ErrorMetrics Measure(const std::vector<Pair>& v, double mape_min,
     m.cover90 = pc[2] / n;
     m.cover95 = pc[3] / n;
     m.pit = pit;
+    m.cover50_se = pred50.standard_error();
+    m.cover90_se = pred90.standard_error();
   } else {
     m.cover50 = m.posterior_cover50;
     m.cover90 = m.posterior_cover90;
     m.cover80 = m.cover95 = NAN;
+    m.cover50_se = intervals ? post50.standard_error() : NAN;
+    m.cover90_se = intervals ? post90.standard_error() : NAN;
   }
+  m.clusters = post90.clusters();
   return m;
 }
 
@@ -397,6 +421,16 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
     r.metrics.push_back(
         {scope, group, quantity, "naive", Measure(naive, mape_min, false)});
   };
+  // Each lane-cycle's lane on its day, numbered.
+  std::vector<long> lane_day(r.lane_cycles.size());
+  {
+    std::map<std::pair<int, std::string>, long> number;
+    for (size_t i = 0; i < lane_day.size(); ++i) {
+      const JoinedLaneCycle& j = r.lane_cycles[i];
+      lane_day[i] =
+          number.try_emplace({j.day, j.lane}, number.size()).first->second;
+    }
+  }
   for (const auto& [scope, group, select] : groups) {
     std::vector<Pair> q, qn, d, dn;
     // The queue of a lane_end lane-cycle is a lower bound: only its own
@@ -405,14 +439,17 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
         group.find("lane_end") != std::string::npos;
     for (const JoinedLaneCycle& j : r.lane_cycles) {
       if (!select(j)) continue;
+      const long cluster = lane_day[&j - r.lane_cycles.data()];
       if (j.regime != "lane_end" || queue_rows_of_lane_end) {
         q.push_back({j.queue_m, j.true_queue_m, j.queue_q25, j.queue_q75,
-                     j.queue_q05, j.queue_q95, j.queue_predictive});
-        qn.push_back({j.naive_queue_m, j.true_queue_m, 0, 0, 0, 0, {}});
+                     j.queue_q05, j.queue_q95, j.queue_predictive, cluster});
+        qn.push_back(
+            {j.naive_queue_m, j.true_queue_m, 0, 0, 0, 0, {}, cluster});
       }
       d.push_back({j.delay, j.true_delay_veh_s, j.delay_q25, j.delay_q75,
-                   j.delay_q05, j.delay_q95, j.delay_predictive});
-      dn.push_back({j.naive_delay_veh_s, j.true_delay_veh_s, 0, 0, 0, 0, {}});
+                   j.delay_q05, j.delay_q95, j.delay_predictive, cluster});
+      dn.push_back(
+          {j.naive_delay_veh_s, j.true_delay_veh_s, 0, 0, 0, 0, {}, cluster});
     }
     add(scope, group, "max_queue_m", q, qn, o.mape_min_queue_m);
     add(scope, group, "delay_veh_s", d, dn, o.mape_min_delay_veh_s);
@@ -428,10 +465,11 @@ ValidationResult ValidateEstimates(const std::vector<ValidationRun>& runs,
     for (const JoinedInterval& in : r.intervals) {
       if (scope == "label" && in.label != group) continue;
       if (scope == "regime" && in.truth_jammed != (group == "jammed")) continue;
+      const long hour = HourCluster(in.day, in.start_s);
       id.push_back({in.delay, in.true_delay_veh_s, in.delay_q25, in.delay_q75,
-                    in.delay_q05, in.delay_q95, in.delay_predictive});
+                    in.delay_q05, in.delay_q95, in.delay_predictive, hour});
       idn.push_back(
-          {in.naive_delay_veh_s, in.true_delay_veh_s, 0, 0, 0, 0, {}});
+          {in.naive_delay_veh_s, in.true_delay_veh_s, 0, 0, 0, 0, {}, hour});
     }
     add(scope, group, "interval_delay_veh_s", id, idn,
         o.mape_min_interval_delay_veh_s);
@@ -471,10 +509,14 @@ void WriteMetricsCsv(const std::string& path, const std::string& header,
       << "# pit_0, pit_1, pit_2, pit_3, pit_4, pit_5, pit_6, pit_7, pit_8, "
          "pit_9: share of truths in each tenth of the predictive distribution "
          "(0.1 each when calibrated)\n"
+      << "# cover50_se, cover90_se: standard errors of cover50 and cover90 "
+         "with rows in correlated clusters (a lane's cycles on one day; the "
+         "5-min intervals of one hour of a day), cluster-robust; clusters: "
+         "their number (NaN errors below two)\n"
       << "scope,group,quantity,estimator,n,mae,bias,r2,mape_n,mape,cover50,"
          "cover90,cover80,cover95,posterior_cover50,posterior_cover90";
   for (int i = 0; i < 10; ++i) out << ",pit_" << i;
-  out << "\n";
+  out << ",cover50_se,cover90_se,clusters\n";
   for (const MetricRow& m : r.metrics) {
     out << m.scope << ',' << m.group << ',' << m.quantity << ',' << m.estimator
         << ',' << m.m.n << ',' << FormatNumber(m.m.mae) << ','
@@ -486,7 +528,8 @@ void WriteMetricsCsv(const std::string& path, const std::string& header,
         << FormatNumber(m.m.posterior_cover90);
     for (int i = 0; i < 10; ++i)
       out << ',' << FormatNumber(m.m.pit.empty() ? NAN : m.m.pit[i]);
-    out << '\n';
+    out << ',' << FormatNumber(m.m.cover50_se) << ','
+        << FormatNumber(m.m.cover90_se) << ',' << m.m.clusters << '\n';
   }
   file.Commit();
 }
@@ -495,9 +538,10 @@ std::string MetricsTable(const ValidationResult& r) {
   std::ostringstream s;
   char line[256];
   std::snprintf(line, sizeof line,
-                "%-8s %-15s %-21s %-6s %6s %9s %9s %6s %7s %6s %6s %6s %6s\n",
+                "%-8s %-15s %-21s %-6s %6s %9s %9s %6s %7s %6s %6s %6s %6s "
+                "%6s\n",
                 "scope", "group", "quantity", "est.", "n", "MAE", "bias", "R^2",
-                "MAPE", "c50", "c80", "c90", "c95");
+                "MAPE", "c50", "c80", "c90", "+-se", "c95");
   s << line;
   for (const MetricRow& m : r.metrics) {
     // Per lane and per label:regime rows are in metrics.csv only.
@@ -507,10 +551,10 @@ std::string MetricsTable(const ValidationResult& r) {
     std::snprintf(
         line, sizeof line,
         "%-8s %-15s %-21s %-6s %6d %9.1f %9.1f %6.3f %6.1f%% %6.3f %6.3f "
-        "%6.3f %6.3f\n",
+        "%6.3f %6.3f %6.3f\n",
         m.scope.c_str(), m.group.c_str(), m.quantity.c_str(),
         m.estimator.c_str(), m.m.n, m.m.mae, m.m.bias, m.m.r2, 100 * m.m.mape,
-        m.m.cover50, m.m.cover80, m.m.cover90, m.m.cover95);
+        m.m.cover50, m.m.cover80, m.m.cover90, m.m.cover90_se, m.m.cover95);
     s << line;
   }
   std::snprintf(line, sizeof line,

@@ -5,6 +5,7 @@
 #ifndef D2TSC_ESTIMATION_VALIDATION_VALIDATION_H_
 #define D2TSC_ESTIMATION_VALIDATION_VALIDATION_H_
 
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
@@ -96,6 +97,12 @@ struct ErrorMetrics {
   double cover50 = 0.0, cover80 = 0.0, cover90 = 0.0, cover95 = 0.0;
   // The posterior's own 50/90% coverage, to see what calibration adds.
   double posterior_cover50 = 0.0, posterior_cover90 = 0.0;
+  // Standard errors of cover50 and cover90 with the rows in correlated
+  // clusters (ClusteredShare: a lane's cycles on a day; an hour of a day's
+  // 5-min intervals), and the number of clusters; NaN with fewer than two
+  // clusters or no intervals.
+  double cover50_se = NAN, cover90_se = NAN;
+  int clusters = 0;
   // Probability integral transform histogram: the share of truths in each
   // tenth of the predictive distribution (interpolated between its
   // quantiles); a calibrated one is flat at 0.1. Empty without predictive
