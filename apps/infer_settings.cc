@@ -73,6 +73,10 @@ std::vector<po::options_description> InferSettings::FitOptions() {
       "copula-retry-factor",
       DefaultedValue(&options.fit.sampler.copula_retry_factor),
       "kept draws of each retry, relative to the attempt before")(
+      "copula-early-kept",
+      DefaultedValue(&options.fit.sampler.copula_early_kept),
+      "kept iterations per chain after which a first attempt whose R-hat and "
+      "ESS pass stops (0 = all of them)")(
       "copula-knots",
       DefaultedValue(&options.fit.sampler.copula_proposal.knots),
       "knots of the copula's marginal maps (3-41)")(

@@ -56,9 +56,16 @@ struct ChainBlock {
 // step until each waits on one (or ends its block), and the waiting steps
 // are evaluated together too. Each chain's result depends on its stream
 // alone, not on the other chains.
+//
+// With `resume`, the chains go on from where the last RunRound on this
+// thread left them, with the same kernel, engines and outputs: its blocks'
+// state (the normal draws left) is kept, so that a round of n iterations
+// split at a multiple of kDrawAhead gives the draws of one unsplit. Nothing
+// may run a round on the thread in between.
 void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
               int iterations, std::vector<std::mt19937_64>* rng,
-              std::vector<Point3>* x, std::vector<ChainOutput>* out) {
+              std::vector<Point3>* x, std::vector<ChainOutput>* out,
+              bool resume = false) {
   using Kind = ChainBlock::Kind;
   const int m = static_cast<int>(x->size());
   boost::random::exponential_distribution<double> exponential(1.0);
@@ -79,12 +86,13 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
   int c_at[kDrawAhead];
   for (int c = 0; c < m; ++c) {
     ChainBlock& s = blocks[c];
+    // No growth in the loop.
+    (*out)[c].draws.reserve((*out)[c].draws.size() + iterations);
+    if (resume) continue;
     s.normal = NormalBlock();  // nothing left from another round
     s.x = (*x)[c];
     s.lp = CountedBatchDensity(target, s.x, &(*out)[c].nonfinite);
     s.lq_x = k.copula->LogDensity(s.x);
-    // No growth in the loop.
-    (*out)[c].draws.reserve((*out)[c].draws.size() + iterations);
   }
   for (int first = 0; first < iterations; first += kDrawAhead) {
     const int block = std::min(kDrawAhead, iterations - first);
@@ -202,14 +210,16 @@ Eigen::Matrix3d WalkFactor(const std::vector<Point3>& pool, const Box& box) {
 
 // `warm_rounds` rounds of `per_round` iterations, each with a copula fitted
 // to the pool (the first to the pool given, each later one to the copula
-// rounds' draws so far), then `kept` iterations into `out`. False when no
-// copula could be fitted.
+// rounds' draws so far), then `kept` iterations into `out`, checked by
+// `early` (when given) after `early_kept` of them. False when no copula
+// could be fitted.
 bool RunCopulaRounds(const LogDensity& target, const Box& box,
                      const SamplerOptions& o, int warm_rounds, int per_round,
                      int kept, std::vector<Point3>* pool,
                      std::vector<Point3>* state,
                      std::vector<std::mt19937_64>* rng,
-                     std::vector<ChainOutput>* out) {
+                     std::vector<ChainOutput>* out, EarlyCheck* early = nullptr,
+                     int early_kept = 0) {
   const int m = static_cast<int>(state->size());
   const CopulaProposalOptions& po = o.copula_proposal;
   for (int round = 0; round <= warm_rounds; ++round) {
@@ -228,7 +238,14 @@ bool RunCopulaRounds(const LogDensity& target, const Box& box,
     // on the pool holds the copula rounds' draws alone, all of them.
     if (round == 0) pool->clear();
     if (last) {
-      RunRound(target, box, k, kept, rng, state, out);
+      if (early == nullptr || early_kept <= 0 || early_kept >= kept) {
+        RunRound(target, box, k, kept, rng, state, out);
+        continue;
+      }
+      RunRound(target, box, k, early_kept, rng, state, out);
+      early->stopped = early->stop(*out);
+      if (!early->stopped)
+        RunRound(target, box, k, kept - early_kept, rng, state, out, true);
       continue;
     }
     std::vector<ChainOutput> warm(m);
@@ -245,7 +262,8 @@ bool RunCopulaRounds(const LogDensity& target, const Box& box,
 
 std::vector<ChainOutput> RunCopulaChains(
     const LogDensity& target, const Box& box, const SamplerOptions& o,
-    const LaplaceProposal& laplace, const std::vector<std::uint64_t>& seeds) {
+    const LaplaceProposal& laplace, const std::vector<std::uint64_t>& seeds,
+    EarlyCheck* early) {
   const int m = static_cast<int>(seeds.size());
   const int rounds = o.copula_rounds, per_round = o.copula_round_iterations();
   const int kept = o.iterations - rounds * per_round;
@@ -269,7 +287,7 @@ std::vector<ChainOutput> RunCopulaChains(
   for (int c = 0; c < m; ++c)
     rng.emplace_back(StreamSeed({seeds[c], 0xc0b1a5ULL}));
   if (RunCopulaRounds(target, box, o, rounds - 1, per_round, kept, &pool,
-                      &state, &rng, &out))
+                      &state, &rng, &out, early, o.copula_early_kept))
     return out;
   // A stuck warm-up: the kept draws come from Laplace chains, which the
   // diagnostics will judge.

@@ -17,20 +17,34 @@
 #define D2TSC_ESTIMATION_INFERENCE_COPULA_SAMPLER_H_
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "estimation/inference/mh_sampler.h"
 
 namespace d2tsc {
 
+// A look at the kept draws part-way, after options.copula_early_kept
+// iterations per chain: `stop` is given every chain's draws so far (in the
+// target's coordinate) and says whether they are enough. The sampler keeps
+// no summary: the caller's `stop` does the diagnosing.
+struct EarlyCheck {
+  std::function<bool(const std::vector<ChainOutput>&)> stop;
+  bool stopped = false;  // set: stop returned true, the draws end there
+};
+
 // Runs one chain per seed; `options.iterations` per chain, of which
 // options.copula_rounds x options.copula_round_iterations() are warm-up.
 // Where no copula can be fitted (a stuck warm-up), the chains fall back to
 // Laplace chains for the kept draws, and ChainOutput::adaptation_failed is
-// set.
+// set. With `early`, the kept draws are checked part-way (EarlyCheck); a
+// check that says go on leaves the draws those of a run without it when
+// copula_early_kept is a multiple of 128 (the iterations whose random
+// numbers are drawn together).
 std::vector<ChainOutput> RunCopulaChains(
     const LogDensity& target, const Box& box, const SamplerOptions& options,
-    const LaplaceProposal& laplace, const std::vector<std::uint64_t>& seeds);
+    const LaplaceProposal& laplace, const std::vector<std::uint64_t>& seeds,
+    EarlyCheck* early = nullptr);
 
 // Runs the chains of `previous` on from where they stopped, every draw of
 // `previous` now warm-up: a copula fitted to all of them proposes `kept`

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -166,6 +167,64 @@ TEST(CopulaSamplerTest, SameSeedsSameDraws) {
     EXPECT_EQ(a[k].draws, b[k].draws);
     EXPECT_NE(a[k].draws, c[k].draws);
   }
+}
+
+// An early check that says go on leaves every draw, count and state as a
+// run without it; one that says stop leaves the first copula_early_kept
+// kept draws of that run, having been shown exactly those.
+TEST(CopulaSamplerTest, AnEarlyCheckStopsOrLeavesTheDrawsAsTheyWere) {
+  const QuietPosterior target(true);
+  LaplaceProposal laplace;
+  laplace.mean = Point3(0.007, 0.45, 0.3);
+  laplace.covariance = Eigen::Vector3d(1e-5, 0.02, 0.1).asDiagonal();
+  const SamplerOptions o;
+  ASSERT_EQ(o.copula_early_kept % 128, 0);
+  const int kept = o.iterations - o.copula_rounds * o.copula_round_iterations();
+  ASSERT_LT(o.copula_early_kept, kept);
+  const auto plain = RunCopulaChains(target, LaneBox(), o, laplace, Seeds(5));
+  int looks = 0;
+  EarlyCheck go_on;
+  go_on.stop = [&](const std::vector<ChainOutput>& so_far) {
+    ++looks;
+    EXPECT_EQ(so_far.size(), 4u);
+    for (size_t c = 0; c < so_far.size(); ++c) {
+      EXPECT_EQ(so_far[c].draws.size(),
+                static_cast<size_t>(o.copula_early_kept));
+      EXPECT_TRUE(std::equal(so_far[c].draws.begin(), so_far[c].draws.end(),
+                             plain[c].draws.begin()));
+    }
+    return false;
+  };
+  const auto went_on =
+      RunCopulaChains(target, LaneBox(), o, laplace, Seeds(5), &go_on);
+  EXPECT_EQ(looks, 1);
+  EXPECT_FALSE(go_on.stopped);
+  EarlyCheck stop;
+  stop.stop = [](const std::vector<ChainOutput>&) { return true; };
+  const auto stopped =
+      RunCopulaChains(target, LaneBox(), o, laplace, Seeds(5), &stop);
+  EXPECT_TRUE(stop.stopped);
+  for (int c = 0; c < 4; ++c) {
+    EXPECT_EQ(went_on[c].draws, plain[c].draws);
+    EXPECT_EQ(went_on[c].accepted, plain[c].accepted);
+    EXPECT_EQ(went_on[c].proposals, plain[c].proposals);
+    ASSERT_EQ(stopped[c].draws.size(),
+              static_cast<size_t>(o.copula_early_kept));
+    EXPECT_TRUE(std::equal(stopped[c].draws.begin(), stopped[c].draws.end(),
+                           plain[c].draws.begin()));
+    EXPECT_EQ(stopped[c].proposals, o.copula_early_kept);
+  }
+  // No early look without one asked for, or with copula_early_kept 0.
+  SamplerOptions none = o;
+  none.copula_early_kept = 0;
+  EarlyCheck unused;
+  unused.stop = [&](const std::vector<ChainOutput>&) {
+    ADD_FAILURE() << "looked";
+    return true;
+  };
+  const auto full =
+      RunCopulaChains(target, LaneBox(), none, laplace, Seeds(5), &unused);
+  EXPECT_EQ(full[0].draws, plain[0].draws);
 }
 
 TEST(CopulaSamplerTest, ContinuingJoinsChainsStuckInDifferentModes) {

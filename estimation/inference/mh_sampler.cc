@@ -85,6 +85,8 @@ void SamplerOptions::Validate() const {
                       "must be >= 0 and leave room, with "
                       "copula_global_probability, for random-walk steps");
   if (copula_retries < 0) throw OptionError("copula_retries", "must be >= 0");
+  if (copula_early_kept < 0)
+    throw OptionError("copula_early_kept", "must be >= 0");
   if (!(copula_retry_factor >= 1.0 && copula_retry_factor <= 10.0))
     throw OptionError("copula_retry_factor", "must be in [1, 10]");
   copula_proposal.Validate();

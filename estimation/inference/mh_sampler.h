@@ -98,6 +98,12 @@ struct SamplerOptions {
   // copula_retry_factor times the kept draws of the attempt before.
   int copula_retries = 2;
   double copula_retry_factor = 2.0;
+  // The first attempt's diagnostics are checked first after this many kept
+  // iterations per chain: where they pass, the chains stop there; where
+  // not, the same chains go on to all the kept iterations, as if they had
+  // not stopped (0 = no early check). Most lane-cycles pass R-hat and ESS
+  // on fewer draws than the hard ones need.
+  int copula_early_kept = 384;
 
   void Validate() const;  // throws OptionError naming the field
   // Iterations per copula warm-up round.

@@ -70,9 +70,22 @@ LaneCycleEstimate FitNewellLaneCycle(
   std::vector<ChainOutput> chain_draws;  // in the chains' coordinate
   // Without a stretch ToTheta is the identity to the bit.
   auto to_theta = [&] { *chains = stretch.ToTheta(chain_draws); };
+  // The first attempt's early look: a summary of the draws so far that
+  // passes R-hat and ESS is the estimate (provisional: it stops where
+  // theta fails, and then the chains go on).
+  const int retries = copula ? options.sampler.copula_retries : 0;
+  LaneCycleEstimate early_estimate;
+  EarlyCheck early;
+  early.stop = [&](const std::vector<ChainOutput>& draws) {
+    *chains = stretch.ToTheta(draws);
+    early_estimate =
+        SummarizeChains(c, lane, *chains, options, quantities, true, true);
+    return early_estimate.status == FitStatus::kOk &&
+           !(early_estimate.flags & (kFlagRhat | kFlagLowEss));
+  };
   if (copula) {
     chain_draws = RunCopulaChains(chain_target, chain_box, options.sampler,
-                                  stretch.ToChains(proposal), seeds);
+                                  stretch.ToChains(proposal), seeds, &early);
     to_theta();
   } else {
     for (int ch = 0; ch < options.sampler.chains; ++ch) {
@@ -103,9 +116,10 @@ LaneCycleEstimate FitNewellLaneCycle(
   // draws; what is kept and diagnosed is the last attempt's alone. An
   // attempt that will be run on from is summarised only as far as its
   // failure shows (provisional).
-  const int retries = copula ? options.sampler.copula_retries : 0;
-  LaneCycleEstimate e =
-      SummarizeChains(c, lane, *chains, options, quantities, true, retries > 0);
+  LaneCycleEstimate e = early.stopped
+                            ? early_estimate
+                            : SummarizeChains(c, lane, *chains, options,
+                                              quantities, true, retries > 0);
   if (copula) {
     int kept = static_cast<int>((*chains)[0].draws.size());
     for (int attempt = 1;

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "estimation/inference/test_newell_lane.h"
@@ -150,6 +152,56 @@ TEST(NewellFitTest, ChainsRunOnWhereDiagnosticsFail) {
   EXPECT_GT(rerun, 0);
   EXPECT_LT(without, 0.95);  // the jams defeat a first run
   EXPECT_GE(with, 0.975);
+}
+
+// The first attempt's early look (SamplerOptions::copula_early_kept): a
+// lane-cycle whose diagnostics pass on the draws so far ends there, its
+// summary that of those draws; the rest run all their kept draws (and on
+// where those fail). The posterior is the same to its Monte Carlo error.
+TEST(NewellFitTest, AnEarlyLookEndsTheAttemptsThatPassIt) {
+  const testing::NewellLaneDay day;
+  const std::vector<const GpFactor*> factors(day.cycles.size(),
+                                             day.factor.get());
+  auto fit = [&](int early_kept) {
+    LaneCycleFitOptions o;
+    o.sampler.copula_early_kept = early_kept;
+    std::vector<LaneCycleEstimate> e(day.cycles.size());
+    FitNewellLane(day.cycles, day.ids, day.lane, factors, o, NewellOptions{},
+                  NewellFitMethod{}, 3, &e);
+    return e;
+  };
+  const LaneCycleFitOptions o;
+  const int chains = o.sampler.chains, early = o.sampler.copula_early_kept;
+  const int kept =
+      o.sampler.iterations -
+      o.sampler.copula_rounds * o.sampler.copula_round_iterations();
+  const std::vector<LaneCycleEstimate> looked = fit(early), full = fit(0);
+  int stopped = 0;
+  double shift = 0.0;
+  for (size_t c = 0; c < looked.size(); ++c) {
+    const LaneCycleEstimate& x = looked[c];
+    ASSERT_EQ(x.status, FitStatus::kOk);
+    ASSERT_EQ(full[c].status, FitStatus::kOk);
+    EXPECT_GE(full[c].draws, chains * kept);
+    if (x.draws == chains * early) {
+      ++stopped;
+      EXPECT_EQ(x.sampler_attempts, 1);
+      EXPECT_FALSE(x.provisional);
+      EXPECT_LE(x.rhat_max, o.rhat_threshold);
+      EXPECT_GE(x.ess_min, o.min_ess);
+      EXPECT_FALSE(x.flags & (kFlagRhat | kFlagLowEss));
+    } else {
+      EXPECT_GE(x.draws, chains * kept);
+    }
+    shift += std::abs(x.delay_veh_s.mean - full[c].delay_veh_s.mean) /
+             std::max(full[c].delay_veh_s.sd, 1e-6) / looked.size();
+  }
+  std::printf("early look: %d of %zu stopped; mean |delay shift| %.3f sd\n",
+              stopped, looked.size(), shift);
+  // Most of these cycles clear quietly and pass early; the jams do not.
+  EXPECT_GT(stopped, static_cast<int>(looked.size()) / 3);
+  EXPECT_LT(stopped, static_cast<int>(looked.size()));
+  EXPECT_LT(shift, 0.2) << "mean |delay shift| in posterior sds";
 }
 
 // The chains' shear along the departures (NewellOptions::shear_to_departures)
