@@ -307,7 +307,8 @@ std::vector<ChainOutput> RunCopulaChains(
 std::vector<ChainOutput> ContinueCopulaChains(
     const LogDensity& target, const Box& box, const SamplerOptions& o,
     const std::vector<ChainOutput>& previous,
-    const std::vector<std::uint64_t>& seeds, int kept) {
+    const std::vector<std::uint64_t>& seeds, int kept, EarlyCheck* early,
+    int early_kept) {
   const int m = static_cast<int>(previous.size());
   std::vector<Point3> state(m), pool;
   for (int c = 0; c < m; ++c) {
@@ -320,7 +321,8 @@ std::vector<ChainOutput> ContinueCopulaChains(
     rng.emplace_back(StreamSeed({seeds[c], 0xc0b1a5ULL}));
   std::vector<ChainOutput> out(m);
   for (int c = 0; c < m; ++c) out[c].nonfinite = previous[c].nonfinite;
-  if (!RunCopulaRounds(target, box, o, 0, 0, kept, &pool, &state, &rng, &out))
+  if (!RunCopulaRounds(target, box, o, 0, 0, kept, &pool, &state, &rng, &out,
+                       early, early_kept))
     return previous;
   return out;
 }

@@ -51,11 +51,13 @@ std::vector<ChainOutput> RunCopulaChains(
 // further iterations per chain, the only draws returned. For a lane-cycle
 // whose diagnostics failed: the larger pool gives a better proposal (and
 // sees the modes every chain found). Returns `previous` when no copula can
-// be fitted.
+// be fitted. With `early`, the kept draws are checked after `early_kept`
+// of them (0 < early_kept < kept), as RunCopulaChains' are.
 std::vector<ChainOutput> ContinueCopulaChains(
     const LogDensity& target, const Box& box, const SamplerOptions& options,
     const std::vector<ChainOutput>& previous,
-    const std::vector<std::uint64_t>& seeds, int kept);
+    const std::vector<std::uint64_t>& seeds, int kept,
+    EarlyCheck* early = nullptr, int early_kept = 0);
 
 }  // namespace d2tsc
 

@@ -131,12 +131,21 @@ LaneCycleEstimate FitNewellLaneCycle(
       for (size_t ch = 0; ch < seeds.size(); ++ch)
         attempt_seeds[ch] =
             StreamSeed({seeds[ch], static_cast<std::uint64_t>(attempt)});
+      // The same early look, at the first attempt's share of the draws.
+      const int first_kept = options.sampler.iterations -
+                             options.sampler.copula_rounds *
+                                 options.sampler.copula_round_iterations();
+      const int look = static_cast<int>(
+          static_cast<long>(options.sampler.copula_early_kept) * kept /
+          std::max(1, first_kept));
+      early.stopped = false;
       chain_draws =
           ContinueCopulaChains(chain_target, chain_box, options.sampler,
-                               chain_draws, attempt_seeds, kept);
+                               chain_draws, attempt_seeds, kept, &early, look);
       to_theta();
-      e = SummarizeChains(c, lane, *chains, options, quantities, true,
-                          attempt < retries);
+      e = early.stopped ? early_estimate
+                        : SummarizeChains(c, lane, *chains, options, quantities,
+                                          true, attempt < retries);
       e.sampler_attempts = 1 + attempt;
     }
     for (const ChainOutput& ch : *chains)
