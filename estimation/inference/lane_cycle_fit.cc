@@ -297,15 +297,18 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
   }
   PosteriorSummary* theta_summary[3] = {&e.v_n, &e.v_s, &e.xi0};
   unsigned theta_flags = 0;
-  for (int q = 0; q < 3; ++q) {
+  // r_0 first: its tail ESS fails most often, and a provisional summary
+  // stops at the first quantity that fails.
+  for (int q : {2, 0, 1}) {
     const QuantitySummary qs = SummarizeRuns(runs, quantity(q));
     e.diagnostics[q] = qs.diagnostics;
     *theta_summary[q] = qs.posterior;
     theta_flags |= ConvergenceFlags(qs.diagnostics, o);
+    if (provisional && theta_flags) break;
   }
   if (provisional && theta_flags) {
-    // What FinishEstimate would flag, from theta alone: the delay's own
-    // diagnostics could only add to it.
+    // What FinishEstimate would flag, from theta alone (as far as its
+    // first failure): the rest could only add to it.
     e.flags |= theta_flags;
     e.draws = m * n;
     e.provisional = true;

@@ -210,9 +210,10 @@ LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
                                   bool carries_residual);
 // The same, the quantities of all distinct draws computed in one batch.
 // `provisional`: a caller that will run the chains on when the diagnostics
-// fail needs only to know that they do. If theta's own diagnostics (v_n,
-// v_s, r_0) fail, the estimate returned carries their flags and nothing
-// else is computed (`e.provisional` set); otherwise it is the full one.
+// fail needs only to know that they do. If theta's own diagnostics (r_0,
+// v_n, v_s, in that order) fail, the estimate returned carries the flags of
+// the first that fails and nothing after it is computed (`e.provisional`
+// set); otherwise it is the full one.
 LaneCycleEstimate SummarizeChains(const LaneCycle& cycle, const Lane& lane,
                                   const std::vector<ChainOutput>& chains,
                                   const LaneCycleFitOptions& options,

@@ -259,8 +259,15 @@ TEST(LaneCycleFitTest, AProvisionalSummaryStopsWhereThetaFails) {
       SummarizeChains(c, lane, stuck, o, quantities, true, true);
   EXPECT_EQ(model_calls, 0);
   EXPECT_TRUE(stop.provisional);
-  EXPECT_EQ(stop.flags & diagnosed, full.flags & diagnosed);
+  // The flags of the first quantity that fails (r_0 passes, v_n fails):
+  // some of the full summary's, and no others.
+  EXPECT_NE(stop.flags & diagnosed, 0u);
+  EXPECT_EQ(stop.flags & diagnosed & ~full.flags, 0u);
+  EXPECT_EQ(stop.xi0.mean, full.xi0.mean);
   EXPECT_EQ(stop.v_n.mean, full.v_n.mean);
+  EXPECT_EQ(stop.diagnostics[0].rhat, full.diagnostics[0].rhat);
+  // ... and nothing after it: v_s was never summarised.
+  EXPECT_NE(stop.v_s.mean, full.v_s.mean);
   // Mixed chains: the provisional summary is the full one.
   const std::vector<ChainOutput> mixed = chains_of(0.0);
   const LaneCycleEstimate a =
