@@ -154,11 +154,17 @@ TEST(CopulaSamplerTest, PassesStansThresholdsOnAQuietLaneCycle) {
   }
 }
 
-TEST(CopulaSamplerTest, SameSeedsSameDraws) {
-  const QuietPosterior target(false);
+// A Laplace approximation near QuietPosterior's mode.
+LaplaceProposal NearTheQuietMode() {
   LaplaceProposal laplace;
   laplace.mean = Point3(0.007, 0.45, 0.3);
   laplace.covariance = Eigen::Vector3d(1e-5, 0.02, 0.1).asDiagonal();
+  return laplace;
+}
+
+TEST(CopulaSamplerTest, SameSeedsSameDraws) {
+  const QuietPosterior target(false);
+  const LaplaceProposal laplace = NearTheQuietMode();
   const SamplerOptions o;
   const auto a = RunCopulaChains(target, LaneBox(), o, laplace, Seeds(3));
   const auto b = RunCopulaChains(target, LaneBox(), o, laplace, Seeds(3));
@@ -174,9 +180,7 @@ TEST(CopulaSamplerTest, SameSeedsSameDraws) {
 // kept draws of that run, having been shown exactly those.
 TEST(CopulaSamplerTest, AnEarlyCheckStopsOrLeavesTheDrawsAsTheyWere) {
   const QuietPosterior target(true);
-  LaplaceProposal laplace;
-  laplace.mean = Point3(0.007, 0.45, 0.3);
-  laplace.covariance = Eigen::Vector3d(1e-5, 0.02, 0.1).asDiagonal();
+  const LaplaceProposal laplace = NearTheQuietMode();
   const SamplerOptions o;
   ASSERT_EQ(o.copula_early_kept % 128, 0);
   const int kept = o.iterations - o.copula_rounds * o.copula_round_iterations();
