@@ -266,7 +266,7 @@ std::vector<ChainOutput> RunCopulaChains(
     EarlyCheck* early) {
   const int m = static_cast<int>(seeds.size());
   const int rounds = o.copula_rounds, per_round = o.copula_round_iterations();
-  const int kept = o.iterations - rounds * per_round;
+  const int kept = o.copula_kept_iterations();
   std::vector<ChainOutput> out(m);
   // Round 1: Laplace chains, the first fifth of each discarded.
   SamplerOptions first = o;

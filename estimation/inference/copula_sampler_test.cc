@@ -183,7 +183,7 @@ TEST(CopulaSamplerTest, AnEarlyCheckStopsOrLeavesTheDrawsAsTheyWere) {
   const LaplaceProposal laplace = NearTheQuietMode();
   const SamplerOptions o;
   ASSERT_EQ(o.copula_early_kept % 128, 0);
-  const int kept = o.iterations - o.copula_rounds * o.copula_round_iterations();
+  const int kept = o.copula_kept_iterations();
   ASSERT_LT(o.copula_early_kept, kept);
   const auto plain = RunCopulaChains(target, LaneBox(), o, laplace, Seeds(5));
   int looks = 0;

@@ -111,6 +111,10 @@ struct SamplerOptions {
     return static_cast<int>(iterations * copula_warmup_fraction) /
            copula_rounds;
   }
+  // Kept iterations per chain of the copula sampler's first attempt.
+  int copula_kept_iterations() const {
+    return iterations - copula_rounds * copula_round_iterations();
+  }
   int warmup() const {
     return paper ? 0 : static_cast<int>(iterations * warmup_fraction);
   }

@@ -132,9 +132,7 @@ LaneCycleEstimate FitNewellLaneCycle(
         attempt_seeds[ch] =
             StreamSeed({seeds[ch], static_cast<std::uint64_t>(attempt)});
       // The same early look, at the first attempt's share of the draws.
-      const int first_kept = options.sampler.iterations -
-                             options.sampler.copula_rounds *
-                                 options.sampler.copula_round_iterations();
+      const int first_kept = options.sampler.copula_kept_iterations();
       const int look = static_cast<int>(
           static_cast<long>(options.sampler.copula_early_kept) * kept /
           std::max(1, first_kept));

@@ -172,9 +172,7 @@ TEST(NewellFitTest, AnEarlyLookEndsTheAttemptsThatPassIt) {
   };
   const LaneCycleFitOptions o;
   const int chains = o.sampler.chains, early = o.sampler.copula_early_kept;
-  const int kept =
-      o.sampler.iterations -
-      o.sampler.copula_rounds * o.sampler.copula_round_iterations();
+  const int kept = o.sampler.copula_kept_iterations();
   const std::vector<LaneCycleEstimate> looked = fit(early), full = fit(0);
   int stopped = 0;
   double shift = 0.0;
