@@ -74,8 +74,12 @@ class LabelEndToEnd : public ::testing::Test {
     }
     m.close();
     // The uninterrupted one-process run every other run must reproduce.
+    const auto start = std::chrono::steady_clock::now();
     ASSERT_EQ(Label("--threads 1", *dir_ + "/reference.log"), 0)
         << Slurp(*dir_ + "/reference.log");
+    reference_seconds_ =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
     fs::copy(*dir_ + "/out", *dir_ + "/reference", fs::copy_options::recursive);
   }
   static void TearDownTestSuite() {
@@ -106,8 +110,10 @@ class LabelEndToEnd : public ::testing::Test {
     }
   }
   static std::string* dir_;
+  static double reference_seconds_;  // the uninterrupted run's wall time
 };
 std::string* LabelEndToEnd::dir_ = nullptr;
+double LabelEndToEnd::reference_seconds_ = 0.0;
 
 TEST_F(LabelEndToEnd, EachShardIsWhatInferWrites) {
   const std::string out = *dir_ + "/infer_day2";
@@ -164,12 +170,16 @@ TEST_F(LabelEndToEnd, ARerunSkipsFinishedShardsAndRedoesChangedOnes) {
 
 TEST_F(LabelEndToEnd, AKillAtARandomMomentThenARerunGivesTheSameFiles) {
   std::mt19937 rng(16);
-  // The whole batch takes about 6 s: three kills within 4.5 s leave work
-  // for the rerun.
-  std::uniform_int_distribution<int> delay_ms(50, 1500);
+  // Each kill comes 2-28% of the uninterrupted run's time after its start:
+  // a run killed goes on from the shards finished before, so three kills
+  // leave work for the rerun however fast the batch is. (Fixed delays of
+  // 50-1 500 ms had been chosen for a 6 s batch; once it took 2 s, the
+  // kills could miss it.)
+  std::uniform_real_distribution<double> share(0.02, 0.28);
   fs::remove_all(*dir_ + "/out");
   for (int kill_number = 0; kill_number < 3; ++kill_number) {
-    const int delay = delay_ms(rng);
+    const int delay =
+        static_cast<int>(1000.0 * share(rng) * reference_seconds_);
     const pid_t pid = fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
