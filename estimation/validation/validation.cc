@@ -87,7 +87,6 @@ ErrorMetrics Measure(const std::vector<Pair>& v, double mape_min,
   double mean_t = 0.0;
   for (const Pair& p : v) mean_t += p.truth / v.size();
   double ss_res = 0.0, ss_tot = 0.0, ape = 0.0;
-  int c50 = 0, c90 = 0;
   bool predictive = intervals;
   int pc[4] = {0, 0, 0, 0};  // 50, 80, 90, 95
   std::vector<double> pit(10, 0.0);
@@ -104,8 +103,6 @@ ErrorMetrics Measure(const std::vector<Pair>& v, double mape_min,
     }
     // A point estimate (NaN bounds) has no interval to cover with.
     if (std::isnan(p.lo90) || std::isnan(p.hi90)) intervals = false;
-    c50 += p.lo50 <= p.truth && p.truth <= p.hi50;
-    c90 += p.lo90 <= p.truth && p.truth <= p.hi90;
     post50.Add(p.cluster, p.lo50 <= p.truth && p.truth <= p.hi50);
     post90.Add(p.cluster, p.lo90 <= p.truth && p.truth <= p.hi90);
     if (!p.pred.valid) {
@@ -127,8 +124,8 @@ ErrorMetrics Measure(const std::vector<Pair>& v, double mape_min,
   m.r2 = ss_tot > 0 ? 1.0 - ss_res / ss_tot : NAN;
   m.mape = m.mape_n ? ape / m.mape_n : NAN;
   const double n = static_cast<double>(v.size());
-  m.posterior_cover50 = intervals ? c50 / n : NAN;
-  m.posterior_cover90 = intervals ? c90 / n : NAN;
+  m.posterior_cover50 = intervals ? post50.share() : NAN;
+  m.posterior_cover90 = intervals ? post90.share() : NAN;
   if (predictive) {
     m.cover50 = pc[0] / n;
     m.cover80 = pc[1] / n;
