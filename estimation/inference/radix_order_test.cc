@@ -90,6 +90,22 @@ TEST(RadixOrderTest, OrdersSignedZerosInfinitiesAndSubnormals) {
   EXPECT_EQ(order, (std::vector<int>{6, 7, 4, 1, 3, 5, 0, 2}));
 }
 
+// A few distinct values, each repeated all over the array: the passes fill
+// every bucket from both ends at once, and equal values from the front and
+// the back halves must still come in index order.
+TEST(RadixOrderTest, TiesSpreadOverBothHalvesKeepTheirIndexOrder) {
+  std::mt19937_64 rng(3);
+  const std::vector<double> levels = {-2.5, 0.125, 0.75, 3.0, 1e6};
+  RadixWorkspace w;
+  for (int n : {2, 3, 4, 5, 64, 999, 1000}) {
+    std::vector<double> v(n);
+    for (double& x : v) x = levels[rng() % levels.size()];
+    std::vector<int> order;
+    RadixOrder(v.data(), n, &order, &w);
+    EXPECT_EQ(order, StableOrder(v)) << "n = " << n;
+  }
+}
+
 TEST(RadixOrderTest, ConstantValuesKeepTheirIndexOrder) {
   // Every pass is skipped: the identity order, and the values unchanged.
   const std::vector<double> v(100, 0.25);
