@@ -53,6 +53,10 @@ std::vector<po::options_description> InferSettings::FitOptions() {
       "copula-independence",
       DefaultedValue(&options.fit.sampler.copula_independence_probability),
       "share of kept iterations proposing from the copula")(
+      "copula-rerun-independence",
+      DefaultedValue(
+          &options.fit.sampler.copula_rerun_independence_probability),
+      "the same share in the attempts that run failed chains on")(
       "copula-inflation",
       DefaultedValue(&options.fit.sampler.copula_proposal.inflation),
       "scale of the copula's normal scores (> 1 widens the proposal)")(

@@ -210,12 +210,12 @@ Eigen::Matrix3d WalkFactor(const std::vector<Point3>& pool, const Box& box) {
 
 // `warm_rounds` rounds of `per_round` iterations, each with a copula fitted
 // to the pool (the first to the pool given, each later one to the copula
-// rounds' draws so far), then `kept` iterations into `out`, checked by
-// `early` (when given) after `early_kept` of them. False when no copula
-// could be fitted.
+// rounds' draws so far), then `kept` iterations into `out` with a share
+// `independence` of them proposed from the copula, checked by `early` (when
+// given) after `early_kept` of them. False when no copula could be fitted.
 bool RunCopulaRounds(const LogDensity& target, const Box& box,
                      const SamplerOptions& o, int warm_rounds, int per_round,
-                     int kept, std::vector<Point3>* pool,
+                     int kept, double independence, std::vector<Point3>* pool,
                      std::vector<Point3>* state,
                      std::vector<std::mt19937_64>* rng,
                      std::vector<ChainOutput>* out, EarlyCheck* early = nullptr,
@@ -232,7 +232,7 @@ bool RunCopulaRounds(const LogDensity& target, const Box& box,
     const bool last = round == warm_rounds;
     // The kept iterations use the configured mixture; warm-up rounds
     // propose from the copula more often, to learn it faster.
-    k.independence = last ? o.copula_independence_probability : 0.9;
+    k.independence = last ? independence : 0.9;
     k.global = last ? o.copula_global_probability : 0.02;
     // What came before the first copula round mixes more slowly: from then
     // on the pool holds the copula rounds' draws alone, all of them.
@@ -286,8 +286,9 @@ std::vector<ChainOutput> RunCopulaChains(
   std::vector<std::mt19937_64> rng;
   for (int c = 0; c < m; ++c)
     rng.emplace_back(StreamSeed({seeds[c], 0xc0b1a5ULL}));
-  if (RunCopulaRounds(target, box, o, rounds - 1, per_round, kept, &pool,
-                      &state, &rng, &out, early, o.copula_early_kept))
+  if (RunCopulaRounds(target, box, o, rounds - 1, per_round, kept,
+                      o.copula_independence_probability, &pool, &state, &rng,
+                      &out, early, o.copula_early_kept))
     return out;
   // A stuck warm-up: the kept draws come from Laplace chains, which the
   // diagnostics will judge.
@@ -321,8 +322,9 @@ std::vector<ChainOutput> ContinueCopulaChains(
     rng.emplace_back(StreamSeed({seeds[c], 0xc0b1a5ULL}));
   std::vector<ChainOutput> out(m);
   for (int c = 0; c < m; ++c) out[c].nonfinite = previous[c].nonfinite;
-  if (!RunCopulaRounds(target, box, o, 0, 0, kept, &pool, &state, &rng, &out,
-                       early, early_kept))
+  if (!RunCopulaRounds(target, box, o, 0, 0, kept,
+                       o.copula_rerun_independence_probability, &pool, &state,
+                       &rng, &out, early, early_kept))
     return previous;
   return out;
 }

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "estimation/inference/mcmc_diagnostics.h"
+#include "estimation/io/input_error.h"
 
 namespace d2tsc {
 namespace {
@@ -229,6 +230,45 @@ TEST(CopulaSamplerTest, AnEarlyCheckStopsOrLeavesTheDrawsAsTheyWere) {
   const auto full =
       RunCopulaChains(target, LaneBox(), none, laplace, Seeds(5), &unused);
   EXPECT_EQ(full[0].draws, plain[0].draws);
+}
+
+// A first attempt proposes from the copula at copula_independence_
+// probability, the attempts that run its chains on at copula_rerun_
+// independence_probability: each share changes its own attempt's draws
+// and not the other's.
+TEST(CopulaSamplerTest, FirstAttemptsAndRerunsEachUseTheirOwnShare) {
+  const QuietPosterior target(true);
+  const LaplaceProposal laplace = NearTheQuietMode();
+  SamplerOptions o;
+  o.copula_independence_probability = 0.97;
+  o.copula_rerun_independence_probability = 0.8;
+  SamplerOptions first = o, rerun = o;
+  first.copula_independence_probability = 0.5;
+  rerun.copula_rerun_independence_probability = 0.5;
+  const auto a = RunCopulaChains(target, LaneBox(), o, laplace, Seeds(7));
+  EXPECT_EQ(
+      RunCopulaChains(target, LaneBox(), rerun, laplace, Seeds(7))[0].draws,
+      a[0].draws);
+  EXPECT_NE(
+      RunCopulaChains(target, LaneBox(), first, laplace, Seeds(7))[0].draws,
+      a[0].draws);
+  const auto on = ContinueCopulaChains(target, LaneBox(), o, a, Seeds(8), 1400);
+  EXPECT_EQ(ContinueCopulaChains(target, LaneBox(), first, a, Seeds(8), 1400)[0]
+                .draws,
+            on[0].draws);
+  EXPECT_NE(ContinueCopulaChains(target, LaneBox(), rerun, a, Seeds(8), 1400)[0]
+                .draws,
+            on[0].draws);
+  // Each share must leave random-walk steps room beside the global ones.
+  SamplerOptions full = o;
+  full.copula_rerun_independence_probability =
+      1.0 - o.copula_global_probability;
+  try {
+    full.Validate();
+    FAIL() << "no error";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "copula_rerun_independence_probability");
+  }
 }
 
 TEST(CopulaSamplerTest, ContinuingJoinsChainsStuckInDifferentModes) {

@@ -84,6 +84,12 @@ void SamplerOptions::Validate() const {
     throw OptionError("copula_independence_probability",
                       "must be >= 0 and leave room, with "
                       "copula_global_probability, for random-walk steps");
+  if (!(copula_rerun_independence_probability >= 0.0 &&
+        copula_rerun_independence_probability + copula_global_probability <
+            1.0))
+    throw OptionError("copula_rerun_independence_probability",
+                      "must be >= 0 and leave room, with "
+                      "copula_global_probability, for random-walk steps");
   if (copula_retries < 0) throw OptionError("copula_retries", "must be >= 0");
   if (copula_early_kept < 0)
     throw OptionError("copula_early_kept", "must be >= 0");

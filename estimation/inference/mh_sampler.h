@@ -88,8 +88,15 @@ struct SamplerOptions {
   int copula_rounds = 3;
   double copula_warmup_fraction = 0.3;
   // Shares of the kept iterations that propose from the copula and
-  // uniformly over the box; the rest are random-walk steps.
-  double copula_independence_probability = 0.9;
+  // uniformly over the box; the rest are random-walk steps. A first
+  // attempt's copula fits most lane-cycles well, and its independent draws
+  // pass the diagnostics sooner than walk steps (BENCHMARKS.md, "A copula
+  // share per attempt").
+  double copula_independence_probability = 0.97;
+  // The same share in the attempts that run failed chains on: there the
+  // copula fits less well, and random-walk steps are what get the hard
+  // lane-cycles to pass.
+  double copula_rerun_independence_probability = 0.8;
   double copula_global_probability = 0.02;
   // The copula itself: its knots, tails and widening.
   CopulaProposalOptions copula_proposal;

@@ -189,7 +189,12 @@ class RankTally {
 };
 
 // The copula sampler's first attempt, from the Laplace approximation at
-// the MAP, at the default budget.
+// the MAP, at the default budget, with the reruns' share of copula
+// proposals. At the first attempt's own share (0.97) one attempt of these
+// bimodal cycles mixes too little: r_0 read 0.86-0.87 and the chi-squares
+// 14-62 over three seeds, and the diagnostics send two thirds of them on;
+// the test below checks that default, reruns included. This one checks the
+// kernel itself, at a walk share that mixes in one attempt.
 // 1 000 replications (0.4 s): at 200, the band of 0.85-0.95 was 2.4
 // binomial sd either side, and any change of the random numbers failed it
 // about once in twenty (v_s read 0.845 at one seed; 0.893, 0.903, 0.894 at
@@ -198,7 +203,9 @@ TEST(NewellSbcTest, RanksOfTheTruthAreUniform) {
   const SbcCase k;
   constexpr int kReplications = 1000;
   const Point3 centre = 0.5 * (k.box.lower + k.box.upper);
-  const SamplerOptions sampler;
+  SamplerOptions sampler;
+  sampler.copula_independence_probability =
+      sampler.copula_rerun_independence_probability;
   RankTally tally;
   std::mt19937_64 rng(2024);
   std::normal_distribution<double> normal;
