@@ -73,6 +73,7 @@ target_link_libraries(d2tsc_estimation
 set(D2TSC_TEST_LIBS d2tsc_estimation hwy::hwy)
 d2tsc_add_test(estimation_test
   io/csv_reader_test.cc
+  io/estimate_writer_test.cc
   io/output_file_test.cc
   io/run_record_test.cc
   io/export_split_test.cc

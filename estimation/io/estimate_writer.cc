@@ -1,5 +1,6 @@
 #include "estimation/io/estimate_writer.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,9 +14,12 @@ namespace d2tsc {
 std::string FormatNumber(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  // printf's "%.6g" by the standard's definition, without printf's format
+  // parsing and locale: a day's lane_cycles.csv is a million numbers.
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
+  const std::to_chars_result r =
+      std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 6);
+  return std::string(buf, r.ptr);
 }
 
 namespace {
