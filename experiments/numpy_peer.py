@@ -55,8 +55,9 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from peer.chains import laplace_chains, run_copula  # noqa: E402
-from peer.defaults import (CHAINS, KEPT, MIN_ESS, RETRIES,  # noqa: E402
-                           RETRY_FACTOR, RHAT_THRESHOLD, ROUNDS)
+from peer.defaults import (CHAINS, KEPT, MIN_ESS,  # noqa: E402
+                           RERUN_INDEPENDENCE, RETRIES, RETRY_FACTOR,
+                           RHAT_THRESHOLD, ROUNDS)
 from peer.lane_cycles import Rows, load  # noqa: E402
 from peer.summaries import QUANTITIES, quantities, summarise  # noqa: E402
 
@@ -86,7 +87,8 @@ def run_on(lc, cyc, prev, rng):
     per = int(per * RETRY_FACTOR)
     rows = Rows(lc, np.repeat(cyc, CHAINS))
     again, no_copula = run_copula(rows, prev.reshape(n, -1, 3),
-                                  prev[:, :, -1].reshape(-1, 3), 0, per, rng)
+                                  prev[:, :, -1].reshape(-1, 3), 0, per, rng,
+                                  RERUN_INDEPENDENCE)
     return again.reshape(n, CHAINS, per, 3), no_copula
 
 

@@ -150,9 +150,11 @@ def copula_round(rows, copula, walk, x, iterations, independence, glob, rng):
     return draws, x
 
 
-def run_copula(rows, pool, x, warm_rounds, kept, rng):
+def run_copula(rows, pool, x, warm_rounds, kept, rng,
+               independence=COPULA_INDEPENDENCE):
     """RunCopulaRounds of lane-cycles whose rows are `rows` (CHAINS rows per
-    lane-cycle, in order): returns kept draws (rows, kept, 3), or None
+    lane-cycle, in order), the kept draws proposing from the copula with
+    probability `independence`: returns kept draws (rows, kept, 3), or None
     where no copula could be fitted (flagged per lane-cycle)."""
     ncyc = len(rows.cycles) // CHAINS
     failed = np.zeros(ncyc, bool)
@@ -164,7 +166,7 @@ def run_copula(rows, pool, x, warm_rounds, kept, rng):
         last = r == warm_rounds
         if last:
             draws, x = copula_round(rows, copula, walk, x, kept,
-                                    COPULA_INDEPENDENCE, COPULA_GLOBAL, rng)
+                                    independence, COPULA_GLOBAL, rng)
             return draws, failed
         warm, x = copula_round(rows, copula, walk, x, PER_ROUND,
                                WARM_INDEPENDENCE, 0.02, rng)
