@@ -17,7 +17,8 @@ the C++ does from there, at infer's defaults:
     rank-normalised split R-hat, bulk and tail ESS of 4 (Vehtari et al.
     2021; ESS lag by lag, Geyer's initial monotone sequence);
   - up to two reruns where R-hat > 1.01 or ESS < 400: a copula fitted to
-    every draw so far, twice the kept draws of the attempt before.
+    every draw so far, twice the kept draws of the attempt before, looked
+    at after the same share of them.
 It differs from the C++ in its random numbers (NumPy's PCG64, not
 mt19937_64 and Boost's distributions), so its draws agree in distribution,
 not bit for bit. `--check` compares its log density and draw quantities
@@ -54,8 +55,9 @@ from concurrent.futures import ProcessPoolExecutor  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from peer.chains import laplace_chains, run_copula  # noqa: E402
-from peer.defaults import (CHAINS, KEPT, MIN_ESS,  # noqa: E402
+from peer.chains import copula_round, laplace_chains, warm_copula  # noqa
+from peer.defaults import (CHAINS, COPULA_GLOBAL,  # noqa: E402
+                           COPULA_INDEPENDENCE, EARLY_KEPT, KEPT, MIN_ESS,
                            RERUN_INDEPENDENCE, RETRIES, RETRY_FACTOR,
                            RHAT_THRESHOLD, ROUNDS)
 from peer.lane_cycles import Rows, load  # noqa: E402
@@ -67,29 +69,65 @@ def fails(summary):
         (summary["ess_min"] < MIN_ESS)
 
 
+def kept_with_look(lc, cyc, rows, copula, walk, x, kept, look, independence,
+                   rng):
+    """The kept iterations of lane-cycles cyc, summarised after `look` of
+    them: those whose summary passes R-hat and ESS stop there, the others
+    run on to `kept` and are summarised again. Returns the summary of all,
+    and the kept draws (cycles, chains, kept, 3) of those that ran on with
+    their positions in cyc."""
+    nc = len(cyc)
+    if not 0 < look < kept:
+        draws, _ = copula_round(rows, copula, walk, x, kept, independence,
+                                COPULA_GLOBAL, rng)
+        draws = draws.reshape(nc, CHAINS, kept, 3)
+        return summarise(lc, cyc, draws), draws, np.arange(nc)
+    early, x = copula_round(rows, copula, walk, x, look, independence,
+                            COPULA_GLOBAL, rng)
+    early = early.reshape(nc, CHAINS, look, 3)
+    summary = summarise(lc, cyc, early)
+    on = np.flatnonzero(fails(summary))
+    if not len(on):
+        return summary, early[:0], on
+    sel = (on[:, None] * CHAINS + np.arange(CHAINS)).reshape(-1)
+    more, _ = copula_round(Rows(lc, rows.cycles[sel]), copula, walk, x[sel],
+                           kept - look, independence, COPULA_GLOBAL, rng,
+                           local=sel // CHAINS)
+    draws = np.concatenate(
+        [early[on], more.reshape(len(on), CHAINS, kept - look, 3)], axis=2)
+    merge(summary, on, summarise(lc, cyc[on], draws))
+    return summary, draws, on
+
+
 def first_attempt(lc, cyc, rng):
     """Laplace round, copula rounds and kept draws of lane-cycles cyc;
-    returns their summary, kept draws and where no copula could be fitted."""
+    returns their summary, the kept draws of those that ran past the look
+    with their positions in cyc, and where no copula could be fitted."""
     nc = len(cyc)
     rows = Rows(lc, np.repeat(cyc, CHAINS))
     draws, x = laplace_chains(rows, rng)
-    kept, failed = run_copula(rows, draws.reshape(nc, -1, 3), x, ROUNDS - 1,
-                              KEPT, rng)
-    kept = kept.reshape(nc, CHAINS, KEPT, 3)
-    return summarise(lc, cyc, kept), kept, failed
+    copula, walk, x, failed = warm_copula(rows, draws.reshape(nc, -1, 3), x,
+                                          ROUNDS - 1, rng)
+    summary, kept, on = kept_with_look(lc, cyc, rows, copula, walk, x, KEPT,
+                                       EARLY_KEPT, COPULA_INDEPENDENCE, rng)
+    return summary, kept, on, failed
 
 
 def run_on(lc, cyc, prev, rng):
     """The chains of lane-cycles cyc run on from their last attempt's draws
     prev (cycles, chains, per, 3), every one now warm-up, for RETRY_FACTOR
-    times as many kept draws (ContinueCopulaChains)."""
+    times as many kept draws (ContinueCopulaChains), looked at after the
+    first attempt's share of them. Returns what kept_with_look does, and
+    where no copula could be fitted."""
     n, _, per, _ = prev.shape
     per = int(per * RETRY_FACTOR)
     rows = Rows(lc, np.repeat(cyc, CHAINS))
-    again, no_copula = run_copula(rows, prev.reshape(n, -1, 3),
-                                  prev[:, :, -1].reshape(-1, 3), 0, per, rng,
-                                  RERUN_INDEPENDENCE)
-    return again.reshape(n, CHAINS, per, 3), no_copula
+    copula, walk, x, no_copula = warm_copula(
+        rows, prev.reshape(n, -1, 3), prev[:, :, -1].reshape(-1, 3), 0, rng)
+    summary, again, on = kept_with_look(lc, cyc, rows, copula, walk, x, per,
+                                        EARLY_KEPT * per // KEPT,
+                                        RERUN_INDEPENDENCE, rng)
+    return summary, again, on, no_copula
 
 
 def merge(summary, at, part, sel=slice(None)):
@@ -112,14 +150,15 @@ def fit_range(args):
     summary, pending, failed = None, [], np.zeros(n, bool)
     for b in range(begin, end, chunk):
         cyc = np.arange(b, min(end, b + chunk))
-        part, kept, no_copula = first_attempt(lc, cyc, rng)
+        part, kept, on, no_copula = first_attempt(lc, cyc, rng)
         if summary is None:  # allocate from the first chunk's layout
             summary = {k: ([np.empty(n) for _ in v] if isinstance(v, list)
                            else np.empty(n)) for k, v in part.items()}
         merge(summary, cyc - begin, part)
         failed[cyc - begin] = no_copula
-        bad = fails(part) & ~no_copula
-        pending.append((cyc[bad] - begin, kept[bad]))
+        # Only those that ran past the look can have failed.
+        bad = (fails(part) & ~no_copula)[on]
+        pending.append((cyc[on][bad] - begin, kept[bad]))
     attempts = np.ones(n, int)
     idx = np.concatenate([p[0] for p in pending])
     draws = np.concatenate([p[1] for p in pending])
@@ -129,17 +168,17 @@ def fit_range(args):
         nxt_idx, nxt_draws = [], []
         for b in range(0, len(idx), chunk):
             sub = idx[b:b + chunk]
-            again, no_copula = run_on(lc, sub + begin, draws[b:b + chunk], rng)
+            part, again, on, no_copula = run_on(lc, sub + begin,
+                                                draws[b:b + chunk], rng)
             # Where no copula fits the pool, the C++ keeps the previous
             # draws (and would fail the same fit again).
             failed[sub[no_copula]] = True
             ok = ~no_copula
-            part = summarise(lc, sub[ok] + begin, again[ok])
-            merge(summary, sub[ok], part)
+            merge(summary, sub[ok], part, ok)
             attempts[sub[ok]] = 1 + attempt
-            bad = fails(part)
-            nxt_idx.append(sub[ok][bad])
-            nxt_draws.append(again[ok][bad])
+            bad = (fails(part) & ok)[on]
+            nxt_idx.append(sub[on][bad])
+            nxt_draws.append(again[bad])
         idx = np.concatenate(nxt_idx)
         draws = np.concatenate(nxt_draws) if len(idx) else None
     summary["attempts"] = attempts

@@ -116,11 +116,15 @@ def walk_factor(pool, lower, upper):
     return WALK_SCALE * L
 
 
-def copula_round(rows, copula, walk, x, iterations, independence, glob, rng):
+def copula_round(rows, copula, walk, x, iterations, independence, glob, rng,
+                 local=None):
     """`iterations` MH steps of every row from x (RunRound); returns the
-    draws (rows, iterations, 3) and the last state."""
+    draws (rows, iterations, 3) and the last state. `local`: each row's
+    lane-cycle in the copula and walk (by default CHAINS rows each, in
+    order)."""
     k = len(rows.cycles)
-    local = np.arange(k) // CHAINS  # the copula's and walk's lane-cycle
+    if local is None:
+        local = np.arange(k) // CHAINS
     width = rows.upper - rows.lower
     q = copula.bind(local)
     lp = rows.log_density(x)
@@ -150,12 +154,11 @@ def copula_round(rows, copula, walk, x, iterations, independence, glob, rng):
     return draws, x
 
 
-def run_copula(rows, pool, x, warm_rounds, kept, rng,
-               independence=COPULA_INDEPENDENCE):
-    """RunCopulaRounds of lane-cycles whose rows are `rows` (CHAINS rows per
-    lane-cycle, in order), the kept draws proposing from the copula with
-    probability `independence`: returns kept draws (rows, kept, 3), or None
-    where no copula could be fitted (flagged per lane-cycle)."""
+def warm_copula(rows, pool, x, warm_rounds, rng):
+    """The warm-up rounds of RunCopulaRounds for lane-cycles whose rows are
+    `rows` (CHAINS rows per lane-cycle, in order), then the copula and walk
+    the kept draws use: returns them, the state, and where no copula could
+    be fitted (flagged per lane-cycle)."""
     ncyc = len(rows.cycles) // CHAINS
     failed = np.zeros(ncyc, bool)
     lower, upper = rows.lower[::CHAINS], rows.upper[::CHAINS]
@@ -163,12 +166,20 @@ def run_copula(rows, pool, x, warm_rounds, kept, rng,
         copula = Copula(pool, lower, upper)
         failed |= ~copula.ok
         walk = walk_factor(pool, lower, upper)
-        last = r == warm_rounds
-        if last:
-            draws, x = copula_round(rows, copula, walk, x, kept,
-                                    independence, COPULA_GLOBAL, rng)
-            return draws, failed
+        if r == warm_rounds:
+            return copula, walk, x, failed
         warm, x = copula_round(rows, copula, walk, x, PER_ROUND,
                                WARM_INDEPENDENCE, 0.02, rng)
         warm = warm.reshape(ncyc, CHAINS * PER_ROUND, 3)
         pool = warm if r == 0 else np.concatenate([pool, warm], axis=1)
+
+
+def run_copula(rows, pool, x, warm_rounds, kept, rng,
+               independence=COPULA_INDEPENDENCE):
+    """RunCopulaRounds without a look: the kept draws (rows, kept, 3),
+    proposing from the copula with probability `independence`, and where
+    no copula could be fitted."""
+    copula, walk, x, failed = warm_copula(rows, pool, x, warm_rounds, rng)
+    draws, x = copula_round(rows, copula, walk, x, kept, independence,
+                            COPULA_GLOBAL, rng)
+    return draws, failed

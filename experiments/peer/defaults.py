@@ -15,6 +15,9 @@ COPULA_GLOBAL, WARM_INDEPENDENCE = 0.02, 0.9
 INFLATION, TAIL_SLOPE, OUTER, KNOTS = 1.1, 1.5, 2.0, 9
 WIDE_SHARE, WIDE_FACTOR = 0.25, 2.0
 RETRIES, RETRY_FACTOR = 2, 2.0
+# The first look at a first attempt's kept draws, per chain; a rerun looks
+# at the same share of its own.
+EARLY_KEPT = 384
 RHAT_THRESHOLD, MIN_ESS = 1.01, 400.0
 LOG_SQRT_2PI = 0.91893853320467274178
 WALK_SCALE = 2.38 / math.sqrt(3.0)
