@@ -4,9 +4,8 @@ import numpy as np
 from scipy import special
 
 from .copula import Copula, cholesky3, inverse_lower3, matvec
-from .defaults import CHAINS, COPULA_GLOBAL, COPULA_INDEPENDENCE, GLOBAL, \
-    LAPLACE_BURN, LAPLACE_INDEPENDENCE, LAPLACE_INFLATION, PER_ROUND, \
-    WALK_SCALE, WARM_INDEPENDENCE
+from .defaults import CHAINS, GLOBAL, LAPLACE_BURN, LAPLACE_INDEPENDENCE, \
+    LAPLACE_INFLATION, PER_ROUND, WALK_SCALE, WARM_INDEPENDENCE
 
 
 def reflect(y, lo, hi):
@@ -173,13 +172,3 @@ def warm_copula(rows, pool, x, warm_rounds, rng):
         warm = warm.reshape(ncyc, CHAINS * PER_ROUND, 3)
         pool = warm if r == 0 else np.concatenate([pool, warm], axis=1)
 
-
-def run_copula(rows, pool, x, warm_rounds, kept, rng,
-               independence=COPULA_INDEPENDENCE):
-    """RunCopulaRounds without a look: the kept draws (rows, kept, 3),
-    proposing from the copula with probability `independence`, and where
-    no copula could be fitted."""
-    copula, walk, x, failed = warm_copula(rows, pool, x, warm_rounds, rng)
-    draws, x = copula_round(rows, copula, walk, x, kept, independence,
-                            COPULA_GLOBAL, rng)
-    return draws, failed
