@@ -78,18 +78,18 @@ void SamplerOptions::Validate() const {
         "too few for the copula sampler's warm-up: copula_warmup_fraction x "
         "iterations / copula_rounds must be at least 20 (with the defaults, "
         "iterations >= 200)");
-  if (!(copula_independence_probability >= 0.0 &&
-        copula_global_probability >= 0.0 &&
-        copula_independence_probability + copula_global_probability < 1.0))
-    throw OptionError("copula_independence_probability",
-                      "must be >= 0 and leave room, with "
-                      "copula_global_probability, for random-walk steps");
-  if (!(copula_rerun_independence_probability >= 0.0 &&
-        copula_rerun_independence_probability + copula_global_probability <
-            1.0))
-    throw OptionError("copula_rerun_independence_probability",
-                      "must be >= 0 and leave room, with "
-                      "copula_global_probability, for random-walk steps");
+  // A first attempt's share and a rerun's, each beside the global one.
+  auto check_share = [&](double share, const char* field) {
+    if (!(share >= 0.0 && copula_global_probability >= 0.0 &&
+          share + copula_global_probability < 1.0))
+      throw OptionError(field,
+                        "must be >= 0 and leave room, with "
+                        "copula_global_probability, for random-walk steps");
+  };
+  check_share(copula_independence_probability,
+              "copula_independence_probability");
+  check_share(copula_rerun_independence_probability,
+              "copula_rerun_independence_probability");
   if (copula_retries < 0) throw OptionError("copula_retries", "must be >= 0");
   if (copula_early_kept < 0)
     throw OptionError("copula_early_kept", "must be >= 0");

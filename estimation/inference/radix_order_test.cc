@@ -90,10 +90,10 @@ TEST(RadixOrderTest, OrdersSignedZerosInfinitiesAndSubnormals) {
   EXPECT_EQ(order, (std::vector<int>{6, 7, 4, 1, 3, 5, 0, 2}));
 }
 
-// A few distinct values, each repeated all over the array: the passes fill
-// every bucket from both ends at once, and equal values from the front and
-// the back halves must still come in index order.
-TEST(RadixOrderTest, TiesSpreadOverBothHalvesKeepTheirIndexOrder) {
+// A few distinct values, each repeated all over the array (the other cases
+// repeat only neighbours): equal values far apart must still come in index
+// order.
+TEST(RadixOrderTest, TiesSpreadOverTheArrayKeepTheirIndexOrder) {
   std::mt19937_64 rng(3);
   const std::vector<double> levels = {-2.5, 0.125, 0.75, 3.0, 1e6};
   RadixWorkspace w;
