@@ -232,8 +232,8 @@ bool RunCopulaRounds(const LogDensity& target, const Box& box,
     const bool last = round == warm_rounds;
     // The kept iterations use the configured mixture; warm-up rounds
     // propose from the copula more often, to learn it faster.
-    k.independence = last ? independence : 0.9;
-    k.global = last ? o.copula_global_probability : 0.02;
+    k.independence = last ? independence : kWarmUpCopulaIndependence;
+    k.global = last ? o.copula_global_probability : kWarmUpCopulaGlobal;
     // What came before the first copula round mixes more slowly: from then
     // on the pool holds the copula rounds' draws alone, all of them.
     if (round == 0) pool->clear();
@@ -271,7 +271,7 @@ std::vector<ChainOutput> RunCopulaChains(
   // Round 1: Laplace chains, the first fifth of each discarded.
   SamplerOptions first = o;
   first.iterations = per_round;
-  first.laplace_burn_in_fraction = 0.2;
+  first.laplace_burn_in_fraction = kLaplaceRoundBurnIn;
   std::vector<Point3> state(m), pool;
   for (int c = 0; c < m; ++c) {
     ChainOutput r = RunLaplaceChain(target, box, first, laplace, seeds[c]);

@@ -24,6 +24,15 @@
 
 namespace d2tsc {
 
+// Fixed parts of the warm-up, not options (experiments/peer/defaults.py
+// mirrors them, and tests/peer_defaults_test.cc checks that it does). The
+// warm-up rounds propose from the copula more often than the kept
+// iterations, to learn it faster; the first round's Laplace chains discard
+// the first fifth of their iterations.
+inline constexpr double kWarmUpCopulaIndependence = 0.9;
+inline constexpr double kWarmUpCopulaGlobal = 0.02;
+inline constexpr double kLaplaceRoundBurnIn = 0.2;
+
 // A look at the kept draws part-way, after options.copula_early_kept
 // iterations per chain: `stop` is given every chain's draws so far (in the
 // target's coordinate) and says whether they are enough. The sampler keeps

@@ -5,7 +5,7 @@ from scipy import special
 
 from .copula import Copula, cholesky3, inverse_lower3, matvec
 from .defaults import CHAINS, GLOBAL, LAPLACE_BURN, LAPLACE_INDEPENDENCE, \
-    LAPLACE_INFLATION, PER_ROUND, WALK_SCALE, WARM_INDEPENDENCE
+    LAPLACE_INFLATION, PER_ROUND, WALK_SCALE, WARM_GLOBAL, WARM_INDEPENDENCE
 
 
 def reflect(y, lo, hi):
@@ -168,7 +168,7 @@ def warm_copula(rows, pool, x, warm_rounds, rng):
         if r == warm_rounds:
             return copula, walk, x, failed
         warm, x = copula_round(rows, copula, walk, x, PER_ROUND,
-                               WARM_INDEPENDENCE, 0.02, rng)
+                               WARM_INDEPENDENCE, WARM_GLOBAL, rng)
         warm = warm.reshape(ncyc, CHAINS * PER_ROUND, 3)
         pool = warm if r == 0 else np.concatenate([pool, warm], axis=1)
 
