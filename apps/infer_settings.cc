@@ -126,6 +126,10 @@ std::vector<po::options_description> InferSettings::FitOptions() {
       "cycle flow, veh (with --flow-sd-share)")(
       "flow-sd-share", DefaultedValue(&options.priors.flow_sd_share),
       "newell model: the same spread's share of the cycle flow")(
+      "demand-log-sd", DefaultedValue(&options.priors.demand_log_sd),
+      "newell model: the v_n prior's log-sd beyond the arrivals' Poisson "
+      "spread (the demand's own error and the cycles' variation around "
+      "it)")(
       "demand-saturated-share",
       DefaultedValue(&options.priors.demand_saturated_share),
       "newell model: cycles whose last count reaches this share of the "
