@@ -44,7 +44,8 @@ int ValidateCommand(const std::vector<std::string>& args) {
       "also fit the interval calibration (the model's error per quantity "
       "and class) on these days and write it to this JSON file, for infer "
       "--interval-calibration; fit it on training days, never on the days "
-      "you report")(
+      "you report (with 3 or more --estimates pairs, each day's errors are "
+      "standardised by the fit without that day)")(
       "truth-queue", po::value(&o.truth_queue)->default_value("max_queue_m"),
       "truth column of the max queue: max_queue_m (the contiguous queue) or "
       "max_halted_m (the farthest halted vehicle, the old definition)");

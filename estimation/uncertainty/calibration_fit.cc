@@ -21,17 +21,17 @@ IntervalCalibration FitIntervalCalibration(
     if (j.regime != "lane_end" && std::isfinite(j.queue_m))
       rows[{"max_queue_m", LaneCycleErrorClass("max_queue_m", flags)}]
           .push_back({j.queue_m, std::isfinite(j.queue_sd) ? j.queue_sd : 0.0,
-                      j.true_queue_m});
+                      j.true_queue_m, j.day});
     if (std::isfinite(j.delay))
       rows[{"delay_veh_s", LaneCycleErrorClass("delay_veh_s", flags)}]
           .push_back({j.delay, std::isfinite(j.delay_sd) ? j.delay_sd : 0.0,
-                      j.true_delay_veh_s});
+                      j.true_delay_veh_s, j.day});
   }
   for (const JoinedInterval& in : r.intervals)
     if (std::isfinite(in.delay))
       rows[{"interval_delay_veh_s", IntervalErrorClass(in.any_oversaturated)}]
           .push_back({in.delay, std::isfinite(in.delay_sd) ? in.delay_sd : 0.0,
-                      in.true_delay_veh_s});
+                      in.true_delay_veh_s, in.day});
   IntervalCalibration cal;
   for (const auto& [key, v] : rows)
     cal.Add(FitDiscrepancyClass(key.first, key.second, v, o));

@@ -5,8 +5,11 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <tuple>
+#include <utility>
 
 #include "estimation/inference/mcmc_diagnostics.h"
 #include "estimation/io/input_error.h"
@@ -50,6 +53,9 @@ double PredictiveQuantiles::at(double level) const {
 
 void IntervalCalibrationOptions::Validate() const {
   if (min_rows < 10) throw OptionError("min_rows", "must be at least 10");
+  if (min_days_left_out < 0 || min_days_left_out == 1)
+    throw OptionError("min_days_left_out",
+                      "must be 0 (in sample) or at least 2");
 }
 
 IntervalCalibration IntervalCalibration::DefaultFor(bool newell_model,
@@ -87,24 +93,17 @@ bool IntervalCalibration::HasClass(const std::string& quantity,
   return Find(quantity, class_name) != nullptr;
 }
 
-DiscrepancyClass FitDiscrepancyClass(const std::string& quantity,
-                                     const std::string& name,
-                                     const std::vector<CalibrationRow>& rows,
-                                     const IntervalCalibrationOptions& o) {
-  o.Validate();
-  DiscrepancyClass c;
-  c.quantity = quantity;
-  c.name = name;
-  c.n = static_cast<int>(rows.size());
-  c.z = kGaussianZ;
-  if (rows.empty()) return c;
+namespace {
+
+// Floor and slope of s by Gaussian maximum likelihood: a coarse grid in log
+// space (with zero), then two finer passes around the best point.
+std::pair<double, double> FitScale(const std::vector<CalibrationRow>& rows) {
   std::vector<double> abs_err;
+  abs_err.reserve(rows.size());
   for (const CalibrationRow& r : rows)
     abs_err.push_back(std::abs(r.truth - r.point));
   std::sort(abs_err.begin(), abs_err.end());
   const double scale = std::max(SortedQuantile(abs_err, 0.5), 1e-6);
-  // Coarse grid in log space (with zero), then two finer passes around the
-  // best point.
   double best_f = 0.0, best_b = 0.0;
   double best = LogLikelihood(rows, 0.0, 0.0);
   auto consider = [&](double f, double b) {
@@ -129,20 +128,52 @@ DiscrepancyClass FitDiscrepancyClass(const std::string& quantity,
       for (int j = -3; j <= 3; ++j)
         consider(f0 * std::pow(step, i), b0 * std::pow(step, j));
   }
-  c.floor = best_f;
-  c.slope = best_b;
-  if (c.n >= o.min_rows) {
-    std::vector<double> z;
-    z.reserve(rows.size());
-    for (const CalibrationRow& r : rows) {
-      const double s = std::sqrt(r.sd * r.sd + c.floor * c.floor +
-                                 c.slope * c.slope * r.point * r.point);
-      z.push_back(s > 0 ? (r.truth - r.point) / s : 0.0);
+  return {best_f, best_b};
+}
+
+double Standardised(const CalibrationRow& r, double floor, double slope) {
+  const double s = std::sqrt(r.sd * r.sd + floor * floor +
+                             slope * slope * r.point * r.point);
+  return s > 0 ? (r.truth - r.point) / s : 0.0;
+}
+
+}  // namespace
+
+DiscrepancyClass FitDiscrepancyClass(const std::string& quantity,
+                                     const std::string& name,
+                                     const std::vector<CalibrationRow>& rows,
+                                     const IntervalCalibrationOptions& o) {
+  o.Validate();
+  DiscrepancyClass c;
+  c.quantity = quantity;
+  c.name = name;
+  c.n = static_cast<int>(rows.size());
+  c.z = kGaussianZ;
+  if (rows.empty()) return c;
+  std::tie(c.floor, c.slope) = FitScale(rows);
+  if (c.n < o.min_rows) return c;
+  std::map<int, std::vector<CalibrationRow>> by_day;
+  for (const CalibrationRow& r : rows) by_day[r.group].push_back(r);
+  std::vector<double> z;
+  z.reserve(rows.size());
+  if (o.min_days_left_out > 0 &&
+      static_cast<int>(by_day.size()) >= o.min_days_left_out) {
+    for (const auto& [day, held_out] : by_day) {
+      std::vector<CalibrationRow> rest;
+      rest.reserve(rows.size() - held_out.size());
+      for (const CalibrationRow& r : rows)
+        if (r.group != day) rest.push_back(r);
+      const auto [floor, slope] = FitScale(rest);
+      for (const CalibrationRow& r : held_out)
+        z.push_back(Standardised(r, floor, slope));
     }
-    std::sort(z.begin(), z.end());
-    for (size_t i = 0; i < c.z.size(); ++i)
-      c.z[i] = SortedQuantile(z, kPredictiveLevels[i]);
+  } else {
+    for (const CalibrationRow& r : rows)
+      z.push_back(Standardised(r, c.floor, c.slope));
   }
+  std::sort(z.begin(), z.end());
+  for (size_t i = 0; i < c.z.size(); ++i)
+    c.z[i] = SortedQuantile(z, kPredictiveLevels[i]);
   return c;
 }
 

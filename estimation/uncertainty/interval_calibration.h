@@ -13,7 +13,11 @@
 // slope are fitted by Gaussian maximum likelihood on the training days, and
 // z's quantiles are the empirical quantiles of the standardised training
 // residuals (truth - point) / s, so heavy tails and skew are kept (split
-// conformal calibration with a fitted scale). Each quantity has its own
+// conformal calibration with a fitted scale). Each training day's residuals
+// are standardised by the floor and slope fitted without that day (leave
+// one day out, as in cross-conformal prediction): a day the fit has not
+// seen errs more than the days it was fitted on, and the quantiles then
+// carry that, as the days to be labelled need. Each quantity has its own
 // classes, known without truth: a lane-cycle by its estimate's flags
 // (in range, beyond the range, oversaturated), a 5-min interval by whether
 // any of its lane-cycles is flagged oversaturated. The interval of a 5-min
@@ -60,6 +64,11 @@ struct IntervalCalibrationOptions {
   // The quantiles of a class with fewer training rows fall back to the
   // Gaussian's (a small class's empirical quantiles are noise).
   int min_rows = 200;
+  // z's quantiles from each day's residuals standardised by the floor and
+  // slope fitted without that day, where a class has rows of at least
+  // this many days (CalibrationRow::group); fewer, or 0: the residuals
+  // standardised in sample.
+  int min_days_left_out = 3;
   void Validate() const;  // throws OptionError naming the field
 };
 
@@ -103,13 +112,17 @@ class IntervalCalibration {
   std::vector<DiscrepancyClass> classes_;
 };
 
-// One training row: the posterior point and sd and the truth.
+// One training row: the posterior point and sd and the truth, and the day
+// it comes from.
 struct CalibrationRow {
   double point = 0.0, sd = 0.0, truth = 0.0;
+  int group = 0;
 };
 
 // Fits floor and slope by Gaussian maximum likelihood (a grid in log
-// space, then a local refinement) and the standardised residual quantiles.
+// space, then a local refinement) on all rows, and the standardised
+// residual quantiles, each day's left out of the fit that standardises
+// it (IntervalCalibrationOptions::min_days_left_out).
 DiscrepancyClass FitDiscrepancyClass(const std::string& quantity,
                                      const std::string& name,
                                      const std::vector<CalibrationRow>& rows,

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "estimation/io/input_error.h"
 #include "estimation/io/test_files.h"
 #include "estimation/uncertainty/predictive_intervals.h"
 
@@ -53,6 +54,78 @@ TEST(IntervalCalibrationTest, RecoversAKnownErrorScaleAndCoversFreshData) {
   const auto fresh = GaussianRows(20000, 4.0, 0.1, 2);
   for (double central : {0.5, 0.8, 0.9, 0.95})
     EXPECT_NEAR(Coverage(cal, "q", fresh, central), central, 0.015) << central;
+}
+
+TEST(IntervalCalibrationTest, DaysLeftOutCoverADayTheFitHasNotSeen) {
+  // Each day's model error has its own scale (a log-normal factor of sd
+  // 0.6 around a floor of 10), and a class holds 60 rows a day on 6 days.
+  // Standardised in sample, the fitted scale follows those 6 days, and a
+  // new day is covered less often than the level says; with each day
+  // standardised by the fit without it, the quantiles carry the days'
+  // spread. Averaged over 300 fits, each judged on 8 new days (in sample
+  // 0.877, left out 0.896 when written).
+  std::mt19937_64 rng(11);
+  std::lognormal_distribution<double> day_factor(0.0, 0.6);
+  std::normal_distribution<double> z(0.0, 1.0);
+  auto day = [&](int group) {
+    const double f = 10.0 * day_factor(rng);
+    std::vector<CalibrationRow> rows(60);
+    for (CalibrationRow& r : rows) {
+      r.point = 50.0;
+      r.sd = 1.0;
+      r.truth = r.point + std::hypot(1.0, f) * z(rng);
+      r.group = group;
+    }
+    return rows;
+  };
+  IntervalCalibrationOptions left_out, in_sample;
+  left_out.min_rows = 100;
+  in_sample.min_rows = 100;
+  in_sample.min_days_left_out = 0;
+  double cover_left_out = 0.0, cover_in_sample = 0.0;
+  const int fits = 300, new_days = 8;
+  for (int k = 0; k < fits; ++k) {
+    std::vector<CalibrationRow> training;
+    for (int g = 0; g < 6; ++g) {
+      const std::vector<CalibrationRow> d = day(g);
+      training.insert(training.end(), d.begin(), d.end());
+    }
+    IntervalCalibration a, b;
+    a.Add(FitDiscrepancyClass("q", "c", training, left_out));
+    b.Add(FitDiscrepancyClass("q", "c", training, in_sample));
+    // Same floor and slope either way: only z's quantiles differ.
+    EXPECT_EQ(a.classes()[0].floor, b.classes()[0].floor);
+    for (int g = 0; g < new_days; ++g) {
+      const std::vector<CalibrationRow> fresh = day(100 + g);
+      cover_left_out += Coverage(a, "q", fresh, 0.9);
+      cover_in_sample += Coverage(b, "q", fresh, 0.9);
+    }
+  }
+  cover_left_out /= fits * new_days;
+  cover_in_sample /= fits * new_days;
+  EXPECT_LT(cover_in_sample, 0.885);
+  EXPECT_NEAR(cover_left_out, 0.9, 0.01);
+  EXPECT_GT(cover_left_out, cover_in_sample + 0.01);
+}
+
+TEST(IntervalCalibrationTest, FewerDaysThanTheMinimumStandardiseInSample) {
+  // Two days only: the left-out fit would rest on one day, so the
+  // quantiles are the in-sample ones, to the bit.
+  std::vector<CalibrationRow> rows = GaussianRows(2000, 4.0, 0.1, 7);
+  for (size_t i = 0; i < rows.size(); ++i) rows[i].group = i % 2;
+  IntervalCalibrationOptions in_sample;
+  in_sample.min_days_left_out = 0;
+  const DiscrepancyClass a =
+      FitDiscrepancyClass("q", "c", rows, IntervalCalibrationOptions{});
+  const DiscrepancyClass b = FitDiscrepancyClass("q", "c", rows, in_sample);
+  EXPECT_EQ(a.z, b.z);
+  for (size_t i = 0; i < rows.size(); ++i) rows[i].group = i % 3;
+  const DiscrepancyClass c =
+      FitDiscrepancyClass("q", "c", rows, IntervalCalibrationOptions{});
+  EXPECT_NE(a.z, c.z);
+  IntervalCalibrationOptions bad;
+  bad.min_days_left_out = 1;
+  EXPECT_THROW(FitDiscrepancyClass("q", "c", rows, bad), OptionError);
 }
 
 TEST(IntervalCalibrationTest, HeavyTailsAndSkewAreKeptByTheEmpiricalQuantiles) {
