@@ -19,7 +19,8 @@ HEADER = """\
 //   d2tsc validate ... --fit-intervals FILE
 // on the training days of ACCURACY.md (experiments/accuracy.sh: seed 1,
 // days 1-6, balance/webster/fixed at demand 0.8-1.3), default model and
-// options{how}. Never fitted on a test day. Written by
+// options{how}; z's quantiles from each day's residuals standardised by
+// the fit without that day. Never fitted on a test day. Written by
 // experiments/calibration_to_cc.py from that FILE.
 #include "estimation/uncertainty/interval_calibration.h"
 
