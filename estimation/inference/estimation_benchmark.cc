@@ -9,6 +9,7 @@
 #include "estimation/cycles/lane_cycle.h"
 #include "estimation/inference/ceres_fit.h"
 #include "estimation/inference/lane_cycle_fit.h"
+#include "estimation/inference/mcmc_diagnostics.h"
 #include "estimation/inference/newell_fit.h"
 #include "estimation/inference/test_newell_lane.h"
 #include "estimation/model/gp_likelihood.h"
@@ -137,6 +138,41 @@ BENCHMARK(BM_SummarizeLaneCycle)
     ->Arg(30)
     ->Arg(36)
     ->Unit(benchmark::kMillisecond);
+
+// One quantity's summary from its runs (SummarizeRuns), as the copula
+// chains leave them: 4 chains of range(0) draws that move 65% of the time
+// (a rerun repeats the state). range(1): 1 with the diagnostics (R-hat,
+// bulk and tail ESS: theta and the delay), 0 quantiles only (max queue,
+// end residual), 2 the moments alone (departures).
+void BM_SummarizeRuns(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0)), m = 4;
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> z;
+  std::uniform_real_distribution<double> u;
+  std::vector<double> draws(static_cast<size_t>(m) * n);
+  for (int c = 0; c < m; ++c) {
+    double x = 30.0 + 5.0 * z(rng);
+    for (int i = 0; i < n; ++i) {
+      if (u(rng) < 0.65) x = 30.0 + 5.0 * z(rng);
+      draws[static_cast<size_t>(c) * n + i] = x;
+    }
+  }
+  const DrawRuns runs =
+      DrawRuns::Find(m, n, [&](int k) { return draws[k] == draws[k - 1]; });
+  std::vector<double> value(runs.runs());
+  for (int r = 0; r < runs.runs(); ++r) value[r] = draws[runs.first[r]];
+  for (auto _ : state) {
+    if (state.range(1) == 2) {
+      benchmark::DoNotOptimize(SummarizeRunMoments(runs, value.data()));
+    } else {
+      benchmark::DoNotOptimize(
+          SummarizeRuns(runs, value.data(), state.range(1) == 1));
+    }
+  }
+}
+BENCHMARK(BM_SummarizeRuns)
+    ->ArgsProduct({{384, 700}, {1, 0, 2}})
+    ->Unit(benchmark::kMicrosecond);
 
 // The smoothed Ceres fit of the same cycle, default options (the tiny
 // solver from one start).
