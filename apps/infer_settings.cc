@@ -130,6 +130,11 @@ std::vector<po::options_description> InferSettings::FitOptions() {
       "newell model: the v_n prior's log-sd beyond the arrivals' Poisson "
       "spread (the demand's own error and the cycles' variation around "
       "it)")(
+      "saturation-mean", DefaultedValue(&options.priors.saturation_mean_veh_s),
+      "newell model: mean of the normal prior of the saturation flow v_s, "
+      "veh/s (HCM's base 1900 pc/h per lane is 0.53)")(
+      "saturation-sd", DefaultedValue(&options.priors.saturation_sd_veh_s),
+      "newell model: sd of the same prior, veh/s")(
       "demand-saturated-share",
       DefaultedValue(&options.priors.demand_saturated_share),
       "newell model: cycles whose last count reaches this share of the "
