@@ -160,6 +160,21 @@ void VerdictSection(std::ostream& o, const ValidationResult& r,
     if (!inside && !std::isnan(se) && miss < 2.0 * se)
       o << ", though within twice its standard error of the 85-95% band";
     o << ".";
+    // The 50% intervals against their 40-60% band: 90% intervals can cover
+    // while the truths sit off their middle (a bias of a fraction of the
+    // interval moves more truths out of the 50% than of the 90%).
+    const double c50 = e.cover50, se50 = e.cover50_se;
+    if (std::isnan(c50) || (c50 >= 0.40 && c50 <= 0.60)) return;
+    o << " The 50% intervals cover " << HtmlNumber(100 * c50) << "%";
+    if (!std::isnan(se50))
+      o << " (&plusmn; " << HtmlNumber(100 * se50) << " points)";
+    o << (c50 < 0.40 ? ": <b>too narrow at the centre</b> (the truths sit "
+                       "off the middle of the intervals, as a bias puts them)"
+                     : ": too wide at the centre");
+    const double miss50 = c50 < 0.40 ? 0.40 - c50 : c50 - 0.60;
+    if (!std::isnan(se50) && miss50 < 2.0 * se50)
+      o << ", though within twice its standard error of the 40-60% band";
+    o << ".";
   };
   const char* names[] = {"max_queue_m", "delay_veh_s", "interval_delay_veh_s"};
   const char* titles[] = {"Max queue per lane-cycle", "Delay per lane-cycle",

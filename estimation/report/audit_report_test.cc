@@ -120,6 +120,36 @@ TEST(AuditReportTest, TheVerdictJudgesJammedIntervalsApart) {
                          "not rely on them."),
             std::string::npos)
       << se_html.substr(0, 3000);
+  // The 50% intervals: 36% +- 3.6 points is under their 40-60% band by
+  // less than two standard errors, 30% +- 2 by more; 50% and 41% say
+  // nothing.
+  r.metrics[0].m.cover90 = 0.91;
+  r.metrics[0].m.cover50 = 0.361;
+  r.metrics[0].m.cover50_se = 0.036;
+  r.metrics[1].m.cover50 = 0.30;
+  r.metrics[1].m.cover50_se = 0.02;
+  WriteAuditReport(dir + "/report_c50.html", r, dir, o);
+  const std::string c50_html = testing::ReadFileText(dir + "/report_c50.html");
+  EXPECT_NE(c50_html.find(
+                "The 50% intervals cover 36.1% (&plusmn; 3.6 "
+                "points): <b>too narrow at the centre</b> (the "
+                "truths sit off the middle of the intervals, as a "
+                "bias puts them), though within twice its standard error of "
+                "the 40-60% band."),
+            std::string::npos)
+      << c50_html.substr(0, 3000);
+  EXPECT_NE(c50_html.find("The 50% intervals cover 30.0% (&plusmn; 2.0 "
+                          "points): <b>too narrow at the centre</b> (the "
+                          "truths sit off the middle of the intervals, as a "
+                          "bias puts them)."),
+            std::string::npos)
+      << c50_html.substr(0, 3000);
+  r.metrics[0].m.cover50 = 0.50;
+  r.metrics[1].m.cover50 = 0.41;
+  WriteAuditReport(dir + "/report_c50_in.html", r, dir, o);
+  EXPECT_EQ(testing::ReadFileText(dir + "/report_c50_in.html")
+                .find("The 50% intervals cover"),
+            std::string::npos);
   // No jammed row, no line.
   r.metrics.erase(r.metrics.begin() + 1);
   WriteAuditReport(dir + "/report2.html", r, dir, o);
