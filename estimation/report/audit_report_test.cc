@@ -144,6 +144,12 @@ TEST(AuditReportTest, TheVerdictJudgesJammedIntervalsApart) {
                           "bias puts them)."),
             std::string::npos)
       << c50_html.substr(0, 3000);
+  r.metrics[1].m.cover50 = 0.70;
+  WriteAuditReport(dir + "/report_c50_wide.html", r, dir, o);
+  EXPECT_NE(testing::ReadFileText(dir + "/report_c50_wide.html")
+                .find("The 50% intervals cover 70.0% (&plusmn; 2.0 points): "
+                      "too wide at the centre."),
+            std::string::npos);
   r.metrics[0].m.cover50 = 0.50;
   r.metrics[1].m.cover50 = 0.41;
   WriteAuditReport(dir + "/report_c50_in.html", r, dir, o);
