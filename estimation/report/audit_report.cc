@@ -138,9 +138,20 @@ void VerdictSection(std::ostream& o, const ValidationResult& r,
          "cannot be judged on this day; ACCURACY.md gives them on simulated "
          "days. The lane verdicts below use the estimates' own "
          "diagnostics.</li>";
-  // A 90% coverage against issue 12's band.
-  // Its standard error (rows in clusters: a lane's day, an hour of a day)
-  // says whether a miss of the band could be chance.
+  // A coverage against issue 12's band [lo, hi]: -1 under, 0 inside, 1
+  // over. Its standard error (rows in clusters: a lane's day, an hour of a
+  // day) says whether a miss of the band could be chance; `note_chance`
+  // writes that it could, after the caller's words.
+  auto band = [](double c, double lo, double hi) {
+    return c < lo ? -1 : c > hi ? 1 : 0;
+  };
+  auto note_chance = [&](double c, double se, double lo, double hi) {
+    const double miss = c < lo ? lo - c : c - hi;
+    if (band(c, lo, hi) != 0 && !std::isnan(se) && miss < 2.0 * se)
+      o << ", though within twice its standard error of the "
+        << std::lround(100 * lo) << "-" << std::lround(100 * hi) << "% band";
+    o << ".";
+  };
   auto judge = [&](const ErrorMetrics& e) {
     const double c90 = e.cover90, se = e.cover90_se;
     if (std::isnan(c90)) {
@@ -151,30 +162,24 @@ void VerdictSection(std::ostream& o, const ValidationResult& r,
     if (!std::isnan(se))
       o << " (&plusmn; " << HtmlNumber(100 * se) << " points over "
         << e.clusters << " clusters)";
-    const bool inside = c90 >= 0.85 && c90 <= 0.95;
+    const int at90 = band(c90, 0.85, 0.95);
     o << ": "
-      << (inside       ? "calibrated"
-          : c90 < 0.85 ? "<b>too narrow</b>, do not rely on them"
-                       : "too wide (conservative)");
-    const double miss = c90 < 0.85 ? 0.85 - c90 : c90 - 0.95;
-    if (!inside && !std::isnan(se) && miss < 2.0 * se)
-      o << ", though within twice its standard error of the 85-95% band";
-    o << ".";
+      << (at90 == 0  ? "calibrated"
+          : at90 < 0 ? "<b>too narrow</b>, do not rely on them"
+                     : "too wide (conservative)");
+    note_chance(c90, se, 0.85, 0.95);
     // The 50% intervals against their 40-60% band: 90% intervals can cover
     // while the truths sit off their middle (a bias of a fraction of the
     // interval moves more truths out of the 50% than of the 90%).
     const double c50 = e.cover50, se50 = e.cover50_se;
-    if (std::isnan(c50) || (c50 >= 0.40 && c50 <= 0.60)) return;
+    if (std::isnan(c50) || band(c50, 0.40, 0.60) == 0) return;
     o << " The 50% intervals cover " << HtmlNumber(100 * c50) << "%";
     if (!std::isnan(se50))
       o << " (&plusmn; " << HtmlNumber(100 * se50) << " points)";
     o << (c50 < 0.40 ? ": <b>too narrow at the centre</b> (the truths sit "
                        "off the middle of the intervals, as a bias puts them)"
                      : ": too wide at the centre");
-    const double miss50 = c50 < 0.40 ? 0.40 - c50 : c50 - 0.60;
-    if (!std::isnan(se50) && miss50 < 2.0 * se50)
-      o << ", though within twice its standard error of the 40-60% band";
-    o << ".";
+    note_chance(c50, se50, 0.40, 0.60);
   };
   const char* names[] = {"max_queue_m", "delay_veh_s", "interval_delay_veh_s"};
   const char* titles[] = {"Max queue per lane-cycle", "Delay per lane-cycle",

@@ -128,8 +128,11 @@ TEST(AuditReportTest, TheVerdictJudgesJammedIntervalsApart) {
   r.metrics[0].m.cover50_se = 0.036;
   r.metrics[1].m.cover50 = 0.30;
   r.metrics[1].m.cover50_se = 0.02;
-  WriteAuditReport(dir + "/report_c50.html", r, dir, o);
-  const std::string c50_html = testing::ReadFileText(dir + "/report_c50.html");
+  auto report = [&](const std::string& name) {
+    WriteAuditReport(dir + "/" + name, r, dir, o);
+    return testing::ReadFileText(dir + "/" + name);
+  };
+  const std::string c50_html = report("report_c50.html");
   EXPECT_NE(c50_html.find(
                 "The 50% intervals cover 36.1% (&plusmn; 3.6 "
                 "points): <b>too narrow at the centre</b> (the "
@@ -145,16 +148,13 @@ TEST(AuditReportTest, TheVerdictJudgesJammedIntervalsApart) {
             std::string::npos)
       << c50_html.substr(0, 3000);
   r.metrics[1].m.cover50 = 0.70;
-  WriteAuditReport(dir + "/report_c50_wide.html", r, dir, o);
-  EXPECT_NE(testing::ReadFileText(dir + "/report_c50_wide.html")
+  EXPECT_NE(report("report_c50_wide.html")
                 .find("The 50% intervals cover 70.0% (&plusmn; 2.0 points): "
                       "too wide at the centre."),
             std::string::npos);
   r.metrics[0].m.cover50 = 0.50;
   r.metrics[1].m.cover50 = 0.41;
-  WriteAuditReport(dir + "/report_c50_in.html", r, dir, o);
-  EXPECT_EQ(testing::ReadFileText(dir + "/report_c50_in.html")
-                .find("The 50% intervals cover"),
+  EXPECT_EQ(report("report_c50_in.html").find("The 50% intervals cover"),
             std::string::npos);
   // No jammed row, no line.
   r.metrics.erase(r.metrics.begin() + 1);
