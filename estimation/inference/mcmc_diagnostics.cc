@@ -38,7 +38,6 @@ struct Workspace {
   std::vector<int> order, split_order, folded, chain_begin, chain_end;
   std::vector<size_t> all_cum, split_cum;
   std::vector<double> per_run, centred, means, vars, gap;
-  std::vector<char> low, high;  // tail indicators per run
   std::vector<std::uint64_t> bits;
 };
 Workspace& ThreadWorkspace() {
@@ -224,14 +223,17 @@ double Ess(const RunChains& x, const double* value, const ChainVariances& v) {
   return GeyerEss(centred, x.m, x.n, v);
 }
 
-// ESS of the 0/1 indicator `one[r]` of split-chain runs, exactly as Ess of
-// the expanded draws (to rounding), from bit sets: the lag-t products of a
-// chain's centred indicator sum to P(t) - mu (A(t) + B(t)) + (n - t) mu^2,
-// where P(t) counts the pairs of ones t apart (a popcount of the chain's
-// bits and-ed with themselves shifted by t), A(t) the ones before n - t and
-// B(t) those from t on. A lag costs n / 64 words instead of n products: the
-// tail ESS's two indicators were two thirds of the ESS work.
-double IndicatorEss(const RunChains& x, const std::vector<char>& one) {
+// ESS of the 0/1 indicator value[r] <= upto of split-chain runs, exactly
+// as Ess of the expanded draws (to rounding), from bit sets: the lag-t
+// products of a chain's centred indicator sum to P(t) - mu (A(t) + B(t)) +
+// (n - t) mu^2, where P(t) counts the pairs of ones t apart (a popcount of
+// the chain's bits and-ed with themselves shifted by t), A(t) the ones
+// before n - t and B(t) those from t on. A lag costs n / 64 words instead
+// of n products: the tail ESS's two indicators were two thirds of the ESS
+// work. The indicator is tested as each chain's runs are read, in order: a
+// per-run array of it, filled in sorted order, cost a scattered write per
+// run.
+double IndicatorEss(const RunChains& x, const double* value, double upto) {
   const int m = x.m, n = x.n;
   const int words = (n + 63) / 64;
   const size_t stride = words + 1;  // a zero word after each chain's bits
@@ -255,7 +257,7 @@ double IndicatorEss(const RunChains& x, const std::vector<char>& one) {
     std::uint64_t* b = bits.data() + c * stride;
     int ones = 0;
     for (int k = x.begin[c]; k < x.end[c]; ++k) {
-      if (!one[k]) continue;
+      if (!(value[k] <= upto)) continue;
       ones += r.length[k];
       // The run's bits [i, e), a word at a time.
       for (int i = r.split_start[k] - c * n, e = i + r.length[k]; i < e;) {
@@ -580,13 +582,6 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
       folded, [&](int r) { return std::abs(run_value[r] - med); }, zf);
   const double q05 = quantile(split_order, split_cum, S, 0.05);
   const double q95 = quantile(split_order, split_cum, S, 0.95);
-  std::vector<char>&low = w.low, &high = w.high;
-  low.assign(R, 0);
-  high.assign(R, 0);
-  for (int r : split_order) {
-    low[r] = run_value[r] <= q05;
-    high[r] = run_value[r] <= q95;
-  }
   // Each split chain's runs: a run starts at each half's first draw (flat
   // c n and c n + n - half), and for an odd n the middle draw is a run of
   // its own just before the second half's.
@@ -610,7 +605,8 @@ QuantitySummary SummarizeRuns(const DrawRuns& runs, const double* run_value,
   const ChainVariances vz = Variances(split, z);
   g.ess_bulk = Ess(split, z, vz);
   g.rhat = std::max(RhatOf(vz), RhatOf(Variances(split, zf)));
-  g.ess_tail = std::min(IndicatorEss(split, low), IndicatorEss(split, high));
+  g.ess_tail = std::min(IndicatorEss(split, run_value, q05),
+                        IndicatorEss(split, run_value, q95));
   return out;
 }
 
