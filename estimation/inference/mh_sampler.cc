@@ -314,8 +314,18 @@ ChainOutput RunLaplaceChain(const LogDensity& target, const Box& box,
       chol.triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
   const Eigen::Matrix3d walk =
       (2.38 / std::sqrt(3.0)) * chol / o.laplace_inflation;
-  auto log_gauss = [&](const Point3& p) {
-    return -0.5 * (chol_inv * (p - laplace.mean)).squaredNorm();
+  // chol_inv is lower triangular: its product on scalars. Eigen's 3x3
+  // product read each image (just written element by element) back as
+  // vectors, and took 2.5% more of a day's fit (perf put the Laplace
+  // round's time on those loads).
+  const double L00 = chol_inv(0, 0), L10 = chol_inv(1, 0), L11 = chol_inv(1, 1),
+               L20 = chol_inv(2, 0), L21 = chol_inv(2, 1), L22 = chol_inv(2, 2);
+  const double m0 = laplace.mean[0], m1 = laplace.mean[1], m2 = laplace.mean[2];
+  auto log_gauss = [=](const Point3& p) {
+    const double d0 = p[0] - m0, d1 = p[1] - m1, d2 = p[2] - m2;
+    const double u0 = L00 * d0, u1 = L10 * d0 + L11 * d1,
+                 u2 = L20 * d0 + L21 * d1 + L22 * d2;
+    return -0.5 * (u0 * u0 + u1 * u1 + u2 * u2);
   };
   // Where the mode sits within three sd of a bound (a cleared queue's r_0 =
   // 0, an empty lane's v_n = 0), the proposal is folded back at that bound,
