@@ -37,6 +37,7 @@ struct ChainBlock {
   double lp = 0.0;          // its log density
   double lq_x = 0.0;        // and the copula's
   int next = 0;             // the next iteration of the block
+  int drawn = 0;            // the chain's draws before this round
   bool walk_ready = false;  // ly[next] of a walk step is evaluated
   NormalBlock normal;       // the chain's normal draws, from its stream
 };
@@ -86,8 +87,10 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
   int c_at[kDrawAhead];
   for (int c = 0; c < m; ++c) {
     ChainBlock& s = blocks[c];
-    // No growth in the loop.
-    (*out)[c].draws.reserve((*out)[c].draws.size() + iterations);
+    // Sized for the round up front (Eigen leaves the new states unset) and
+    // written by index: every iteration writes its slot.
+    s.drawn = static_cast<int>((*out)[c].draws.size());
+    (*out)[c].draws.resize(s.drawn + iterations);
     if (resume) continue;
     s.normal = NormalBlock();  // nothing left from another round
     s.x = (*x)[c];
@@ -154,11 +157,19 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
       for (int c = 0; c < m; ++c) {
         ChainBlock& s = blocks[c];
         ChainOutput& o = (*out)[c];
-        for (; s.next < block; ++s.next) {
-          const int i = s.next;
+        // The chain's state and counts in locals: written through `s` and
+        // `o` every iteration, each waited on the last one's store.
+        Point3 x = s.x;
+        double lp = s.lp, lq_x = s.lq_x;
+        bool walk_ready = s.walk_ready;
+        int accepted = 0;
+        const int from = s.next;
+        Point3* draw = o.draws.data() + s.drawn + first;
+        int i = from;
+        for (; i < block; ++i) {
           const Kind kind = s.kind[i];
-          if (kind == ChainBlock::kWalk && !s.walk_ready) {
-            Point3 step = s.x + k.walk * s.y[i];
+          if (kind == ChainBlock::kWalk && !walk_ready) {
+            Point3 step = x + k.walk * s.y[i];
             for (int d = 0; d < 3; ++d)
               step[d] = Reflect(step[d], box.lower[d], box.upper[d]);
             s.y[i] = step;
@@ -168,21 +179,27 @@ void RunRound(const LogDensity& target, const Box& box, const Kernel& k,
             at[waiting++] = c;
             break;
           }
-          s.walk_ready = false;
+          walk_ready = false;
           const bool independent = kind == ChainBlock::kIndependent;
-          double log_alpha = s.ly[i] - s.lp;
+          double log_alpha = s.ly[i] - lp;
           if (independent && std::isfinite(s.ly[i]))
-            log_alpha += s.lq_x - s.lq[i];
+            log_alpha += lq_x - s.lq[i];
           const bool accept = std::isfinite(s.ly[i]) && -s.e[i] < log_alpha;
           if (accept) {
-            s.x = s.y[i];
-            s.lp = s.ly[i];
-            s.lq_x = independent ? s.lq[i] : k.copula->LogDensity(s.y[i]);
+            x = s.y[i];
+            lp = s.ly[i];
+            lq_x = independent ? s.lq[i] : k.copula->LogDensity(s.y[i]);
           }
-          ++o.proposals;
-          o.accepted += accept;
-          o.draws.push_back(s.x);
+          accepted += accept;
+          draw[i] = x;
         }
+        s.x = x;
+        s.lp = lp;
+        s.lq_x = lq_x;
+        s.walk_ready = walk_ready;
+        s.next = i;
+        o.proposals += i - from;
+        o.accepted += accepted;
       }
       if (waiting == 0) break;
       target.EvaluateBatch(b0.data(), b1.data(), b2.data(), waiting, bl.data());
