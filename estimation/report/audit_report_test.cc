@@ -89,8 +89,11 @@ TEST(AuditReportTest, TheVerdictJudgesJammedIntervalsApart) {
   x.lanes.push_back(lane);
   o.intersection = x;
   o.worst_cycles = 0;
-  WriteAuditReport(dir + "/report.html", r, dir, o);
-  const std::string html = testing::ReadFileText(dir + "/report.html");
+  auto report = [&](const std::string& name) {
+    WriteAuditReport(dir + "/" + name, r, dir, o);
+    return testing::ReadFileText(dir + "/" + name);
+  };
+  const std::string html = report("report.html");
   EXPECT_NE(html.find("90% intervals cover 90.0% of the truths: calibrated"),
             std::string::npos)
       << html.substr(0, 3000);
@@ -107,8 +110,7 @@ TEST(AuditReportTest, TheVerdictJudgesJammedIntervalsApart) {
   r.metrics[1].m.cover90 = 0.80;
   r.metrics[1].m.cover90_se = 0.02;
   r.metrics[1].m.clusters = 24;
-  WriteAuditReport(dir + "/report_se.html", r, dir, o);
-  const std::string se_html = testing::ReadFileText(dir + "/report_se.html");
+  const std::string se_html = report("report_se.html");
   EXPECT_NE(se_html.find("90% intervals cover 84.0% of the truths (&plusmn; "
                          "2.0 points over 24 clusters): <b>too narrow</b>, do "
                          "not rely on them, though within twice its standard "
@@ -128,10 +130,6 @@ TEST(AuditReportTest, TheVerdictJudgesJammedIntervalsApart) {
   r.metrics[0].m.cover50_se = 0.036;
   r.metrics[1].m.cover50 = 0.30;
   r.metrics[1].m.cover50_se = 0.02;
-  auto report = [&](const std::string& name) {
-    WriteAuditReport(dir + "/" + name, r, dir, o);
-    return testing::ReadFileText(dir + "/" + name);
-  };
   const std::string c50_html = report("report_c50.html");
   EXPECT_NE(c50_html.find(
                 "The 50% intervals cover 36.1% (&plusmn; 3.6 "
@@ -158,9 +156,7 @@ TEST(AuditReportTest, TheVerdictJudgesJammedIntervalsApart) {
             std::string::npos);
   // No jammed row, no line.
   r.metrics.erase(r.metrics.begin() + 1);
-  WriteAuditReport(dir + "/report2.html", r, dir, o);
-  EXPECT_EQ(testing::ReadFileText(dir + "/report2.html")
-                .find("intervals holding a jam</b>"),
+  EXPECT_EQ(report("report2.html").find("intervals holding a jam</b>"),
             std::string::npos);
 }
 
